@@ -1,0 +1,76 @@
+//! Key expressions. Everything of one run lives under `railcosim/<run>/`, so parallel runs
+//! on one router are isolated by their run id.
+
+/// Root of every key.
+pub const ROOT: &str = "railcosim";
+
+/// Output port key: `railcosim/<run>/<node>/<port>` (for example `.../plant/state`).
+pub fn port(run: &str, node: &str, port: &str) -> String {
+    format!("{ROOT}/{run}/{node}/{port}")
+}
+
+/// Key of every node's port of one name (`railcosim/<run>/*/<port>`): the damper node
+/// listens to every `command` port so that any controller can be made active.
+pub fn any_node_port(run: &str, port: &str) -> String {
+    format!("{ROOT}/{run}/*/{port}")
+}
+
+/// Liveliness token of a node: `railcosim/<run>/alive/<node>`.
+pub fn alive(run: &str, node: &str) -> String {
+    format!("{ROOT}/{run}/alive/{node}")
+}
+
+/// Every liveliness token of a run.
+pub fn alive_all(run: &str) -> String {
+    format!("{ROOT}/{run}/alive/*")
+}
+
+/// Run control (start signal, JSON) from the launcher: `railcosim/<run>/control/start`.
+pub fn start(run: &str) -> String {
+    format!("{ROOT}/{run}/control/start")
+}
+
+/// Node completion reports (JSON) to the launcher: `railcosim/<run>/control/done/<node>`.
+pub fn done(run: &str, node: &str) -> String {
+    format!("{ROOT}/{run}/control/done/{node}")
+}
+
+/// Every completion report of a run.
+pub fn done_all(run: &str) -> String {
+    format!("{ROOT}/{run}/control/done/*")
+}
+
+/// Events (JSON): `railcosim/<run>/events`.
+pub fn events(run: &str) -> String {
+    format!("{ROOT}/{run}/events")
+}
+
+/// Windowed ride indices (JSON): `railcosim/<run>/recorder/indices`.
+pub fn indices(run: &str) -> String {
+    format!("{ROOT}/{run}/recorder/indices")
+}
+
+/// Run progress (JSON): `railcosim/<run>/recorder/progress`.
+pub fn progress(run: &str) -> String {
+    format!("{ROOT}/{run}/recorder/progress")
+}
+
+/// Final summary (JSON), published at the end and answered as a query:
+/// `railcosim/<run>/recorder/summary`.
+pub fn summary(run: &str) -> String {
+    format!("{ROOT}/{run}/recorder/summary")
+}
+
+/// Admin queryable of a node: `railcosim/<run>/<node>/admin/<what>`
+/// (`controller/admin/strategy`, `damper/admin/active-controller`).
+pub fn admin(run: &str, node: &str, what: &str) -> String {
+    format!("{ROOT}/{run}/{node}/admin/{what}")
+}
+
+/// Checks that a run id is usable inside a key expression.
+pub fn valid_run_id(run: &str) -> bool {
+    !run.is_empty()
+        && run
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-' || b == b'.')
+}

@@ -1,0 +1,22 @@
+//! The railcosim runtime: the [`Node`] trait every model implements, the in-process
+//! lockstep scheduler ([`inproc`]), and (feature `zenoh`) the Zenoh shell that runs one
+//! node per OS process with the Jacobi tick protocol in `lockstep` or `realtime` clock mode.
+//!
+//! Tick protocol: at tick k every node consumes the inputs stamped k-1 and publishes its
+//! outputs stamped k; tick 0 is the node's initial output ([`Node::init`]). The one-tick
+//! delay breaks the plant -> damper -> plant loop identically in every mode, so the
+//! in-process and the multi-process lockstep runs give byte-identical traces.
+
+pub mod event;
+pub mod inbox;
+pub mod inproc;
+pub mod node;
+pub mod rng;
+pub mod schedule;
+
+
+pub use event::{EventBuf, NodeEvent};
+pub use inbox::{Inbox, Outbox, Stamped};
+pub use node::{AdminReply, Node, NodeError, TickCtx};
+pub use rng::Rng;
+pub use schedule::{ClockMode, RunClock};
