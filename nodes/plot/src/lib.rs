@@ -1,0 +1,1 @@
+//! railcosim plots.
