@@ -30,6 +30,11 @@ pub fn start(run: &str) -> String {
     format!("{ROOT}/{run}/control/start")
 }
 
+/// Stop request from the launcher (Ctrl-C, a failed node): `railcosim/<run>/control/stop`.
+pub fn stop(run: &str) -> String {
+    format!("{ROOT}/{run}/control/stop")
+}
+
 /// Node completion reports (JSON) to the launcher: `railcosim/<run>/control/done/<node>`.
 pub fn done(run: &str, node: &str) -> String {
     format!("{ROOT}/{run}/control/done/{node}")

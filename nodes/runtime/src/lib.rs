@@ -14,6 +14,11 @@ pub mod node;
 pub mod rng;
 pub mod schedule;
 
+#[cfg(feature = "zenoh")]
+pub mod clock;
+#[cfg(feature = "zenoh")]
+pub mod zenoh_shell;
+
 
 pub use event::{EventBuf, NodeEvent};
 pub use inbox::{Inbox, Outbox, Stamped};
