@@ -1,1 +1,23 @@
-//! railcosim launch files.
+//! Launch files: the TOML description of a run (timing, mode, seed, speed) and of its
+//! nodes with their `node/port` wiring and a config table per node.
+//!
+//! [`LaunchPlan::load`] reads a file, applies `--set key=value` overrides, and validates
+//! everything before anything is spawned: unknown node kind, unknown key, missing or
+//! dangling input, type mismatch — each a [`LaunchError`] naming the file, the node and the
+//! key. The same plan builds the node models for the in-process run and for each node
+//! process of the distributed run ([`build::build_node`]).
+
+pub mod build;
+pub mod describe;
+pub mod error;
+pub mod file;
+pub mod kinds;
+pub mod overrides;
+pub mod plan;
+
+pub use build::{build_node, BuildContext};
+pub use describe::describe;
+pub use error::LaunchError;
+pub use file::{LaunchFile, NodeSection, RunSection};
+pub use kinds::NodeKind;
+pub use plan::{LaunchPlan, PlannedNode};

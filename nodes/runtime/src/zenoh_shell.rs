@@ -534,6 +534,13 @@ fn run_inner(
             })?;
         }
         st.report.ticks = k;
+        if cfg.serves_summary && k % crate::inproc::FLUSH_EVERY == 0 {
+            let p = serde_json::json!({ "tick": k, "end_tick": cfg.clock.end_tick, "t": k as f64 * dt });
+            let _ = session
+                .put(keys::progress(run), p.to_string())
+                .encoding(Encoding::APPLICATION_JSON)
+                .wait();
+        }
         if st.stopped {
             return Err(ShellError::Stopped {
                 node: cfg.node_name.clone(),

@@ -1,0 +1,102 @@
+//! The launch-file format (TOML).
+//!
+//! ```toml
+//! [run]
+//! name = "harmonic"      # run folder prefix
+//! dt = 0.001             # tick [s]
+//! duration = 20.0        # [s]
+//! mode = "lockstep"      # or "realtime"
+//! seed = 1
+//! speed_kmh = 120.0
+//!
+//! [nodes.track]
+//! kind = "track"
+//! [nodes.track.config]
+//! profile = "eq19"
+//! amplitude = 0.01
+//!
+//! [nodes.plant]
+//! kind = "plant"
+//! inputs = { irregularity = "track/irregularity", force = "damper/force" }
+//! ```
+
+use railcosim_runtime::ClockMode;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The `[run]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Name used as the run-folder prefix and in the summary.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Tick length [s] (the paper's step: 1 ms).
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// Clock mode.
+    #[serde(default)]
+    pub mode: ClockMode,
+    /// Seed of every random process of the run.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Vehicle speed [km/h].
+    pub speed_kmh: f64,
+    /// Time discarded before statistics [s]; default: the track fade-in length at the run
+    /// speed (0 for the bump).
+    #[serde(default)]
+    pub settle_s: Option<f64>,
+    /// Lockstep watchdog [s]: a node that waits this long for an input ends the run with an
+    /// error naming the node that stopped answering.
+    #[serde(default = "default_watchdog")]
+    pub watchdog_s: f64,
+    /// `SCHED_FIFO` priority for realtime tick threads (needs root or CAP_SYS_NICE).
+    #[serde(default)]
+    pub rt_priority: Option<i32>,
+}
+
+fn default_name() -> String {
+    "run".into()
+}
+fn default_dt() -> f64 {
+    1e-3
+}
+fn default_seed() -> u64 {
+    1
+}
+fn default_watchdog() -> f64 {
+    5.0
+}
+
+impl RunSection {
+    /// Speed V [m/s].
+    pub fn speed_mps(&self) -> f64 {
+        self.speed_kmh / 3.6
+    }
+}
+
+/// One `[nodes.<name>]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeSection {
+    /// Node kind.
+    pub kind: String,
+    /// Input port -> `node/port` of the output feeding it.
+    #[serde(default)]
+    pub inputs: BTreeMap<String, String>,
+    /// Kind-specific configuration.
+    #[serde(default)]
+    pub config: toml::Table,
+}
+
+/// A whole launch file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaunchFile {
+    /// Run parameters.
+    pub run: RunSection,
+    /// Nodes by name (the name is also the node's sender id).
+    pub nodes: BTreeMap<String, NodeSection>,
+}

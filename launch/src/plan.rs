@@ -1,0 +1,323 @@
+//! A validated launch file: every check happens here, before anything is spawned.
+
+use crate::error::{locate_bad_key, LaunchError};
+use crate::file::{LaunchFile, RunSection};
+use crate::kinds::NodeKind;
+use crate::overrides;
+use railcosim_controller::StrategyConfig;
+use railcosim_damper::DamperModelConfig;
+use railcosim_msgs::{MsgKind, SenderId};
+use railcosim_plant::PlantModelConfig;
+use railcosim_track::node::ProfileConfig;
+use serde::de::DeserializeOwned;
+use serde::Deserialize;
+use std::path::Path;
+
+/// Recorder options.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecorderOptions {
+    /// Settling time [s]; overrides `run.settle_s`.
+    #[serde(default)]
+    pub settle_s: Option<f64>,
+}
+
+/// Damper options besides the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DamperOptions {
+    /// Model.
+    pub model: DamperModelConfig,
+    /// Initially active controller (default: the node wired to the `command` input).
+    pub active: Option<String>,
+}
+
+/// A node's parsed configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NodeConfig {
+    /// Track profile.
+    Track(ProfileConfig),
+    /// Plant model.
+    Plant(PlantModelConfig),
+    /// Damper model and active controller.
+    Damper(DamperOptions),
+    /// Controller strategy.
+    Controller(StrategyConfig),
+    /// Recorder options.
+    Recorder(RecorderOptions),
+}
+
+/// One validated node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedNode {
+    /// Name (also its sender id).
+    pub name: String,
+    /// Kind.
+    pub kind: NodeKind,
+    /// Wired inputs: kind and source node.
+    pub inputs: Vec<(MsgKind, String)>,
+    /// Parsed configuration.
+    pub config: NodeConfig,
+}
+
+impl PlannedNode {
+    /// Sender id (validated in [`LaunchPlan::load`]).
+    pub fn sender(&self) -> SenderId {
+        SenderId::new(&self.name).unwrap_or_default()
+    }
+}
+
+/// A launch file after overrides and validation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaunchPlan {
+    /// Path as given.
+    pub file: String,
+    /// The file after `--set` overrides, as TOML text (what node processes load).
+    pub resolved_toml: String,
+    /// Parsed file.
+    pub launch: LaunchFile,
+    /// Nodes in name order.
+    pub nodes: Vec<PlannedNode>,
+}
+
+fn typed<T: DeserializeOwned>(
+    file: &str,
+    node: &str,
+    prefix: &str,
+    table: &toml::Table,
+) -> Result<T, LaunchError> {
+    serde_path_to_error::deserialize::<_, T>(toml::Value::Table(table.clone())).map_err(|e| {
+        let inner = e.inner().to_string();
+        let path = e.path().to_string();
+        let key = if path == "." { locate_bad_key(table, &inner) } else { Some(path) };
+        let key = key.map(|k| if prefix.is_empty() { k } else { format!("{prefix}.{k}") });
+        LaunchError::node(file, node, key.as_deref(), inner)
+    })
+}
+
+impl LaunchPlan {
+    /// Reads `path`, applies `sets`, validates.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Self, LaunchError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| LaunchError::file(&file, format!("cannot read: {e}")))?;
+        Self::from_text(&file, &text, sets)
+    }
+
+    /// Validates launch-file `text` (named `file` in errors).
+    pub fn from_text(file: &str, text: &str, sets: &[String]) -> Result<Self, LaunchError> {
+        let mut doc: toml::Table = toml::from_str(text)
+            .map_err(|e| LaunchError::file(file, format!("not valid TOML: {e}")))?;
+        for s in sets {
+            overrides::apply(&mut doc, file, s)?;
+        }
+        let resolved_toml = toml::to_string(&doc)
+            .map_err(|e| LaunchError::file(file, format!("cannot re-serialise: {e}")))?;
+        let launch: LaunchFile = serde_path_to_error::deserialize(toml::Value::Table(doc.clone()))
+            .map_err(|e| {
+                let path = e.path().to_string();
+                let msg = e.inner().to_string();
+                let mut parts = path.splitn(3, '.');
+                match (parts.next(), parts.next(), parts.next()) {
+                    (Some("nodes"), Some(node), rest) => LaunchError::node(file, node, rest, msg),
+                    _ => LaunchError {
+                        file: file.to_owned(),
+                        node: None,
+                        key: (path != ".").then_some(path),
+                        message: msg,
+                    },
+                }
+            })?;
+        check_run(file, &launch.run)?;
+        if launch.nodes.is_empty() {
+            return Err(LaunchError::file(file, "no [nodes.*] table: a run needs at least one node"));
+        }
+        let mut nodes = Vec::new();
+        for (name, sec) in &launch.nodes {
+            SenderId::new(name).map_err(|e| LaunchError::node(file, name, None, e.to_string()))?;
+            let kind: NodeKind = sec
+                .kind
+                .parse()
+                .map_err(|m: String| LaunchError::node(file, name, Some("kind"), m))?;
+            let mut inputs = Vec::new();
+            for (port, src) in &sec.inputs {
+                let key = format!("inputs.{port}");
+                let input_kind = MsgKind::from_port(port)
+                    .filter(|k| kind.inputs().contains(k))
+                    .ok_or_else(|| {
+                        let ok: Vec<_> = kind.inputs().iter().map(|k| k.port()).collect();
+                        LaunchError::node(
+                            file,
+                            name,
+                            Some(&key),
+                            format!("a {} node has no input port '{port}' (it accepts: {})", kind.name(), ok.join(", ")),
+                        )
+                    })?;
+                let (src_node, src_port) = src.split_once('/').ok_or_else(|| {
+                    LaunchError::node(file, name, Some(&key), format!("{src:?} is not of the form node/port"))
+                })?;
+                let src_sec = launch.nodes.get(src_node).ok_or_else(|| {
+                    LaunchError::node(file, name, Some(&key), format!("dangling input: there is no node '{src_node}'"))
+                })?;
+                let src_kind: NodeKind = src_sec.kind.parse().map_err(|m: String| {
+                    LaunchError::node(file, src_node, Some("kind"), m)
+                })?;
+                let out_kind = MsgKind::from_port(src_port)
+                    .filter(|k| src_kind.outputs().contains(k))
+                    .ok_or_else(|| {
+                        let ok: Vec<_> = src_kind.outputs().iter().map(|k| format!("{src_node}/{}", k.port())).collect();
+                        LaunchError::node(
+                            file,
+                            name,
+                            Some(&key),
+                            format!(
+                                "dangling input: {} node '{src_node}' has no output '{src_port}' (it has: {})",
+                                src_kind.name(),
+                                if ok.is_empty() { "none".to_string() } else { ok.join(", ") }
+                            ),
+                        )
+                    })?;
+                if out_kind != input_kind {
+                    return Err(LaunchError::node(
+                        file,
+                        name,
+                        Some(&key),
+                        format!("type mismatch: input '{port}' takes {input_kind} messages but {src} carries {out_kind}"),
+                    ));
+                }
+                inputs.push((input_kind, src_node.to_owned()));
+            }
+            for req in kind.required_inputs() {
+                if !inputs.iter().any(|(k, _)| k == req) {
+                    return Err(LaunchError::node(
+                        file,
+                        name,
+                        Some(&format!("inputs.{}", req.port())),
+                        format!("missing input: a {} node needs its '{}' input wired (e.g. {} = \"plant/state\")", kind.name(), req.port(), req.port()),
+                    ));
+                }
+            }
+            let cfg = &sec.config;
+            let config = match kind {
+                NodeKind::Track => NodeConfig::Track(if cfg.is_empty() {
+                    ProfileConfig::Eq19 { amplitude: 0.01, wavelength: 25.0, fade_in: 50.0 }
+                } else {
+                    typed(file, name, "config", cfg)?
+                }),
+                NodeKind::Plant => NodeConfig::Plant(if cfg.is_empty() {
+                    PlantModelConfig::default()
+                } else {
+                    typed(file, name, "config", cfg)?
+                }),
+                NodeKind::Damper => {
+                    let mut t = cfg.clone();
+                    let active = match t.remove("active") {
+                        None => None,
+                        Some(toml::Value::String(s)) => Some(s),
+                        Some(v) => {
+                            return Err(LaunchError::node(file, name, Some("config.active"), format!("expected a controller node name, got {v}")))
+                        }
+                    };
+                    let model = if t.is_empty() { DamperModelConfig::default() } else { typed(file, name, "config", &t)? };
+                    NodeConfig::Damper(DamperOptions { model, active })
+                }
+                NodeKind::Controller => NodeConfig::Controller(if cfg.is_empty() {
+                    StrategyConfig::default()
+                } else {
+                    typed(file, name, "config", cfg)?
+                }),
+                NodeKind::Recorder => NodeConfig::Recorder(typed(file, name, "config", cfg)?),
+            };
+            nodes.push(PlannedNode { name: name.clone(), kind, inputs, config });
+        }
+        // The damper's active controller must be a controller node.
+        for n in &nodes {
+            if let NodeConfig::Damper(d) = &n.config {
+                if let Some(a) = &d.active {
+                    let ok = nodes.iter().any(|m| &m.name == a && m.kind == NodeKind::Controller);
+                    if !ok {
+                        return Err(LaunchError::node(file, &n.name, Some("config.active"), format!("'{a}' is not a controller node of this file")));
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            file: file.to_owned(),
+            resolved_toml,
+            launch,
+            nodes,
+        })
+    }
+
+    /// The node named `name`.
+    pub fn node(&self, name: &str) -> Option<&PlannedNode> {
+        self.nodes.iter().find(|n| n.name == name)
+    }
+
+    /// Index of node `name`.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.nodes.iter().position(|n| n.name == name)
+    }
+
+    /// Ticks of the run.
+    pub fn clock(&self) -> railcosim_runtime::RunClock {
+        railcosim_runtime::RunClock::new(self.launch.run.dt, self.launch.run.duration)
+    }
+
+    /// Settling time [s]: the recorder's, else `run.settle_s`, else the track fade-in at
+    /// the run speed (0 for a bump or no track).
+    pub fn settle_s(&self) -> f64 {
+        let rec = self.nodes.iter().find_map(|n| match &n.config {
+            NodeConfig::Recorder(r) => r.settle_s,
+            _ => None,
+        });
+        rec.or(self.launch.run.settle_s).unwrap_or_else(|| {
+            let v = self.launch.run.speed_mps();
+            let fade = self.nodes.iter().find_map(|n| match &n.config {
+                NodeConfig::Track(ProfileConfig::Eq19 { fade_in, .. }) => Some(*fade_in),
+                _ => None,
+            });
+            match fade {
+                Some(f) if v > 0.0 => f / v,
+                _ => 0.0,
+            }
+        })
+    }
+
+    /// For a node without inputs (the track), the first non-recorder consumer's output it is
+    /// paced on in lockstep, so that it cannot run unboundedly ahead.
+    pub fn pace_source(&self, name: &str) -> Option<(String, MsgKind)> {
+        let n = self.node(name)?;
+        if !n.inputs.is_empty() {
+            return None;
+        }
+        self.nodes
+            .iter()
+            .filter(|m| m.kind != NodeKind::Recorder && m.inputs.iter().any(|(_, s)| s == name))
+            .find_map(|m| m.kind.outputs().first().map(|k| (m.name.clone(), *k)))
+    }
+}
+
+fn check_run(file: &str, r: &RunSection) -> Result<(), LaunchError> {
+    let bad = |key: &str, msg: String| LaunchError {
+        file: file.to_owned(),
+        node: None,
+        key: Some(format!("run.{key}")),
+        message: msg,
+    };
+    if !(r.dt > 0.0 && r.dt <= 0.1) {
+        return Err(bad("dt", format!("tick must be in (0, 0.1] s, got {}", r.dt)));
+    }
+    if !(r.duration > 0.0 && r.duration.is_finite()) {
+        return Err(bad("duration", format!("must be > 0 s, got {}", r.duration)));
+    }
+    if !(r.speed_kmh >= 0.0 && r.speed_kmh < 1000.0) {
+        return Err(bad("speed_kmh", format!("must be in [0, 1000) km/h, got {}", r.speed_kmh)));
+    }
+    if !(r.watchdog_s > 0.0) {
+        return Err(bad("watchdog_s", format!("must be > 0 s, got {}", r.watchdog_s)));
+    }
+    if !railcosim_msgs::keys::valid_run_id(&r.name) {
+        return Err(bad("name", format!("{:?} may only hold [A-Za-z0-9_.-]", r.name)));
+    }
+    Ok(())
+}

@@ -1,0 +1,121 @@
+//! `railcosim launch <file.toml>`.
+
+use crate::{inprocess, launcher, run_dir};
+use anyhow::Context;
+use clap::Args;
+use railcosim_launch::LaunchPlan;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `launch`.
+#[derive(Debug, Args)]
+pub struct LaunchArgs {
+    /// Launch file (TOML).
+    pub file: PathBuf,
+    /// Run every node in this process through the in-memory bus (fast, no network).
+    #[arg(long)]
+    pub in_process: bool,
+    /// Folder for the run's files (default: a new folder under runs/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override a launch-file value: `speed_kmh=120`, `run.duration=5`,
+    /// `track.amplitude=0.005` (node.key means nodes.<node>.config.<key>).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Join an external Zenoh router (e.g. `tcp/10.0.0.1:7447`) instead of the embedded one.
+    #[arg(long)]
+    pub connect: Vec<String>,
+    /// Zenoh configuration file (JSON5) for the launcher and every node.
+    #[arg(long)]
+    pub zenoh_config: Option<PathBuf>,
+    /// Start only these nodes on this host (comma-separated); the others run elsewhere.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Option<Vec<String>>,
+    /// Run id shared by the launchers of a multi-host run (default: generated).
+    #[arg(long)]
+    pub run_id: Option<String>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress line.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs a launch file.
+pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
+    let plan = LaunchPlan::load(&a.file, &a.set)?;
+    let out = run_dir::choose(a.out.as_deref(), &plan.launch.run.name).context("creating the run folder")?;
+    let started = std::time::Instant::now();
+    let (transport, summaries, extra) = if a.in_process {
+        let s = inprocess::run(&plan, &out, &[], !a.quiet)?;
+        ("in-process", s, serde_json::Value::Null)
+    } else {
+        launcher::install_ctrl_c();
+        let t = launcher::Transport {
+            connect: a.connect.clone(),
+            zenoh_config: a.zenoh_config.clone(),
+            only: a.only.clone(),
+            run_id: a.run_id.clone(),
+        };
+        let o = launcher::run(&plan, &out, &t, !a.quiet)?;
+        let s = o.reports.iter().map(|(n, r)| (n.clone(), r.summary.clone())).collect();
+        let nodes = serde_json::to_value(&o.reports)?;
+        ("processes", s, serde_json::json!({ "run_id": o.run_id, "nodes": nodes }))
+    };
+    let wall = started.elapsed().as_secs_f64();
+    let clock = plan.clock();
+    let recorder = summaries
+        .iter()
+        .find(|(_, v)| v.get("points").is_some())
+        .map(|(_, v)| v.clone())
+        .unwrap_or(serde_json::Value::Null);
+    let doc = serde_json::json!({
+        "ok": true,
+        "file": plan.file,
+        "out": out.display().to_string(),
+        "transport": transport,
+        "ticks": clock.end_tick,
+        "wall_s": wall,
+        "ticks_per_s": clock.end_tick as f64 / wall.max(1e-9),
+        "recorder": recorder,
+        "distributed": extra,
+    });
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_summary(&doc);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(doc: &serde_json::Value) {
+    println!(
+        "run ok: {} ticks in {:.2} s ({:.0} ticks/s, {}); files in {}",
+        doc["ticks"],
+        doc["wall_s"].as_f64().unwrap_or(0.0),
+        doc["ticks_per_s"].as_f64().unwrap_or(0.0),
+        doc["transport"].as_str().unwrap_or(""),
+        doc["out"].as_str().unwrap_or("")
+    );
+    let r = &doc["recorder"];
+    if let Some(points) = r["points"].as_array() {
+        println!("  settle {:.3} s; carbody rms after settling:", r["settle_s"].as_f64().unwrap_or(0.0));
+        println!("  {:<7} {:>14} {:>14} {:>13} {:>13}", "point", "acc_z [m/s^2]", "acc_y [m/s^2]", "disp_z [mm]", "disp_y [mm]");
+        for (name, p) in ["cg", "front", "rear"].iter().zip(points) {
+            println!(
+                "  {:<7} {:>14.5} {:>14.5} {:>13.4} {:>13.4}",
+                name,
+                p["rms_acc_vertical"].as_f64().unwrap_or(f64::NAN),
+                p["rms_acc_lateral"].as_f64().unwrap_or(f64::NAN),
+                1e3 * p["rms_disp_vertical"].as_f64().unwrap_or(f64::NAN),
+                1e3 * p["rms_disp_lateral"].as_f64().unwrap_or(f64::NAN),
+            );
+        }
+        let gaps: u64 = r["gaps"].as_object().map(|m| m.values().filter_map(|v| v.as_array()).map(|a| a.len() as u64).sum()).unwrap_or(0);
+        println!(
+            "  gaps {gaps}, stale ticks {}, fail-safe ticks {}, events {}",
+            r["stale_ticks"], r["failsafe_ticks"], r["events"].as_array().map_or(0, |e| e.len())
+        );
+    }
+}

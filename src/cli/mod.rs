@@ -1,0 +1,37 @@
+//! Command-line interface (clap derive).
+
+pub mod describe;
+pub mod launch;
+pub mod node;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// railcosim: rail vehicle + MR damper + ANFIS controller co-simulation over Zenoh.
+#[derive(Debug, Parser)]
+#[command(name = "railcosim", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a launch file: one process per node over Zenoh (embedded router), or in-process.
+    Launch(launch::LaunchArgs),
+    /// Run one node of a launch file as this process (the launcher starts these).
+    Node(node::NodeArgs),
+    /// Print the graph of a launch file.
+    Describe(describe::DescribeArgs),
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Launch(a) => launch::run(a),
+        Command::Node(a) => node::run(a),
+        Command::Describe(a) => describe::run(a),
+    }
+}

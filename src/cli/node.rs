@@ -1,0 +1,94 @@
+//! `railcosim node <kind> ...`: one node of a launch file as its own OS process.
+
+use crate::run_dir;
+use anyhow::{bail, Context};
+use clap::Args;
+use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
+use railcosim_runtime::zenoh_shell::{open_session, run_node, ShellConfig};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Arguments of `node`.
+#[derive(Debug, Args)]
+pub struct NodeArgs {
+    /// Node kind (checked against the launch file).
+    pub kind: String,
+    /// Node name in the launch file.
+    #[arg(long)]
+    pub name: String,
+    /// Launch file (the launcher passes the resolved copy in the run folder).
+    #[arg(long)]
+    pub launch: PathBuf,
+    /// Run id (key prefix).
+    #[arg(long)]
+    pub run_id: String,
+    /// Run folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Zenoh endpoints to connect to (the router).
+    #[arg(long)]
+    pub connect: Vec<String>,
+    /// Zenoh endpoints to listen on.
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// Zenoh session mode (`client` through the router, or `peer`).
+    #[arg(long, default_value = "client")]
+    pub zenoh_mode: String,
+    /// Zenoh configuration file (JSON5).
+    #[arg(long)]
+    pub zenoh_config: Option<PathBuf>,
+    /// Override a launch-file value.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Runs the node to the end of the run.
+pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
+    let plan = LaunchPlan::load(&a.launch, &a.set)?;
+    let node = plan
+        .node(&a.name)
+        .with_context(|| format!("{} has no node '{}'", plan.file, a.name))?;
+    if node.kind.name() != a.kind {
+        bail!("node '{}' is a {} node, not {}", a.name, node.kind.name(), a.kind);
+    }
+    let ctx = BuildContext {
+        out_dir: a.out.clone(),
+        meta: run_dir::meta(&plan, "processes"),
+    };
+    let model = build_node(&plan, node, &ctx)?;
+    let run = &plan.launch.run;
+    let cfg = ShellConfig {
+        run_id: a.run_id.clone(),
+        node_name: a.name.clone(),
+        sender: node.sender(),
+        mode: run.mode,
+        clock: plan.clock(),
+        inputs: node.inputs.clone(),
+        watchdog: Duration::from_secs_f64(run.watchdog_s),
+        start_timeout: Duration::from_secs(120),
+        pace: plan.pace_source(&a.name).map(|(n, k)| (n, k, 64)),
+        subscribe_events: node.kind == NodeKind::Recorder,
+        serves_summary: node.kind == NodeKind::Recorder,
+        rt_priority: run.rt_priority,
+    };
+    let session = open_session(a.zenoh_config.as_deref(), &a.zenoh_mode, &a.listen, &a.connect)?;
+    let report = run_node(&session, model, &cfg);
+    let _ = session.close().wait_compat();
+    if report.ok {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!("node '{}': {}", a.name, report.error.unwrap_or_default());
+        Ok(ExitCode::FAILURE)
+    }
+}
+
+trait WaitCompat {
+    fn wait_compat(self) -> zenoh::Result<()>;
+}
+
+impl<T: zenoh::Wait<To = zenoh::Result<()>>> WaitCompat for T {
+    fn wait_compat(self) -> zenoh::Result<()> {
+        self.wait()
+    }
+}

@@ -1,0 +1,59 @@
+//! `--in-process`: every node of a plan in this process, through the in-memory bus.
+
+use crate::run_dir;
+use anyhow::Context;
+use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
+use railcosim_msgs::MsgKind;
+use railcosim_runtime::inproc::{self, InprocNode, ScheduledAdmin};
+use std::io::Write;
+use std::path::Path;
+
+/// Each node's summary, by name.
+pub type Summaries = Vec<(String, serde_json::Value)>;
+
+/// Runs `plan` in-process, writing the run's files into `out_dir`.
+pub fn run(plan: &LaunchPlan, out_dir: &Path, admin: &[ScheduledAdmin], show_progress: bool) -> anyhow::Result<Summaries> {
+    let ctx = BuildContext {
+        out_dir: out_dir.to_path_buf(),
+        meta: run_dir::meta(plan, "in-process"),
+    };
+    let controllers: Vec<usize> = plan
+        .nodes
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.kind == NodeKind::Controller)
+        .map(|(i, _)| i)
+        .collect();
+    let mut nodes = Vec::with_capacity(plan.nodes.len());
+    for n in &plan.nodes {
+        let model = build_node(plan, n, &ctx)?;
+        let mut sources = Vec::new();
+        for (kind, src) in &n.inputs {
+            let first = plan.index_of(src).context("wired source vanished")?;
+            let mut list = vec![first];
+            if *kind == MsgKind::Command {
+                list.extend(controllers.iter().copied().filter(|&c| c != first));
+            }
+            sources.push((*kind, list));
+        }
+        nodes.push(InprocNode {
+            name: n.name.clone(),
+            sender: n.sender(),
+            node: model,
+            sources,
+        });
+    }
+    let clock = plan.clock();
+    let mut progress = |k: u64| {
+        if show_progress {
+            let pct = 100.0 * k as f64 / clock.end_tick.max(1) as f64;
+            eprint!("\r  in-process: tick {k}/{} ({pct:5.1} %)", clock.end_tick);
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let result = inproc::run(&mut nodes, clock, admin, &mut |_| {}, &mut progress);
+    if show_progress {
+        eprintln!();
+    }
+    Ok(result?)
+}
