@@ -220,6 +220,61 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
     Ok(Outcome { reports, run_id })
 }
 
+/// Why the run failed, starting from the first failed process `first`: a lockstep watchdog
+/// error blames the node it waited for; the chain of blame is followed (waiting a moment for
+/// the other reports) to the node that really stopped answering.
+fn diagnose(
+    procs: &mut [Proc],
+    first: usize,
+    status: std::process::ExitStatus,
+    reports: &Mutex<BTreeMap<String, DoneReport>>,
+) -> anyhow::Error {
+    let get = |n: &str| reports.lock().ok().and_then(|m| m.get(n).cloned());
+    let p = &procs[first];
+    let rep = get(&p.name);
+    let why = match (rep.as_ref().and_then(|r| r.error.clone()), status.signal()) {
+        (Some(e), _) => e,
+        (None, Some(sig)) => format!("killed by signal {sig}"),
+        (None, None) => format!("exited with {status} without a report"),
+    };
+    let mut text = format!(
+        "node '{}' (pid {}) failed: {why}\n--- last lines of {} ---\n{}",
+        p.name,
+        p.child.id(),
+        p.log.display(),
+        tail(&p.log, 15)
+    );
+    let mut culprit = rep.and_then(|r| r.blamed);
+    let mut chain = vec![p.name.clone()];
+    let deadline = Instant::now() + Duration::from_millis(2500);
+    while let Some(c) = culprit.clone() {
+        if chain.contains(&c) {
+            break;
+        }
+        chain.push(c.clone());
+        // Did the blamed node itself time out waiting for someone else?
+        let mut next = None;
+        while Instant::now() < deadline {
+            if let Some(r) = get(&c) {
+                next = r.blamed;
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        match next {
+            Some(n) => culprit = Some(n),
+            None => break,
+        }
+    }
+    if let Some(c) = culprit {
+        text = format!(
+            "node '{c}' stopped answering (lockstep watchdog, chain of waiting nodes: {})\n{text}",
+            chain.join(" -> ")
+        );
+    }
+    anyhow!(text)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn supervise(
     plan: &LaunchPlan,
@@ -234,24 +289,12 @@ fn supervise(
 ) -> anyhow::Result<f64> {
     let check_children = |procs: &mut [Proc], reports: &Mutex<BTreeMap<String, DoneReport>>| -> anyhow::Result<usize> {
         let mut exited = 0;
-        for p in procs.iter_mut() {
-            if let Some(status) = p.child.try_wait()? {
+        for i in 0..procs.len() {
+            if let Some(status) = procs[i].child.try_wait()? {
                 exited += 1;
-                let rep = reports.lock().ok().and_then(|m| m.get(&p.name).cloned());
-                let failed_report = rep.as_ref().is_some_and(|r| !r.ok);
-                if !status.success() || failed_report {
-                    let why = match (rep.and_then(|r| r.error), status.signal()) {
-                        (Some(e), _) => e,
-                        (None, Some(sig)) => format!("killed by signal {sig}"),
-                        (None, None) => format!("exited with {status}"),
-                    };
-                    bail!(
-                        "node '{}' (pid {}) failed: {why}\n--- last lines of {} ---\n{}",
-                        p.name,
-                        p.child.id(),
-                        p.log.display(),
-                        tail(&p.log, 15)
-                    );
+                let rep = reports.lock().ok().and_then(|m| m.get(&procs[i].name).cloned());
+                if !status.success() || rep.as_ref().is_some_and(|r| !r.ok) {
+                    return Err(diagnose(procs, i, status, reports));
                 }
             }
         }

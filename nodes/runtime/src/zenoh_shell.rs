@@ -75,6 +75,8 @@ pub struct DoneReport {
     pub ok: bool,
     /// The error, if any.
     pub error: Option<String>,
+    /// Lockstep watchdog: the node this one waited for in vain.
+    pub blamed: Option<String>,
     /// Last tick stepped.
     pub ticks: u64,
     /// Rejected payloads per `port:reason`.
@@ -299,6 +301,9 @@ pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -
             tracing::error!(node = %cfg.node_name, "{e}");
             report.ok = false;
             report.error = Some(e.to_string());
+            if let ShellError::Watchdog { source_node, .. } = &e {
+                report.blamed = Some(source_node.clone());
+            }
             // Keep whatever the node has recorded so far.
             if let Err(fe) = node.flush() {
                 tracing::error!(node = %cfg.node_name, "flush after failure: {fe}");
@@ -501,7 +506,7 @@ fn run_inner(
                 wait_until(deadline);
                 let late = Instant::now().saturating_duration_since(deadline);
                 jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
-                st.gather_realtime(&rx, node, k, &events_pub)?
+                st.gather_realtime(&rx, node, k)?
             }
         };
         st.apply_admin(node, &ctx);
@@ -570,6 +575,7 @@ struct LoopState<'a> {
     queues: BTreeMap<MsgKind, InputQueue>,
     sources: BTreeMap<MsgKind, String>,
     pending_admin: Vec<Query>,
+    pending_events: Vec<EventKind>,
     paced_to: u64,
     stopped: bool,
     logged: std::collections::HashSet<String>,
@@ -583,6 +589,7 @@ impl<'a> LoopState<'a> {
             queues: cfg.inputs.iter().map(|(k, _)| (*k, InputQueue::default())).collect(),
             sources: cfg.inputs.iter().map(|(k, s)| (*k, s.clone())).collect(),
             pending_admin: Vec::new(),
+            pending_events: Vec::new(),
             paced_to: 0,
             stopped: false,
             logged: Default::default(),
@@ -601,14 +608,24 @@ impl<'a> LoopState<'a> {
         }
     }
 
-    fn publish_events(&self, p: &Publisher<'_>, out: &Outbox, tick: u64, dt: f64) {
+    /// Publishes the step's events and those the shell raised since the last call.
+    fn publish_events(&mut self, p: &Publisher<'_>, out: &Outbox, tick: u64, dt: f64) {
         for e in out.events.iter() {
             self.emit(p, tick, dt, NodeEvent::to_kind(e));
         }
+        for e in std::mem::take(&mut self.pending_events) {
+            self.emit(p, tick, dt, e);
+        }
     }
 
-    /// Handles one incoming item. Returns the event to publish for a rejection.
-    fn handle(&mut self, m: Incoming, node: &mut dyn Node) -> Option<EventKind> {
+    /// Handles one incoming item; events it raises wait in `pending_events`.
+    fn handle(&mut self, m: Incoming, node: &mut dyn Node) {
+        if let Some(e) = self.handle_inner(m, node) {
+            self.pending_events.push(e);
+        }
+    }
+
+    fn handle_inner(&mut self, m: Incoming, node: &mut dyn Node) -> Option<EventKind> {
         match m {
             Incoming::Track(e) => self.push(MsgKind::Track, stamped(e, Payload::Track)),
             Incoming::State(e) => self.push(MsgKind::State, stamped(e, Payload::State)),
@@ -748,16 +765,9 @@ impl<'a> LoopState<'a> {
         rx: &flume::Receiver<Incoming>,
         node: &mut dyn Node,
         k: u64,
-        events: &Publisher<'_>,
     ) -> Result<Inbox, ShellError> {
-        let mut rejected = Vec::new();
         while let Ok(m) = rx.try_recv() {
-            if let Some(ev) = self.handle(m, node) {
-                rejected.push(ev);
-            }
-        }
-        for ev in rejected {
-            self.emit(events, k, self.cfg.clock.dt, ev);
+            self.handle(m, node);
         }
         let mut inbox = Inbox::default();
         let mut stale_events = Vec::new();
@@ -778,9 +788,7 @@ impl<'a> LoopState<'a> {
                 *self.report.stale.entry(kind.port().to_owned()).or_insert(0) += 1;
             }
         }
-        for ev in stale_events {
-            self.emit(events, k, self.cfg.clock.dt, ev);
-        }
+        self.pending_events.extend(stale_events);
         Ok(inbox)
     }
 

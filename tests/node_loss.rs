@@ -1,0 +1,92 @@
+//! A killed plant, track or damper process ends a lockstep run with an error that names it,
+//! within 2 s; a stopped (hung) node trips the lockstep watchdog, which names it too.
+
+mod common;
+use common::*;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn pids(out: &std::path::Path) -> serde_json::Value {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        if let Ok(b) = std::fs::read(out.join("pids.json")) {
+            if let Ok(v) = serde_json::from_slice(&b) {
+                return v;
+            }
+        }
+        assert!(Instant::now() < deadline, "no pids.json");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Waits until the run has recorded at least one flushed block (the run is stepping).
+fn wait_running(out: &std::path::Path) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while std::fs::metadata(out.join("timeseries.csv")).map(|m| m.len()).unwrap_or(0) < 10_000 {
+        assert!(Instant::now() < deadline, "run never started stepping");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, expect: &[&str]) {
+    let dir = scratch(&format!("loss-{victim}-{signal}"));
+    let out = dir.join("run");
+    let mut args = vec![
+        "launch".to_string(),
+        shipped("quarter-bump.toml").display().to_string(),
+        "--quiet".into(),
+        "--out".into(),
+        out.display().to_string(),
+        "--set".into(),
+        "run.duration=600".into(),
+    ];
+    for s in sets {
+        args.push("--set".into());
+        args.push((*s).into());
+    }
+    let child = Command::new(bin()).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let p = pids(&out);
+    wait_running(&out);
+    let pid = p[victim].as_u64().unwrap();
+    let t = Instant::now();
+    let st = Command::new("kill").args([signal, &pid.to_string()]).status().unwrap();
+    assert!(st.success());
+    let o = child.wait_with_output().unwrap();
+    let took = t.elapsed();
+    let msg = text(&o);
+    // Stopped processes must not outlive the test.
+    let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
+    assert!(!o.status.success(), "the run must fail when {victim} is lost: {msg}");
+    for e in expect {
+        assert!(msg.contains(e), "error does not name {e:?}: {msg}");
+    }
+    assert!(took < within, "{victim}: took {took:?} to end the run");
+    eprintln!("{victim} ({signal}): run ended {took:?} after the signal");
+}
+
+#[test]
+fn killed_plant_is_named() {
+    kill_and_check("plant", "-9", &[], Duration::from_secs(2), &["node 'plant'", "signal 9"]);
+}
+
+#[test]
+fn killed_track_is_named() {
+    kill_and_check("track", "-9", &[], Duration::from_secs(2), &["node 'track'", "signal 9"]);
+}
+
+#[test]
+fn killed_damper_is_named() {
+    kill_and_check("damper", "-9", &[], Duration::from_secs(2), &["node 'damper'", "signal 9"]);
+}
+
+#[test]
+fn hung_track_trips_the_watchdog() {
+    // SIGSTOP: the process lives but never answers; the plant's watchdog names it.
+    kill_and_check(
+        "track",
+        "-STOP",
+        &["run.watchdog_s=1"],
+        Duration::from_secs(6),
+        &["node 'track' stopped answering", "lockstep watchdog"],
+    );
+}
