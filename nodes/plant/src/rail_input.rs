@@ -35,11 +35,22 @@ pub fn rail_at(track: &TrackIrregularity, j: usize, tau: f64) -> RailSample {
         return st[2];
     }
     let h = 0.5 * track.dt;
-    let (a, b, s) = if tau < 0.5 { (&st[0], &st[1], tau * 2.0) } else { (&st[1], &st[2], tau * 2.0 - 1.0) };
+    let (a, b, s) = if tau < 0.5 {
+        (&st[0], &st[1], tau * 2.0)
+    } else {
+        (&st[1], &st[2], tau * 2.0 - 1.0)
+    };
     let (z_left, dz_left) = hermite(s, h, a.z_left, a.dz_left, b.z_left, b.dz_left);
     let (z_right, dz_right) = hermite(s, h, a.z_right, a.dz_right, b.z_right, b.dz_right);
     let (y_align, dy_align) = hermite(s, h, a.y_align, a.dy_align, b.y_align, b.dy_align);
-    RailSample { z_left, z_right, y_align, dz_left, dz_right, dy_align }
+    RailSample {
+        z_left,
+        z_right,
+        y_align,
+        dz_left,
+        dz_right,
+        dy_align,
+    }
 }
 
 #[cfg(test)]
@@ -50,7 +61,10 @@ mod tests {
     fn hermite_is_exact_for_cubics() {
         let f = |t: f64| 2.0 * t * t * t - t * t + 0.5 * t + 1.0;
         let df = |t: f64| 6.0 * t * t - 2.0 * t + 0.5;
-        let mut m = TrackIrregularity { dt: 0.01, ..Default::default() };
+        let mut m = TrackIrregularity {
+            dt: 0.01,
+            ..Default::default()
+        };
         for s in 0..3 {
             let t = 0.005 * s as f64;
             m.wheelset[0][s].z_left = f(t);

@@ -17,10 +17,18 @@ pub struct ExpQuadSpring {
 impl ExpQuadSpring {
     /// Primary vertical spring, per axle-box (8): a1 = -70 032.9 N, a2 = 8.60 1/m,
     /// a3 = 1 182 302.18 N/m^2; tangent stiffness at equilibrium 602 kN/m.
-    pub const PRIMARY: ExpQuadSpring = ExpQuadSpring { c1: -70_032.9, c2: 8.60, c3: 1_182_302.18 };
+    pub const PRIMARY: ExpQuadSpring = ExpQuadSpring {
+        c1: -70_032.9,
+        c2: 8.60,
+        c3: 1_182_302.18,
+    };
     /// Secondary vertical spring, per bogie side (4): b1 = -40 703.7 N, b2 = 27.31 1/m,
     /// b3 = 4 898 875.651 N/m^2; tangent stiffness at equilibrium 1.112 MN/m.
-    pub const SECONDARY: ExpQuadSpring = ExpQuadSpring { c1: -40_703.7, c2: 27.31, c3: 4_898_875.651 };
+    pub const SECONDARY: ExpQuadSpring = ExpQuadSpring {
+        c1: -40_703.7,
+        c2: 27.31,
+        c3: 4_898_875.651,
+    };
 
     /// Incremental force at extension `x` [m] -> [N].
     #[inline]
@@ -34,7 +42,6 @@ impl ExpQuadSpring {
         -self.c1 * self.c2 * (-self.c2 * x).exp() + 2.0 * self.c3 * x
     }
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -81,7 +81,11 @@ impl TwoDof {
     /// assert!(m.x[0].abs() < 0.01);
     /// ```
     pub fn new(p: TwoDofParams) -> Self {
-        Self { p, x: [0.0; 4], internal_damper: None }
+        Self {
+            p,
+            x: [0.0; 4],
+            internal_damper: None,
+        }
     }
 
     /// Secondary suspension force (springs, plus the internal damper if any), tension
@@ -144,7 +148,12 @@ impl TwoDof {
 
 #[inline]
 fn add(x: &TwoDofState, k: &TwoDofState, h: f64) -> TwoDofState {
-    [x[0] + h * k[0], x[1] + h * k[1], x[2] + h * k[2], x[3] + h * k[3]]
+    [
+        x[0] + h * k[0],
+        x[1] + h * k[1],
+        x[2] + h * k[2],
+        x[3] + h * k[3],
+    ]
 }
 
 #[cfg(test)]
@@ -162,13 +171,18 @@ mod tests {
     #[test]
     fn free_response_loses_energy() {
         // Linear springs, so that the quadratic form below is the exact stored energy.
-        let mut m = TwoDof::new(TwoDofParams { nonlinear: false, ..Default::default() });
+        let mut m = TwoDof::new(TwoDofParams {
+            nonlinear: false,
+            ..Default::default()
+        });
         m.internal_damper = Some(SineDamper::SECONDARY_VERTICAL);
         m.x[0] = 0.005;
         let energy = |m: &TwoDof| {
             let s = &m.x;
-            0.5 * m.p.m_c * s[2] * s[2] + 0.5 * m.p.m_b * s[3] * s[3]
-                + 0.5 * m.p.k_s * (s[0] - s[1]).powi(2) + 0.5 * m.p.k_p * s[1] * s[1]
+            0.5 * m.p.m_c * s[2] * s[2]
+                + 0.5 * m.p.m_b * s[3] * s[3]
+                + 0.5 * m.p.k_s * (s[0] - s[1]).powi(2)
+                + 0.5 * m.p.k_p * s[1] * s[1]
         };
         let mut e = energy(&m);
         for _ in 0..20 {

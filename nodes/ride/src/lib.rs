@@ -1,1 +1,69 @@
-//! railcosim ride.
+//! railcosim ride: ride indices of carbody accelerations.
+//!
+//! Implements `/work/shared/spec/ride-indices.md` (cited as "spec §x"):
+//!
+//! - [`sperling`]: Sperling Wz, ride quality (RQ) and ride comfort (RC), vertical and lateral, in
+//!   the rms/filter form (default, spec eq. 3) and the classic spectral-sum form (option, eqs. 1+2);
+//! - [`weighting`] and [`filter`]: ISO 8041 weightings (Wb in both parameter sets, Wc, Wd, We, Wf,
+//!   Wj, Wk, Wp) as analog sections, bilinear biquad cascades and exact FFT weighting;
+//! - [`iso2631`]: weighted rms, running rms/MTVV, VDV, crest factor, vibration total value;
+//! - [`en12299`]: mean comfort standard method N_MV;
+//! - [`stats`]: rms, percentiles, percentage reduction index PRI;
+//! - [`psd`]: Welch PSD;
+//! - [`indices`]: [`RideIndices::compute`] over a whole record;
+//! - [`monitor`]: [`RideMonitor`], the incremental form for live windows;
+//! - [`csv`]: [`ride_index_csv`] for `railcosim ride-index <file.csv>`;
+//! - [`report`]: `Display` tables and [`PriTable`].
+//!
+//! Units: accelerations \[m/s²\], frequencies \[Hz\], times \[s\]; Sperling's B(f) and 0.896 work on
+//! \[cm/s²\] internally (the factor 100 is applied by the library).
+//!
+//! # Example: a live monitor fed sample by sample
+//!
+//! ```
+//! use railcosim_ride::{MonitorConfig, RideMonitor};
+//!
+//! let fs = 1000.0;
+//! let mut mon = RideMonitor::new(fs, MonitorConfig { settle_s: 5.0, ..Default::default() })?;
+//! let mut published = Vec::new();
+//! for k in 0..15_000 {
+//!     let t = k as f64 / fs;
+//!     // 0.1 m/s² peak at 1 Hz vertical, nothing lateral.
+//!     let az = 0.1 * (2.0 * std::f64::consts::PI * t).sin();
+//!     mon.push(az, 0.0);
+//!     // Every 1 s over the last 5 s once settled.
+//!     if mon.is_ready() && (k + 1) % 1000 == 0 {
+//!         published.push(mon.window()?);
+//!     }
+//! }
+//! assert_eq!(published.len(), 6);
+//! let last = published.last().expect("six windows");
+//! // Spec §3.1: vertical ride comfort 0.1 m/s² at 1 Hz, filter form = 1.6100.
+//! assert!((last.sperling_vertical.ride_comfort - 1.6100).abs() < 1e-3);
+//! # Ok::<(), railcosim_ride::RideError>(())
+//! ```
+
+pub mod csv;
+pub mod en12299;
+mod error;
+pub mod filter;
+pub mod indices;
+pub mod iso2631;
+pub mod monitor;
+pub mod psd;
+pub mod report;
+pub mod sperling;
+pub mod stats;
+pub mod weighting;
+
+pub use csv::{ride_index_csv, ColumnSpec, CsvOptions, CsvReport};
+pub use en12299::{En12299Config, NmvResult};
+pub use error::RideError;
+pub use filter::Discretization;
+pub use indices::{RideConfig, RideIndices, SignalSet};
+pub use iso2631::{IsoConfig, WeightingMethod};
+pub use monitor::{MonitorConfig, RideMonitor, WindowIndices};
+pub use report::PriTable;
+pub use sperling::{Direction, SperlingConfig, SperlingIndex};
+pub use stats::{pri, PercentileMethod};
+pub use weighting::{WbVariant, Weighting};

@@ -73,7 +73,10 @@ mod tests {
 
     #[test]
     fn extremes_and_rms_match_spec() {
-        let p = HarmonicProfile { fade_in: 0.0, ..Default::default() };
+        let p = HarmonicProfile {
+            fade_in: 0.0,
+            ..Default::default()
+        };
         let n = 25_000;
         let (mut lo, mut hi, mut ss) = (f64::MAX, f64::MIN, 0.0);
         for i in 0..n {

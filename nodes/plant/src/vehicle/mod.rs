@@ -1,0 +1,23 @@
+//! The 23-DOF nonlinear passenger vehicle (vehicle-model.md §1-3): carbody and two bogies in
+//! lateral, bounce, roll, pitch and yaw, four wheelsets in lateral and yaw (their vertical
+//! and roll follow the rails), built element by element.
+//!
+//! - [`params`]: every parameter with the spec's §8 values and sources.
+//! - [`geometry`]: DOF layout and body-point kinematics (element Jacobians).
+//! - [`elements`]: the suspension element list.
+//! - [`wheel_rail`]: linear Kalker creep forces.
+//! - [`model`]: state, derivative, RK4 step, outputs and run guards.
+
+pub mod elements;
+pub mod geometry;
+pub mod model;
+pub mod params;
+pub mod wheel_rail;
+
+pub use elements::{DamperMode, Element, ElementKind};
+pub use geometry::{DOF_NAMES, NDOF, NINPUT, NSTATE};
+pub use model::{State, TrackInput, VehicleError, VehicleModel};
+pub use params::{
+    BodyInertia, Dampers, Geometry, Limits, Linear, PrimarySpring, SecondarySpring, SineLaw,
+    TanhLaw, VehicleParams, WheelRail as WheelRailParams,
+};

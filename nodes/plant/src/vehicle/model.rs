@@ -1,0 +1,517 @@
+//! The 23-DOF nonlinear vehicle: state, derivative, RK4 step, outputs and run guards.
+//!
+//! Newton-Euler about static equilibrium (spec §3, Option A). The mass matrix is diagonal
+//! (principal axes, no products of inertia), so q'' = M^-1 Q with the generalised force
+//! Q = -sum_e F_e J_e^T (suspension elements), plus the preload geometric stiffness
+//! (spec §3.6), plus the wheel-rail forces (spec §3.5). The four corner forces of the
+//! external (MR) damper add to the secondary vertical elements (tension positive: carbody
+//! -F, bogie +F).
+//!
+//! Cost per derivative: 42 elements (6 + 2 multiply-adds each for Delta and Delta', then a
+//! scatter of at most 6 terms), 4 wheel-rail rows, 23 divisions-as-multiplications; and
+//! exactly [`VehicleModel::transcendentals_per_derivative`] calls of exp/sin/tanh, one per
+//! nonlinear law (26 in `replaces` mode, 30 with the internal d_sz). Nothing else calls a
+//! transcendental function and nothing allocates.
+
+use super::elements::{build, DamperMode, Element, ElementList};
+use super::geometry::{
+    bogie_dof, bogie_x, corner, side_sign, state_name, wheelset_dof, MAX_TERMS, NDOF, NINPUT,
+    NSTATE, PHI_C, PSI_C, THETA_C, Y_C, Z_C,
+};
+use super::params::VehicleParams;
+use super::wheel_rail::WheelRail;
+use crate::rail_input::rail_at;
+use railcosim_msgs::{PlantState, TrackIrregularity, BOGIES, CORNERS, POINTS, WHEELSETS};
+
+/// Generalised-force scratch: the 23 DOFs, then one sink per unused element term slot.
+const GF_LEN: usize = NDOF + MAX_TERMS;
+
+/// State vector: q (23 DOF, [m] and [rad]) then q' ([m/s], [rad/s]), spec §1 order.
+pub type State = [f64; NSTATE];
+
+/// Errors of the vehicle model and its analyses.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VehicleError {
+    /// The run speed is below [`crate::vehicle::Limits::min_speed`].
+    #[error(
+        "speed {speed} m/s ({:.1} km/h) is below the vehicle model's minimum of {min} m/s ({:.1} km/h): \
+         the creep damping grows as 1/V and the model is not valid near standstill (spec §7.1); start at speed",
+        speed * 3.6, min * 3.6
+    )]
+    SpeedTooLow {
+        /// Requested speed [m/s].
+        speed: f64,
+        /// Minimum [m/s].
+        min: f64,
+    },
+    /// A state is not finite or beyond [`crate::vehicle::Limits::max_displacement`].
+    #[error("vehicle model diverged at t = {t:.4} s: {dof} = {value:e}")]
+    Diverged {
+        /// Name of the state (spec DOF name, `'` for a rate).
+        dof: String,
+        /// Time [s].
+        t: f64,
+        /// Its value.
+        value: f64,
+    },
+    /// A wheelset's lateral displacement relative to the track left the flange clearance.
+    #[error(
+        "vehicle model diverged at t = {t:.4} s: wheelset {wheelset} lateral y_w{wheelset} - y_t{wheelset} = {rel:.5} m \
+         is beyond the flange clearance of {clearance} m (the model has no flange contact; hunting above the critical speed?)"
+    )]
+    FlangeClearance {
+        /// Wheelset number, 1 = leading.
+        wheelset: usize,
+        /// Time [s].
+        t: f64,
+        /// y_w - y_t [m].
+        rel: f64,
+        /// The limit [m].
+        clearance: f64,
+    },
+    /// A parameter or option is unusable.
+    #[error("{0}")]
+    Invalid(String),
+    /// The eigen-analysis could not be completed.
+    #[error("eigen-analysis failed: {0}")]
+    Eigen(String),
+    /// No instability in the searched speed range.
+    #[error("no hunting instability found between {lo_kmh} and {hi_kmh} km/h (conicity {lambda}, kappa {kappa})")]
+    NoCriticalSpeed {
+        /// Lower end of the search [km/h].
+        lo_kmh: f64,
+        /// Upper end [km/h].
+        hi_kmh: f64,
+        /// Conicity.
+        lambda: f64,
+        /// Creep factor.
+        kappa: f64,
+    },
+}
+
+/// Track inputs at one instant (spec §3.2): per wheelset j, `u[3j]` = z_wj = (z_L + z_R)/2
+/// [m], `u[3j+1]` = phi_wj = (z_L - z_R)/(2a) [rad], `u[3j+2]` = y_tj [m]; `ud` their rates.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TrackInput {
+    /// Inputs.
+    pub u: [f64; NINPUT],
+    /// Their time derivatives.
+    pub ud: [f64; NINPUT],
+}
+
+impl TrackInput {
+    /// Inputs at fraction `tau` of the message's tick, for half contact distance `a` [m].
+    pub fn from_track(track: &TrackIrregularity, tau: f64, a: f64) -> Self {
+        let mut inp = TrackInput::default();
+        let inv2a = 0.5 / a;
+        for j in 0..WHEELSETS {
+            let r = rail_at(track, j, tau);
+            inp.u[3 * j] = 0.5 * (r.z_left + r.z_right);
+            inp.u[3 * j + 1] = (r.z_left - r.z_right) * inv2a;
+            inp.u[3 * j + 2] = r.y_align;
+            inp.ud[3 * j] = 0.5 * (r.dz_left + r.dz_right);
+            inp.ud[3 * j + 1] = (r.dz_left - r.dz_right) * inv2a;
+            inp.ud[3 * j + 2] = r.dy_align;
+        }
+        inp
+    }
+}
+
+/// One classical RK4 step of length `h` for x' = f(x, stage), where `stage` is 0 at the
+/// start, 1 at the midpoint (k2 and k3) and 2 at the end of the step (k4), so the caller
+/// can supply the input at each stage time.
+#[inline(always)]
+pub fn rk4<const N: usize>(
+    x: &mut [f64; N],
+    h: f64,
+    mut f: impl FnMut(&[f64; N], usize) -> [f64; N],
+) {
+    let k1 = f(x, 0);
+    let mut y = *x;
+    for i in 0..N {
+        y[i] = x[i] + 0.5 * h * k1[i];
+    }
+    let k2 = f(&y, 1);
+    for i in 0..N {
+        y[i] = x[i] + 0.5 * h * k2[i];
+    }
+    let k3 = f(&y, 1);
+    for i in 0..N {
+        y[i] = x[i] + h * k3[i];
+    }
+    let k4 = f(&y, 2);
+    for i in 0..N {
+        x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+}
+
+/// The 23-DOF vehicle with its state.
+///
+/// ```
+/// use railcosim_plant::vehicle::{DamperMode, VehicleModel, VehicleParams};
+/// use railcosim_msgs::TrackIrregularity;
+/// let v = 300.0 / 3.6;
+/// let mut model = VehicleModel::new(&VehicleParams::default(), v, DamperMode::Internal).unwrap();
+/// model.x[1] = 0.01; // carbody 10 mm up
+/// let track = TrackIrregularity { dt: 1e-3, speed: v, ..Default::default() }; // level track
+/// let n = 3000;
+/// for k in 0..n {
+///     model.step(1e-3, 1, &[0.0; 4], Some(&track));
+///     model.check(k as f64 * 1e-3, &model.input_at(Some(&track), 1.0)).unwrap();
+/// }
+/// assert!(model.x[1].abs() < 0.003); // bounce, zeta = 0.07: decays to < 30 % in 3 s
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleModel {
+    /// State (q, q'), from static equilibrium.
+    pub x: State,
+    params: VehicleParams,
+    speed: f64,
+    mode: DamperMode,
+    list: ElementList,
+    /// Per element: index into the 5-slot external force array (4 = none, always 0).
+    ext: Vec<usize>,
+    /// Per element: where each of its [`MAX_TERMS`] generalised-force terms goes; unused
+    /// slots go to distinct scratch entries past NDOF, so the scatter has no
+    /// read-after-write chain through one padded entry.
+    sink: Vec<[usize; MAX_TERMS]>,
+    wr: WheelRail,
+    mass: [f64; NDOF],
+    inv_m: [f64; NDOF],
+    preload: [(usize, f64); 6],
+}
+
+impl VehicleModel {
+    /// The vehicle at rest in static equilibrium, at speed `speed` [m/s].
+    pub fn new(params: &VehicleParams, speed: f64, mode: DamperMode) -> Result<Self, VehicleError> {
+        params.validate().map_err(VehicleError::Invalid)?;
+        let min = params.limits.min_speed;
+        if !(speed.is_finite() && speed >= min) {
+            return Err(VehicleError::SpeedTooLow { speed, min });
+        }
+        let list = build(params, mode);
+        let sink = list
+            .elements
+            .iter()
+            .map(|e| {
+                let mut s: [usize; MAX_TERMS] = core::array::from_fn(|k| NDOF + k);
+                for (k, (i, _)) in e.row.dof_terms().enumerate() {
+                    s[k] = i;
+                }
+                s
+            })
+            .collect();
+        let ext = list
+            .elements
+            .iter()
+            .map(|e| e.corner.filter(|_| mode.uses_external()).unwrap_or(CORNERS))
+            .collect();
+        let (c, b, w) = (&params.carbody, &params.bogie, &params.wheelset);
+        let mut mass = [0.0; NDOF];
+        mass[..5].copy_from_slice(&[c.m, c.m, c.ix, c.iy, c.iz]);
+        for i in 0..BOGIES {
+            mass[bogie_dof(i)..bogie_dof(i) + 5].copy_from_slice(&[b.m, b.m, b.ix, b.iy, b.iz]);
+        }
+        for j in 0..WHEELSETS {
+            mass[wheelset_dof(j)..wheelset_dof(j) + 2].copy_from_slice(&[w.m, w.iz]);
+        }
+        let mut inv_m = [0.0; NDOF];
+        for i in 0..NDOF {
+            inv_m[i] = 1.0 / mass[i];
+        }
+        let kc = c.m * params.g * params.geometry.h_cs;
+        let kb = params.bogie_preload_stiffness();
+        let (b1, b2) = (bogie_dof(0), bogie_dof(1));
+        let preload = [
+            (PHI_C, kc),
+            (THETA_C, kc),
+            (b1 + 2, kb),
+            (b1 + 3, kb),
+            (b2 + 2, kb),
+            (b2 + 3, kb),
+        ];
+        Ok(Self {
+            x: [0.0; NSTATE],
+            params: *params,
+            speed,
+            mode,
+            list,
+            ext,
+            sink,
+            wr: WheelRail::new(params, speed),
+            mass,
+            inv_m,
+            preload,
+        })
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &VehicleParams {
+        &self.params
+    }
+    /// Speed V [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+    /// Damper mode.
+    pub fn mode(&self) -> DamperMode {
+        self.mode
+    }
+    /// The suspension elements.
+    pub fn elements(&self) -> &[Element] {
+        &self.list.elements
+    }
+    /// Element index of each corner's secondary vertical element.
+    pub fn corner_elements(&self) -> [usize; CORNERS] {
+        self.list.corner_element
+    }
+    /// Wheel-rail coefficient rows at this speed.
+    pub fn wheel_rail(&self) -> &WheelRail {
+        &self.wr
+    }
+    /// Diagonal mass matrix [kg] / [kg m^2].
+    pub fn mass(&self) -> &[f64; NDOF] {
+        &self.mass
+    }
+    /// Preload geometric stiffness terms (DOF, k [N m/rad]); positive = destabilising.
+    pub fn preload(&self) -> &[(usize, f64); 6] {
+        &self.preload
+    }
+
+    /// Calls of exp/sin/tanh per derivative evaluation (one per nonlinear law).
+    pub fn transcendentals_per_derivative(&self) -> usize {
+        self.list
+            .elements
+            .iter()
+            .map(Element::transcendentals)
+            .sum()
+    }
+
+    /// Calls of exp/sin/tanh per tick with `substeps` RK4 sub-steps, outputs included
+    /// (the outputs evaluate only the carbody-attached elements).
+    pub fn transcendentals_per_tick(&self, substeps: u32) -> usize {
+        let out: usize = self.list.elements[..self.list.n_carbody]
+            .iter()
+            .map(Element::transcendentals)
+            .sum();
+        4 * substeps as usize * self.transcendentals_per_derivative() + out
+    }
+
+    /// Adds the generalised forces of `elements` to `gf`.
+    #[inline(always)]
+    fn element_forces(
+        &self,
+        range: core::ops::Range<usize>,
+        x: &State,
+        inp: &TrackInput,
+        fx: &[f64; CORNERS + 1],
+        gf: &mut [f64; GF_LEN],
+    ) {
+        let (q, qd) = x.split_at(NDOF);
+        let els = &self.list.elements[range.clone()];
+        for ((el, &ext), sink) in els
+            .iter()
+            .zip(&self.ext[range.clone()])
+            .zip(&self.sink[range])
+        {
+            let (d, dd) = el.row.eval2(q, qd, &inp.u, &inp.ud);
+            let f = el.spring.force(d) + el.damper.force(dd) + fx[ext];
+            for k in 0..MAX_TERMS {
+                gf[sink[k]] -= f * el.row.c[k];
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn ext_forces(&self, f_ext: &[f64; CORNERS]) -> [f64; CORNERS + 1] {
+        [f_ext[0], f_ext[1], f_ext[2], f_ext[3], 0.0]
+    }
+
+    /// Time derivative of state `x` with track input `inp` and external corner forces
+    /// `f_ext` [N] (tension positive; ignored in `internal` mode).
+    #[inline]
+    pub fn deriv(&self, x: &State, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> State {
+        let fx = self.ext_forces(f_ext);
+        let mut gf = [0.0; GF_LEN];
+        self.element_forces(0..self.list.elements.len(), x, inp, &fx, &mut gf);
+        let (q, qd) = x.split_at(NDOF);
+        for &(i, k) in &self.preload {
+            gf[i] += k * q[i];
+        }
+        for j in 0..WHEELSETS {
+            let w = wheelset_dof(j);
+            let terms = [
+                q[w],
+                q[w + 1],
+                qd[w],
+                qd[w + 1],
+                inp.u[3 * j + 2],
+                inp.u[3 * j + 1],
+                inp.ud[3 * j + 1],
+            ];
+            let (fy, mz) = self.wr.forces(&terms);
+            gf[w] += fy;
+            gf[w + 1] += mz;
+        }
+        let mut out = [0.0; NSTATE];
+        out[..NDOF].copy_from_slice(qd);
+        for i in 0..NDOF {
+            out[NDOF + i] = gf[i] * self.inv_m[i];
+        }
+        out
+    }
+
+    /// Carbody accelerations (y'', z'', phi'', theta'', psi'') from the carbody-attached
+    /// elements only.
+    #[inline]
+    pub fn carbody_acc(&self, x: &State, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> [f64; 5] {
+        let fx = self.ext_forces(f_ext);
+        let mut gf = [0.0; GF_LEN];
+        self.element_forces(0..self.list.n_carbody, x, inp, &fx, &mut gf);
+        for &(i, k) in &self.preload[..2] {
+            gf[i] += k * x[i];
+        }
+        [Y_C, Z_C, PHI_C, THETA_C, PSI_C].map(|i| gf[i] * self.inv_m[i])
+    }
+
+    /// Track input at `tau` of the tick: the message's, or level track without one.
+    #[inline]
+    pub fn input_at(&self, track: Option<&TrackIrregularity>, tau: f64) -> TrackInput {
+        track.map_or_else(TrackInput::default, |t| {
+            TrackInput::from_track(t, tau, self.params.geometry.a)
+        })
+    }
+
+    /// Advances by `dt` [s] in `substeps` RK4 steps (at least 1), the corner forces
+    /// `f_ext` [N] held, the rail input from `rail(tau)` for tau in [0, 1] of the tick.
+    #[inline]
+    pub fn step_with(
+        &mut self,
+        dt: f64,
+        substeps: u32,
+        f_ext: &[f64; CORNERS],
+        rail: impl Fn(f64) -> TrackInput,
+    ) {
+        let n = substeps.max(1);
+        let h = dt / f64::from(n);
+        for s in 0..n {
+            let taus = [
+                f64::from(s) / f64::from(n),
+                (f64::from(s) + 0.5) / f64::from(n),
+                f64::from(s + 1) / f64::from(n),
+            ];
+            let inputs = taus.map(&rail);
+            let mut x = self.x;
+            rk4(&mut x, h, |y, stage| self.deriv(y, &inputs[stage], f_ext));
+            self.x = x;
+        }
+    }
+
+    /// [`Self::step_with`] with the rail from a track message (level track if `None`),
+    /// exact at the message's stage samples and Hermite in between
+    /// ([`crate::rail_input::rail_at`]).
+    #[inline]
+    pub fn step(
+        &mut self,
+        dt: f64,
+        substeps: u32,
+        f_ext: &[f64; CORNERS],
+        track: Option<&TrackIrregularity>,
+    ) {
+        let a = self.params.geometry.a;
+        self.step_with(dt, substeps, f_ext, |tau| {
+            track.map_or_else(TrackInput::default, |t| TrackInput::from_track(t, tau, a))
+        });
+    }
+
+    /// Run guards at time `t` [s] with the track input `inp` at that time: every state
+    /// finite, every body displacement within `limits.max_displacement`, every wheelset
+    /// within `limits.flange_clearance` of the track centre-line.
+    pub fn check(&self, t: f64, inp: &TrackInput) -> Result<(), VehicleError> {
+        let lim = &self.params.limits;
+        for (k, &v) in self.x.iter().enumerate() {
+            if !v.is_finite() || (k < NDOF && v.abs() > lim.max_displacement) {
+                return Err(VehicleError::Diverged {
+                    dof: state_name(k),
+                    t,
+                    value: v,
+                });
+            }
+        }
+        for j in 0..WHEELSETS {
+            let rel = self.x[wheelset_dof(j)] - inp.u[3 * j + 2];
+            if rel.abs() > lim.flange_clearance {
+                return Err(VehicleError::FlangeClearance {
+                    wheelset: j + 1,
+                    t,
+                    rel,
+                    clearance: lim.flange_clearance,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Outputs at time `t` [s] (see [`PlantState`]): carbody accelerations and
+    /// displacements at the CG (x = 0) and above each bogie (x = +-L), lateral ones at floor
+    /// level `geometry.h_floor` (dy = y_c + x psi_c + (h_c - h_floor) phi_c from spec §1's
+    /// dy = y + x_p psi - z_p phi with z_p = h_floor - h_c); corner strokes and rates, the
+    /// carbody's absolute vertical motion above each corner and the bogie's at each corner.
+    pub fn outputs(&self, t: f64, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> PlantState {
+        let g = &self.params.geometry;
+        let acc = self.carbody_acc(&self.x, inp, f_ext);
+        let (q, qd) = self.x.split_at(NDOF);
+        let arm = g.h_c() - g.h_floor;
+        let px: [f64; POINTS] = [0.0, g.l, -g.l];
+        let mut s = PlantState {
+            t,
+            ..Default::default()
+        };
+        for (p, &x) in px.iter().enumerate() {
+            s.acc_vertical[p] = acc[1] - x * acc[3];
+            s.acc_lateral[p] = acc[0] + x * acc[4] + arm * acc[2];
+            s.disp_vertical[p] = q[Z_C] - x * q[THETA_C];
+            s.disp_lateral[p] = q[Y_C] + x * q[PSI_C] + arm * q[PHI_C];
+        }
+        for i in 0..BOGIES {
+            let xi = bogie_x(i, g.l);
+            let b = bogie_dof(i);
+            for side in 0..2 {
+                let c = corner(i, side);
+                let y = side_sign(side) * g.b_s;
+                let row = &self.list.elements[self.list.corner_element[c]].row;
+                s.stroke[c] = row.eval(q, &inp.u);
+                s.stroke_rate[c] = row.eval(qd, &inp.ud);
+                s.body_disp[c] = q[Z_C] - xi * q[THETA_C] + y * q[PHI_C];
+                s.body_velocity[c] = qd[Z_C] - xi * qd[THETA_C] + y * qd[PHI_C];
+                s.body_acc[c] = acc[1] - xi * acc[3] + y * acc[2];
+                s.bogie_velocity[c] = qd[b + 1] + y * qd[b + 2];
+            }
+        }
+        s
+    }
+
+    /// Mechanical energy [J]: kinetic, the suspension elements' stored energy, the preload
+    /// geometric terms (-k q^2/2) and the gravitational stiffness of the wheel-rail contact
+    /// (K_gy y_r^2/2 + K_gpsi psi_w^2/2). Creep forces are not conservative, so only the
+    /// vertical-plane motion has a non-increasing energy in free response.
+    pub fn energy(&self, inp: &TrackInput) -> f64 {
+        let (q, qd) = self.x.split_at(NDOF);
+        let mut e: f64 = self.mass.iter().zip(qd).map(|(m, v)| 0.5 * m * v * v).sum();
+        for el in &self.list.elements {
+            e += el.spring.energy(el.row.eval(q, &inp.u));
+        }
+        for &(i, k) in &self.preload {
+            e -= 0.5 * k * q[i] * q[i];
+        }
+        let w = self.params.axle_load();
+        let lam = self.params.wheel_rail.lambda;
+        let a = self.params.geometry.a;
+        for j in 0..WHEELSETS {
+            let yr = q[wheelset_dof(j)] - inp.u[3 * j + 2];
+            let psi = q[wheelset_dof(j) + 1];
+            e += 0.5 * (w * lam / a) * yr * yr - 0.5 * (w * a * lam) * psi * psi;
+        }
+        e
+    }
+}

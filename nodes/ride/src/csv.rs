@@ -1,0 +1,535 @@
+//! Reading an acceleration CSV and computing its ride indices.
+//!
+//! # File format
+//!
+//! - One header row of column names, then one row per sample. Blank lines and lines starting with
+//!   `#` are skipped (before and after the header). A leading UTF-8 BOM is ignored.
+//! - Delimiter detected from the header: `,` if present, else `;`, else tab, else runs of
+//!   whitespace. Fields may be wrapped in double quotes; quoted delimiters are not supported.
+//! - Every data row must have as many fields as the header. Only the selected columns are parsed;
+//!   their fields must be finite numbers.
+//! - Accelerations in \[m/s²\], displacements in \[m\], time in \[s\].
+//!
+//! # Sample rate
+//!
+//! If `fs` is given it is used and the time column is ignored. Otherwise it is derived from the
+//! time column as (n − 1)/(t_last − t_first); every step must then be within `time_tolerance`
+//! (default 1 %) of that mean step, else [`RideError::NonUniformTime`] names the line.
+//!
+//! # Column selection (`--columns`)
+//!
+//! A comma-separated list of items, each `ROLE=NAME` or a bare `NAME`:
+//!
+//! ```text
+//! vertical=az_cg,lateral=ay_cg            keyed
+//! az_cg,ay_cg,ax_cg                       bare: vertical, lateral, longitudinal in that order
+//! az_cg,ay_cg,time=t_s,vertical_disp=z_cg mixed: bare names fill the free positional roles
+//! ```
+//!
+//! Roles (case-insensitive, with aliases): `vertical`|`z`, `lateral`|`y`, `longitudinal`|`x`,
+//! `time`|`t`, `vertical_disp`|`zd`, `lateral_disp`|`yd`. Names match the header exactly, or
+//! case-insensitively if that is unique. Column names containing `,` or `=` cannot be selected.
+//!
+//! Without a selection, columns are found by name (case-insensitive, a unit suffix such as
+//! `\[m/s^2\]` or `(s)` ignored): time `t`, `time`, `time_s`, `t_s`, `time_sec`; vertical `az`,
+//! `a_z`, `acc_z`, `accz` or a name starting with `az_`, `a_z_`, `acc_z_`, or containing
+//! `vert`; lateral and longitudinal likewise with `y`/`lat` and `x`/`long`. Names containing
+//! `disp` are never auto-selected. Vertical and lateral are required.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::indices::{RideConfig, RideIndices, SignalSet};
+use crate::RideError;
+
+/// Which column plays which role; `None` = not selected (auto-detect for the required ones).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ColumnSpec {
+    /// Time column \[s\].
+    pub time: Option<String>,
+    /// Vertical acceleration \[m/s²\].
+    pub vertical: Option<String>,
+    /// Lateral acceleration \[m/s²\].
+    pub lateral: Option<String>,
+    /// Longitudinal acceleration \[m/s²\].
+    pub longitudinal: Option<String>,
+    /// Vertical displacement \[m\].
+    pub vertical_disp: Option<String>,
+    /// Lateral displacement \[m\].
+    pub lateral_disp: Option<String>,
+}
+
+impl ColumnSpec {
+    /// Parse the `--columns` syntax described in the module documentation.
+    pub fn parse(spec: &str) -> Result<Self, RideError> {
+        let err = |reason: String| RideError::ColumnSpec {
+            spec: spec.to_string(),
+            reason,
+        };
+        let mut out = ColumnSpec::default();
+        let mut bare = Vec::new();
+        for item in spec.split(',') {
+            let item = item.trim();
+            if item.is_empty() {
+                return Err(err("empty item".into()));
+            }
+            match item.split_once('=') {
+                Some((role, name)) => {
+                    let (role, name) = (role.trim(), name.trim());
+                    if name.is_empty() {
+                        return Err(err(format!("no column name after '{role}='")));
+                    }
+                    if name.contains('=') {
+                        return Err(err(format!("'{item}' has more than one '='")));
+                    }
+                    let slot = match role.to_ascii_lowercase().as_str() {
+                        "vertical" | "z" => &mut out.vertical,
+                        "lateral" | "y" => &mut out.lateral,
+                        "longitudinal" | "x" => &mut out.longitudinal,
+                        "time" | "t" => &mut out.time,
+                        "vertical_disp" | "zd" => &mut out.vertical_disp,
+                        "lateral_disp" | "yd" => &mut out.lateral_disp,
+                        _ => {
+                            return Err(err(format!(
+                                "unknown role '{role}' (use vertical, lateral, longitudinal, time, \
+                                 vertical_disp, lateral_disp)"
+                            )))
+                        }
+                    };
+                    if slot.is_some() {
+                        return Err(err(format!("role '{role}' given twice")));
+                    }
+                    *slot = Some(name.to_string());
+                }
+                None => bare.push(item.to_string()),
+            }
+        }
+        for name in bare {
+            let slot = [&mut out.vertical, &mut out.lateral, &mut out.longitudinal]
+                .into_iter()
+                .find(|s| s.is_none())
+                .ok_or_else(|| {
+                    err(format!(
+                    "bare name '{name}' but vertical, lateral and longitudinal are all assigned"
+                ))
+                })?;
+            *slot = Some(name);
+        }
+        Ok(out)
+    }
+}
+
+impl FromStr for ColumnSpec {
+    type Err = RideError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        ColumnSpec::parse(s)
+    }
+}
+
+/// Options of [`ride_index_csv`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CsvOptions {
+    /// Sample rate \[Hz\]; `None` = derive from the time column.
+    pub fs: Option<f64>,
+    /// Column selection.
+    pub columns: ColumnSpec,
+    /// Settling time discarded \[s\]; default 5 s (spec §2.5). Set 0 for records already trimmed.
+    pub settle_s: f64,
+    /// Allowed relative deviation of each time step from the mean step; default 0.01 (1 %).
+    pub time_tolerance: f64,
+    /// Index settings.
+    pub config: RideConfig,
+}
+
+impl Default for CsvOptions {
+    fn default() -> Self {
+        CsvOptions {
+            fs: None,
+            columns: ColumnSpec::default(),
+            settle_s: 5.0,
+            time_tolerance: 0.01,
+            config: RideConfig::default(),
+        }
+    }
+}
+
+/// Where the sample rate came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FsSource {
+    /// Given by the caller (`--fs`).
+    Given,
+    /// Derived from the time column.
+    TimeColumn,
+}
+
+/// The columns actually used.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ResolvedColumns {
+    /// Time column, if any was used.
+    pub time: Option<String>,
+    /// Vertical acceleration.
+    pub vertical: String,
+    /// Lateral acceleration.
+    pub lateral: String,
+    /// Longitudinal acceleration.
+    pub longitudinal: Option<String>,
+    /// Vertical displacement.
+    pub vertical_disp: Option<String>,
+    /// Lateral displacement.
+    pub lateral_disp: Option<String>,
+}
+
+/// Signals read from a CSV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvData {
+    /// The columns used.
+    pub columns: ResolvedColumns,
+    /// Sample rate \[Hz\].
+    pub fs_hz: f64,
+    /// Its source.
+    pub fs_source: FsSource,
+    /// Vertical acceleration \[m/s²\].
+    pub vertical: Vec<f64>,
+    /// Lateral acceleration \[m/s²\].
+    pub lateral: Vec<f64>,
+    /// Longitudinal acceleration \[m/s²\].
+    pub longitudinal: Option<Vec<f64>>,
+    /// Vertical displacement \[m\].
+    pub vertical_disp: Option<Vec<f64>>,
+    /// Lateral displacement \[m\].
+    pub lateral_disp: Option<Vec<f64>>,
+}
+
+/// Result of [`ride_index_csv`]: `Display` prints a human table, `Serialize` gives the JSON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CsvReport {
+    /// The file read.
+    pub file: String,
+    /// Data rows read.
+    pub data_rows: usize,
+    /// Sample rate \[Hz\].
+    pub fs_hz: f64,
+    /// Source of the sample rate.
+    pub fs_source: FsSource,
+    /// Columns used.
+    pub columns: ResolvedColumns,
+    /// The indices.
+    pub indices: RideIndices,
+}
+
+const TIME_NAMES: [&str; 5] = ["t", "time", "time_s", "t_s", "time_sec"];
+
+fn normalize(name: &str) -> String {
+    let mut s = name.trim().to_ascii_lowercase();
+    for (open, close) in [('[', ']'), ('(', ')')] {
+        if let (Some(a), true) = (s.find(open), s.ends_with(close)) {
+            s.truncate(a);
+        }
+    }
+    s.trim().replace([' ', '-'], "_")
+}
+
+fn auto_axis(n: &str, axis: char, word: &str) -> bool {
+    if n.contains("disp") {
+        return false;
+    }
+    let forms = [
+        format!("a{axis}"),
+        format!("a_{axis}"),
+        format!("acc_{axis}"),
+        format!("acc{axis}"),
+    ];
+    forms
+        .iter()
+        .any(|f| n == f || n.starts_with(&format!("{f}_")))
+        || n.contains(word)
+}
+
+fn split_fields<'a>(line: &'a str, delim: Option<char>) -> Vec<&'a str> {
+    let strip = |f: &'a str| {
+        let f = f.trim();
+        f.strip_prefix('"')
+            .and_then(|g| g.strip_suffix('"'))
+            .unwrap_or(f)
+            .trim()
+    };
+    match delim {
+        Some(d) => line.split(d).map(strip).collect(),
+        None => line.split_whitespace().map(strip).collect(),
+    }
+}
+
+struct Header {
+    names: Vec<String>,
+}
+
+impl Header {
+    fn find(&self, wanted: &str) -> Result<usize, RideError> {
+        if let Some(i) = self.names.iter().position(|n| n == wanted) {
+            return Ok(i);
+        }
+        let ci: Vec<usize> = (0..self.names.len())
+            .filter(|&i| self.names[i].eq_ignore_ascii_case(wanted))
+            .collect();
+        if ci.len() == 1 {
+            return Ok(ci[0]);
+        }
+        Err(RideError::MissingColumn {
+            column: wanted.to_string(),
+            available: self.names.clone(),
+        })
+    }
+
+    fn auto(
+        &self,
+        role: &'static str,
+        pred: impl Fn(&str) -> bool,
+        exclude: &[usize],
+    ) -> Result<Option<usize>, RideError> {
+        let c: Vec<usize> = (0..self.names.len())
+            .filter(|i| !exclude.contains(i) && pred(&normalize(&self.names[*i])))
+            .collect();
+        match c.len() {
+            0 => Ok(None),
+            1 => Ok(Some(c[0])),
+            _ => Err(RideError::AmbiguousColumn {
+                role,
+                candidates: c.iter().map(|&i| self.names[i].clone()).collect(),
+            }),
+        }
+    }
+}
+
+/// Read the signals of an acceleration CSV (see the module documentation).
+pub fn read_acceleration_csv(
+    path: impl AsRef<Path>,
+    columns: &ColumnSpec,
+    fs: Option<f64>,
+    time_tolerance: f64,
+) -> Result<CsvData, RideError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => RideError::FileNotFound {
+            path: path.to_path_buf(),
+        },
+        _ => RideError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        },
+    })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header_line) = lines.next().ok_or_else(|| RideError::EmptyFile {
+        path: PathBuf::from(path),
+    })?;
+    let delim = [',', ';', '\t']
+        .into_iter()
+        .find(|d| header_line.contains(*d));
+    let header = Header {
+        names: split_fields(header_line, delim)
+            .into_iter()
+            .map(str::to_string)
+            .collect(),
+    };
+
+    // Explicit selections first, so auto-detection never takes a column claimed for another role.
+    let explicit = |spec: &Option<String>| spec.as_deref().map(|n| header.find(n)).transpose();
+    let ex_time = if fs.is_some() {
+        None
+    } else {
+        explicit(&columns.time)?
+    };
+    let ex_v = explicit(&columns.vertical)?;
+    let ex_l = explicit(&columns.lateral)?;
+    let ex_x = explicit(&columns.longitudinal)?;
+    let vertical_disp = explicit(&columns.vertical_disp)?;
+    let lateral_disp = explicit(&columns.lateral_disp)?;
+    let mut claimed: Vec<usize> = [ex_time, ex_v, ex_l, ex_x, vertical_disp, lateral_disp]
+        .into_iter()
+        .flatten()
+        .collect();
+    let mut auto = |found: Option<usize>,
+                    role: &'static str,
+                    pred: &dyn Fn(&str) -> bool|
+     -> Result<Option<usize>, RideError> {
+        let r = match found {
+            Some(i) => Some(i),
+            None => header.auto(role, pred, &claimed)?,
+        };
+        claimed.extend(r);
+        Ok(r)
+    };
+    let vertical = auto(ex_v, "vertical", &|n| auto_axis(n, 'z', "vert"))?.ok_or_else(|| {
+        RideError::UnresolvedColumn {
+            role: "vertical",
+            available: header.names.clone(),
+        }
+    })?;
+    let lateral = auto(ex_l, "lateral", &|n| auto_axis(n, 'y', "lat"))?.ok_or_else(|| {
+        RideError::UnresolvedColumn {
+            role: "lateral",
+            available: header.names.clone(),
+        }
+    })?;
+    let longitudinal = auto(ex_x, "longitudinal", &|n| auto_axis(n, 'x', "long"))?;
+    let time = match fs {
+        Some(_) => None,
+        None => Some(
+            auto(ex_time, "time", &|n| TIME_NAMES.contains(&n))?.ok_or_else(|| {
+                RideError::NoTimeColumn {
+                    available: header.names.clone(),
+                }
+            })?,
+        ),
+    };
+
+    let mut wanted: Vec<usize> = [
+        Some(vertical),
+        Some(lateral),
+        longitudinal,
+        vertical_disp,
+        lateral_disp,
+        time,
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    wanted.sort_unstable();
+    wanted.dedup();
+    let mut data: Vec<Vec<f64>> = vec![Vec::new(); header.names.len()];
+    let mut line_numbers = Vec::new();
+    for (line_no, line) in lines {
+        let fields = split_fields(line, delim);
+        if fields.len() != header.names.len() {
+            return Err(RideError::RaggedRow {
+                line: line_no,
+                expected: header.names.len(),
+                found: fields.len(),
+            });
+        }
+        for &c in &wanted {
+            let v: f64 = fields[c]
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| RideError::NonNumeric {
+                    line: line_no,
+                    column: header.names[c].clone(),
+                    value: fields[c].to_string(),
+                })?;
+            data[c].push(v);
+        }
+        line_numbers.push(line_no);
+    }
+
+    let (fs_hz, fs_source) = match (fs, time) {
+        (Some(f), _) => {
+            crate::filter::check_fs(f)?;
+            (f, FsSource::Given)
+        }
+        (None, Some(tc)) => (
+            fs_from_time(&data[tc], &line_numbers, time_tolerance)?,
+            FsSource::TimeColumn,
+        ),
+        (None, None) => {
+            return Err(RideError::NoTimeColumn {
+                available: header.names.clone(),
+            })
+        }
+    };
+
+    let name = |i: usize| header.names[i].clone();
+    let columns = ResolvedColumns {
+        time: time.map(name),
+        vertical: name(vertical),
+        lateral: name(lateral),
+        longitudinal: longitudinal.map(name),
+        vertical_disp: vertical_disp.map(name),
+        lateral_disp: lateral_disp.map(name),
+    };
+    let take = |i: usize| data[i].clone();
+    Ok(CsvData {
+        columns,
+        fs_hz,
+        fs_source,
+        vertical: take(vertical),
+        lateral: take(lateral),
+        longitudinal: longitudinal.map(take),
+        vertical_disp: vertical_disp.map(take),
+        lateral_disp: lateral_disp.map(take),
+    })
+}
+
+fn fs_from_time(t: &[f64], lines: &[usize], tol: f64) -> Result<f64, RideError> {
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(RideError::InvalidParameter {
+            name: "time tolerance",
+            value: tol,
+            reason: "must be finite and > 0",
+        });
+    }
+    let n = t.len();
+    if n < 2 {
+        return Err(RideError::TooFewSamples {
+            got: n,
+            need: 2,
+            reason: "deriving the sample rate from the time column".into(),
+        });
+    }
+    let nominal = (t[n - 1] - t[0]) / (n - 1) as f64;
+    // Non-increasing steps first: they are the most likely mistake (unsorted or repeated rows).
+    let first_bad = (1..n).find(|&i| t[i] - t[i - 1] <= 0.0);
+    let steps = first_bad.into_iter().chain(1..n);
+    for i in steps {
+        let dt = t[i] - t[i - 1];
+        if nominal <= 0.0 || (dt - nominal).abs() > tol * nominal {
+            return Err(RideError::NonUniformTime {
+                line: lines[i],
+                dt_s: dt,
+                nominal_s: nominal,
+                tolerance_pct: 100.0 * tol,
+            });
+        }
+    }
+    Ok(1.0 / nominal)
+}
+
+/// Read an acceleration CSV and compute every ride index (see the module documentation).
+///
+/// The CLI maps `railcosim ride-index <file.csv> \[--fs <Hz>\] \[--columns <SPEC>\] \[--json\]` onto
+/// this: `--columns` through [`ColumnSpec::parse`], `--json` by serialising the [`CsvReport`],
+/// otherwise by printing it.
+pub fn ride_index_csv(path: impl AsRef<Path>, opts: &CsvOptions) -> Result<CsvReport, RideError> {
+    let path = path.as_ref();
+    let d = read_acceleration_csv(path, &opts.columns, opts.fs, opts.time_tolerance)?;
+    let mut set = SignalSet::new(&d.vertical, &d.lateral, d.fs_hz, opts.settle_s)
+        .with_displacements(d.vertical_disp.as_deref(), d.lateral_disp.as_deref());
+    if let Some(x) = &d.longitudinal {
+        set = set.with_longitudinal(x);
+    }
+    let indices = RideIndices::compute(&set, &opts.config)?;
+    Ok(CsvReport {
+        file: path.display().to_string(),
+        data_rows: d.vertical.len(),
+        fs_hz: d.fs_hz,
+        fs_source: d.fs_source,
+        columns: d.columns,
+        indices,
+    })
+}
+
+impl fmt::Display for FsSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FsSource::Given => "given",
+            FsSource::TimeColumn => "from the time column",
+        })
+    }
+}

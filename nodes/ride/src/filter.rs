@@ -1,0 +1,311 @@
+//! Analog rational filters, their bilinear discretisation into second-order sections, and exact
+//! frequency-domain weighting via the FFT.
+//!
+//! Design choice (spec `ride-indices.md` §2.5): the time-domain path is a cascade of biquads, one
+//! per analog stage, each converted with the bilinear transform s = c·(1 − z⁻¹)/(1 + z⁻¹) and run
+//! in transposed direct form II. By default c = 2·fs (no prewarping): at fs = 1 kHz this keeps the
+//! magnitude within 1e-4 of the analog weighting up to 8 Hz and within 0.4 % up to 30 Hz (measured
+//! by [`max_relative_error`] in the tests). Prewarping at one frequency is available through
+//! [`Discretization::Prewarped`]; it moves the exact point up in frequency but costs accuracy
+//! below it. The stages are never multiplied into one high-order polynomial (ill-conditioned as
+//! fs grows, spec §2.5). [`weight_fft`] is the warping-free alternative for offline records.
+
+use rustfft::num_complex::Complex64;
+use rustfft::FftPlanner;
+use serde::{Deserialize, Serialize};
+
+use crate::RideError;
+
+/// One analog section (b2·s² + b1·s + b0)/(a2·s² + a1·s + a0), s in \[rad/s\].
+///
+/// Coefficients are stored in descending powers of s: `num = \[b2, b1, b0\]`, `den = \[a2, a1, a0\]`.
+/// A first-order section has `b2 = a2 = 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AnalogSection {
+    /// Numerator `\[b2, b1, b0\]`.
+    pub num: [f64; 3],
+    /// Denominator `\[a2, a1, a0\]`.
+    pub den: [f64; 3],
+}
+
+fn poly2(c: &[f64; 3], s: Complex64) -> Complex64 {
+    (s * c[0] + c[1]) * s + c[2]
+}
+
+impl AnalogSection {
+    /// Complex response at frequency `f_hz` \[Hz\] (s = j·2π·f).
+    pub fn response(&self, f_hz: f64) -> Complex64 {
+        let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f_hz);
+        poly2(&self.num, s) / poly2(&self.den, s)
+    }
+}
+
+/// An analog filter `gain · Π sections`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AnalogFilter {
+    /// Overall gain (the K of ISO 8041), applied to the first digital section.
+    pub gain: f64,
+    /// The cascade of sections.
+    pub sections: Vec<AnalogSection>,
+}
+
+impl AnalogFilter {
+    /// Complex response at `f_hz` \[Hz\]; negative frequencies give the complex conjugate.
+    pub fn response(&self, f_hz: f64) -> Complex64 {
+        self.sections
+            .iter()
+            .fold(Complex64::new(self.gain, 0.0), |acc, s| {
+                acc * s.response(f_hz)
+            })
+    }
+
+    /// Magnitude |H(j·2π·f)| at `f_hz` \[Hz\].
+    pub fn magnitude(&self, f_hz: f64) -> f64 {
+        self.response(f_hz).norm()
+    }
+
+    /// Discretise at sample rate `fs` \[Hz\] into a biquad cascade.
+    pub fn discretize(&self, fs: f64, method: Discretization) -> Result<DigitalFilter, RideError> {
+        check_fs(fs)?;
+        let c = method.bilinear_constant(fs)?;
+        let mut sections = Vec::with_capacity(self.sections.len().max(1));
+        for (i, s) in self.sections.iter().enumerate() {
+            let gain = if i == 0 { self.gain } else { 1.0 };
+            sections.push(Biquad::from_analog(s, c, gain)?);
+        }
+        if sections.is_empty() {
+            // A pure gain: one pass-through section carrying it.
+            let unit = AnalogSection {
+                num: [0.0, 0.0, 1.0],
+                den: [0.0, 0.0, 1.0],
+            };
+            sections.push(Biquad::from_analog(&unit, c, self.gain)?);
+        }
+        Ok(DigitalFilter { sections, fs })
+    }
+}
+
+pub(crate) fn check_fs(fs: f64) -> Result<(), RideError> {
+    if fs.is_finite() && fs > 0.0 {
+        Ok(())
+    } else {
+        Err(RideError::InvalidParameter {
+            name: "fs",
+            value: fs,
+            reason: "the sample rate must be finite and > 0 Hz",
+        })
+    }
+}
+
+/// How analog sections are mapped to the z-plane.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Discretization {
+    /// Plain bilinear transform, c = 2·fs: exact at DC, frequency warping grows as tan(π f/fs).
+    #[default]
+    Bilinear,
+    /// Bilinear transform prewarped to be exact at `f_hz` \[Hz\], c = ω/tan(ω/(2 fs)), applied to
+    /// every section; `0 < f_hz < fs/2`.
+    Prewarped {
+        /// The frequency mapped exactly \[Hz\].
+        f_hz: f64,
+    },
+}
+
+impl Discretization {
+    fn bilinear_constant(self, fs: f64) -> Result<f64, RideError> {
+        match self {
+            Discretization::Bilinear => Ok(2.0 * fs),
+            Discretization::Prewarped { f_hz } => {
+                if !(f_hz.is_finite() && f_hz > 0.0 && f_hz < 0.5 * fs) {
+                    return Err(RideError::InvalidParameter {
+                        name: "prewarp frequency",
+                        value: f_hz,
+                        reason: "must lie strictly between 0 Hz and fs/2",
+                    });
+                }
+                let w = 2.0 * std::f64::consts::PI * f_hz;
+                Ok(w / (w / (2.0 * fs)).tan())
+            }
+        }
+    }
+}
+
+/// One digital biquad (B0 + B1 z⁻¹ + B2 z⁻²)/(1 + A1 z⁻¹ + A2 z⁻²) in transposed direct form II.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Biquad {
+    b0: f64,
+    b1: f64,
+    b2: f64,
+    a1: f64,
+    a2: f64,
+    s1: f64,
+    s2: f64,
+}
+
+impl Biquad {
+    /// Bilinear transform of one analog section with constant `c` \[1/s\] and extra numerator gain
+    /// (formulas of spec §2.5).
+    pub fn from_analog(s: &AnalogSection, c: f64, gain: f64) -> Result<Self, RideError> {
+        let [b2, b1, b0] = s.num;
+        let [a2, a1, a0] = s.den;
+        let c2 = c * c;
+        let nb0 = b2 * c2 + b1 * c + b0;
+        let nb1 = 2.0 * (b0 - b2 * c2);
+        let nb2 = b2 * c2 - b1 * c + b0;
+        let na0 = a2 * c2 + a1 * c + a0;
+        let na1 = 2.0 * (a0 - a2 * c2);
+        let na2 = a2 * c2 - a1 * c + a0;
+        if na0 == 0.0 || !na0.is_finite() {
+            return Err(RideError::InvalidParameter {
+                name: "bilinear denominator A0",
+                value: na0,
+                reason: "the analog section has a pole at s = -c",
+            });
+        }
+        Ok(Biquad {
+            b0: gain * nb0 / na0,
+            b1: gain * nb1 / na0,
+            b2: gain * nb2 / na0,
+            a1: na1 / na0,
+            a2: na2 / na0,
+            s1: 0.0,
+            s2: 0.0,
+        })
+    }
+
+    /// Filter one sample (no allocation).
+    #[inline]
+    pub fn process(&mut self, x: f64) -> f64 {
+        let y = self.b0 * x + self.s1;
+        self.s1 = self.b1 * x - self.a1 * y + self.s2;
+        self.s2 = self.b2 * x - self.a2 * y;
+        y
+    }
+
+    /// Clear the state (filter at rest).
+    pub fn reset(&mut self) {
+        self.s1 = 0.0;
+        self.s2 = 0.0;
+    }
+
+    /// Complex response at `f_hz` \[Hz\] for sample rate `fs` \[Hz\].
+    pub fn response(&self, f_hz: f64, fs: f64) -> Complex64 {
+        let z1 = Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * f_hz / fs);
+        let z2 = z1 * z1;
+        (z1 * self.b1 + z2 * self.b2 + self.b0) / (z1 * self.a1 + z2 * self.a2 + 1.0)
+    }
+}
+
+/// A restartable biquad cascade at a fixed sample rate.
+///
+/// State persists between calls, so a signal may be fed sample by sample or in chunks of any size
+/// with identical output; [`DigitalFilter::reset`] restarts it at rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DigitalFilter {
+    sections: Vec<Biquad>,
+    fs: f64,
+}
+
+impl DigitalFilter {
+    /// Filter one sample (no allocation).
+    #[inline]
+    pub fn process(&mut self, x: f64) -> f64 {
+        self.sections.iter_mut().fold(x, |v, s| s.process(v))
+    }
+
+    /// Filter `input` into `output` (same length; the shorter length is used).
+    pub fn process_into(&mut self, input: &[f64], output: &mut [f64]) {
+        for (o, &x) in output.iter_mut().zip(input) {
+            *o = self.process(x);
+        }
+    }
+
+    /// Filter a whole slice into a new vector.
+    pub fn process_vec(&mut self, input: &[f64]) -> Vec<f64> {
+        input.iter().map(|&x| self.process(x)).collect()
+    }
+
+    /// Clear every section's state.
+    pub fn reset(&mut self) {
+        self.sections.iter_mut().for_each(Biquad::reset);
+    }
+
+    /// Sample rate \[Hz\].
+    pub fn fs(&self) -> f64 {
+        self.fs
+    }
+
+    /// Number of biquad sections.
+    pub fn order_sections(&self) -> usize {
+        self.sections.len()
+    }
+
+    /// Complex response at `f_hz` \[Hz\].
+    pub fn response(&self, f_hz: f64) -> Complex64 {
+        self.sections
+            .iter()
+            .fold(Complex64::new(1.0, 0.0), |acc, s| {
+                acc * s.response(f_hz, self.fs)
+            })
+    }
+}
+
+/// Largest |(|H_digital| / |H_analog|) − 1| on `points` log-spaced frequencies in
+/// [`f_lo`, `f_hi`] \[Hz\] (both > 0). Used to state the warping error of an IIR weighting.
+pub fn max_relative_error(
+    analog: &AnalogFilter,
+    digital: &DigitalFilter,
+    f_lo: f64,
+    f_hi: f64,
+    points: usize,
+) -> f64 {
+    let n = points.max(2);
+    let (l0, l1) = (f_lo.ln(), f_hi.ln());
+    (0..n)
+        .map(|i| {
+            let f = (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp();
+            let a = analog.magnitude(f);
+            if a > 0.0 {
+                (digital.response(f).norm() / a - 1.0).abs()
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Exact frequency-domain weighting of a record sampled at `fs` \[Hz\]: rFFT, multiply every bin by
+/// the analog H(j·2π·f), inverse FFT. No frequency warping at any fs.
+///
+/// The record is zero-padded to twice its length so the product is a linear (not circular)
+/// convolution: the result equals the causal analog filter started at rest, like the IIR path,
+/// so the same settling time must be discarded (spec §2.5). Allocates; meant for offline records.
+pub fn weight_fft(x: &[f64], fs: f64, filter: &AnalogFilter) -> Result<Vec<f64>, RideError> {
+    check_fs(fs)?;
+    let n = x.len();
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let m = 2 * n;
+    let mut planner = FftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(m);
+    let inv = planner.plan_fft_inverse(m);
+    let mut buf: Vec<Complex64> = x
+        .iter()
+        .map(|&v| Complex64::new(v, 0.0))
+        .chain(std::iter::repeat_n(Complex64::new(0.0, 0.0), m - n))
+        .collect();
+    fwd.process(&mut buf);
+    let df = fs / m as f64;
+    for (k, b) in buf.iter_mut().enumerate() {
+        let f = if k <= m / 2 {
+            k as f64 * df
+        } else {
+            -((m - k) as f64) * df
+        };
+        *b *= filter.response(f);
+    }
+    inv.process(&mut buf);
+    let scale = 1.0 / m as f64;
+    Ok(buf[..n].iter().map(|c| c.re * scale).collect())
+}

@@ -1,0 +1,169 @@
+//! ISO 2631-1 evaluation quantities on frequency-weighted signals (spec §2.3): weighted rms,
+//! running rms and MTVV, VDV, crest factor and the vibration total value.
+
+use serde::{Deserialize, Serialize};
+
+use crate::filter::{check_fs, weight_fft, Discretization};
+use crate::stats::{peak, rms};
+use crate::weighting::{WbVariant, Weighting};
+use crate::RideError;
+
+/// How a weighting is applied to a record.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum WeightingMethod {
+    /// Restartable biquad cascade (bilinear transform, see [`crate::filter`]); streaming-capable.
+    #[default]
+    Iir,
+    /// Exact frequency-domain weighting of the whole record ([`weight_fft`]); no warping.
+    Fft,
+}
+
+/// ISO 2631-1 evaluation settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IsoConfig {
+    /// Weighting method; default IIR.
+    pub method: WeightingMethod,
+    /// Discretisation of the IIR path; default plain bilinear.
+    pub discretization: Discretization,
+    /// Wb parameter set for the rail vertical axis (ISO 2631-4); default ISO 8041.
+    pub wb: WbVariant,
+    /// Integration time of the running rms for MTVV \[s\]; 1 s (ISO 2631-1 §6.3.1, spec §2.3).
+    pub running_rms_tau_s: f64,
+}
+
+impl Default for IsoConfig {
+    fn default() -> Self {
+        IsoConfig {
+            method: WeightingMethod::Iir,
+            discretization: Discretization::Bilinear,
+            wb: WbVariant::Iso8041,
+            running_rms_tau_s: 1.0,
+        }
+    }
+}
+
+/// Weight a whole record `x` \[m/s²\] sampled at `fs` \[Hz\]. The filter starts at rest at `x\[0\]`:
+/// discard a settling time afterwards.
+pub fn apply_weighting(
+    x: &[f64],
+    fs: f64,
+    weighting: Weighting,
+    method: WeightingMethod,
+    discretization: Discretization,
+) -> Result<Vec<f64>, RideError> {
+    match method {
+        WeightingMethod::Iir => Ok(weighting.digital(fs, discretization)?.process_vec(x)),
+        WeightingMethod::Fft => weight_fft(x, fs, &weighting.analog()),
+    }
+}
+
+/// Linear (rectangular-window) running rms with integration time `tau_s` \[s\] (ISO 2631-1 eq. 2):
+/// value `i` is the rms of the `round(tau·fs)` samples ending at `i + window − 1`. Empty if the
+/// record is shorter than the window.
+pub fn running_rms(x: &[f64], fs: f64, tau_s: f64) -> Result<Vec<f64>, RideError> {
+    let w = window_len(fs, tau_s)?;
+    if x.len() < w {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::with_capacity(x.len() - w + 1);
+    // Prefix sums of squares: no drift from repeated add/subtract.
+    let mut prefix = Vec::with_capacity(x.len() + 1);
+    prefix.push(0.0);
+    let mut acc = 0.0;
+    for v in x {
+        acc += v * v;
+        prefix.push(acc);
+    }
+    for i in 0..=x.len() - w {
+        out.push(((prefix[i + w] - prefix[i]).max(0.0) / w as f64).sqrt());
+    }
+    Ok(out)
+}
+
+fn window_len(fs: f64, tau_s: f64) -> Result<usize, RideError> {
+    check_fs(fs)?;
+    if !(tau_s.is_finite() && tau_s > 0.0) {
+        return Err(RideError::InvalidParameter {
+            name: "running rms integration time [s]",
+            value: tau_s,
+            reason: "must be finite and > 0",
+        });
+    }
+    Ok(((tau_s * fs).round() as usize).max(1))
+}
+
+/// Maximum transient vibration value: the largest running rms \[m/s²\] (ISO 2631-1 eq. 3). Falls back
+/// to the overall rms if the record is shorter than `tau_s`.
+pub fn mtvv(x: &[f64], fs: f64, tau_s: f64) -> Result<f64, RideError> {
+    let r = running_rms(x, fs, tau_s)?;
+    if r.is_empty() {
+        Ok(rms(x))
+    } else {
+        Ok(r.into_iter().fold(0.0, f64::max))
+    }
+}
+
+/// Vibration dose value VDV = (Σ a_w⁴ / fs)^¼ \[m/s^1.75\] (ISO 2631-1 eq. 5).
+pub fn vdv(x: &[f64], fs: f64) -> Result<f64, RideError> {
+    check_fs(fs)?;
+    Ok((x.iter().map(|v| v.powi(4)).sum::<f64>() / fs).powf(0.25))
+}
+
+/// Crest factor = peak |a_w| / a_w,rms (ISO 2631-1 §6.2.1); 0 for an all-zero record.
+pub fn crest_factor(x: &[f64]) -> f64 {
+    let r = rms(x);
+    if r > 0.0 {
+        peak(x) / r
+    } else {
+        0.0
+    }
+}
+
+/// Vibration total value a_v = √(kx² a_wx² + ky² a_wy² + kz² a_wz²) (ISO 2631-1 eq. 9).
+pub fn vibration_total_value(k: [f64; 3], a_w: [f64; 3]) -> f64 {
+    k.iter()
+        .zip(a_w)
+        .map(|(k, a)| (k * a).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// ISO 2631-1 quantities of one weighted axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxisVibration {
+    /// The weighting applied.
+    pub weighting: Weighting,
+    /// Weighted rms a_w \[m/s²\].
+    pub a_w_rms: f64,
+    /// Maximum transient vibration value (1-s running rms) \[m/s²\].
+    pub mtvv: f64,
+    /// Vibration dose value \[m/s^1.75\].
+    pub vdv: f64,
+    /// Peak |a_w| \[m/s²\].
+    pub peak: f64,
+    /// Crest factor peak / a_w \[-\].
+    pub crest_factor: f64,
+    /// `true` when CF ≤ 9, i.e. the basic rms method is adequate (ISO 2631-1 §6.2.1).
+    pub basic_method_adequate: bool,
+}
+
+impl AxisVibration {
+    /// Every quantity of an already weighted record `weighted` \[m/s²\] at `fs` \[Hz\].
+    pub fn from_weighted(
+        weighted: &[f64],
+        fs: f64,
+        tau_s: f64,
+        weighting: Weighting,
+    ) -> Result<Self, RideError> {
+        let cf = crest_factor(weighted);
+        Ok(AxisVibration {
+            weighting,
+            a_w_rms: rms(weighted),
+            mtvv: mtvv(weighted, fs, tau_s)?,
+            vdv: vdv(weighted, fs)?,
+            peak: peak(weighted),
+            crest_factor: cf,
+            basic_method_adequate: cf <= 9.0,
+        })
+    }
+}
