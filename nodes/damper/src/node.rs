@@ -1,12 +1,56 @@
-//! The damper actuator node: one force per corner from the plant's corner strokes and
-//! the active controller's commands.
+//! The damper actuator node: one force per corner from the plant's corner strokes and the
+//! active controller's commands, with fail-safe, clamping and live controller swap.
+//!
+//! **Timing.** At tick k the node gets the plant state stamped k−1 (stroke x and rate at
+//! t_{k−1}) and publishes the force stamped k, which the plant holds over [t_k, t_{k+1}].
+//! The node integrates each damper across [t_{k−1}, t_k] and outputs the force at t_k, the
+//! end of the integrated interval (not the force at t_{k−1}, which would add a tick of
+//! delay to the loop). The stroke over [t_{k−1}, t_k] is extrapolated from the two newest
+//! states, (x, ẋ) at t_{k−2} and t_{k−1}: their cubic Hermite interpolant continued one
+//! tick ahead ([`Cubic::hermite_from_previous`]). Against a quadratic extrapolation
+//! (x_{k−1}, ẋ_{k−1} and a backward-difference acceleration) it cuts the error at
+//! 10 Hz / 6.35 mm from 0.33 % to 0.02 % of the peak force (0 V); interpolating over
+//! [t_{k−2}, t_{k−1}] instead would be exact data but a force one tick older. With only one
+//! state yet (tick 1), or a state older than k−1 (realtime, held input), the stroke is
+//! extrapolated at constant rate for up to [`EXTRAPOLATION_TICKS`] ticks past that state,
+//! then held. The passive model uses the same extrapolated stroke rate at t_k.
+//!
+//! **Commands.** Only the active controller's commands are used (the shell selects them
+//! through [`Node::expected_sender`]; the node checks the sender again). A command is
+//! fresh when stamped k−1 (older stamps count as missing), all four values are finite
+//! (non-finite values cannot pass the codec; here they make the message count as missing)
+//! and, after a liveliness loss, it was stamped after the loss was seen. Values outside
+//! [0, 1] are clamped, counted, flagged with [`STATUS_CLAMPED`] in that tick's force and
+//! reported by one [`NodeEvent::CommandClamped`] (running total) at the start of each run
+//! of clamped ticks. Missing commands hold the last fresh command; before the first one the
+//! fail-safe command is applied (without the fail-safe flag).
+//!
+//! **Fail-safe.** More than `failsafe_after_ticks` consecutive ticks without a fresh
+//! command, or the loss of the active controller's liveliness token, switch every damper
+//! to `failsafe_command` ([`NodeEvent::FailSafeEnter`], [`STATUS_FAILSAFE`]); the first
+//! fresh command brings the controller back ([`NodeEvent::FailSafeExit`]), including a
+//! restarted controller after a token loss. [`Node::must_wait_for`] answers `false` for
+//! commands while in fail-safe or while the token is known lost.
+//!
+//! **Swap.** `admin("active-controller", {"controller": "<id>", "at_tick": k})` changes the
+//! active controller at tick k (default: the tick of the call); see [`DamperNode::admin`].
 
+use crate::command_map::{CommandMap, CommandValue};
+use crate::failsafe::{FailSafe, LostTokens, Transition};
+use crate::integrate::{Cubic, Motion, TickPlan};
+use crate::mr::{MrConfig, MrDamper};
 use crate::passive::SineDamper;
-use railcosim_msgs::{DamperForce, MsgKind, SenderId, CORNERS};
-use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
+use crate::spencer::SpencerState;
+use railcosim_msgs::force::{STATUS_CLAMPED, STATUS_FAILSAFE};
+use railcosim_msgs::{DamperCommand, DamperForce, MsgKind, SenderId, CORNERS};
+use railcosim_runtime::{AdminReply, Inbox, Node, NodeError, NodeEvent, Outbox, Stamped, TickCtx};
 use serde::{Deserialize, Serialize};
 
-/// Which damper model the node runs, as written in a launch file.
+/// Ticks past the newest plant state over which its stroke rate is extrapolated when
+/// states are late; beyond, the stroke is held.
+pub const EXTRAPOLATION_TICKS: u64 = 4;
+
+/// Which damper model the node runs, as written in a launch file (`model = "..."`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum DamperModelConfig {
@@ -23,6 +67,8 @@ pub enum DamperModelConfig {
         #[serde(default = "default_h")]
         h: f64,
     },
+    /// Spencer's modified Bouc-Wen MR damper, scaled (`model = "mr"`; keys in [`MrConfig`]).
+    Mr(MrConfig),
 }
 
 fn default_fmax() -> f64 {
@@ -46,58 +92,255 @@ impl Default for DamperModelConfig {
 }
 
 /// Damper node configuration.
+///
+/// Launch-file keys besides the model's: `active` (controller id), `failsafe_after_ticks`
+/// (default 5) and `failsafe_command` (a normalised number or a string such as `"0.25A"`
+/// or `"0.3V"`; default Sa-L, 0.25 A = 0.0833 with the default command map).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DamperConfig {
-    /// Model per corner.
+    /// Model of the four dampers.
     pub model: DamperModelConfig,
     /// Controller whose commands are applied at the start.
     pub active: SenderId,
+    /// Fail-safe after more than this many consecutive ticks without a fresh command.
+    pub failsafe_after_ticks: u64,
+    /// Command applied in fail-safe (resolved with the model's command map).
+    pub failsafe_command: CommandValue,
 }
 
-/// Four secondary vertical dampers, one per bogie side.
+impl Default for DamperConfig {
+    fn default() -> Self {
+        Self {
+            model: DamperModelConfig::default(),
+            active: SenderId::new("controller").unwrap_or_default(),
+            failsafe_after_ticks: 5,
+            failsafe_command: CommandValue::default(),
+        }
+    }
+}
+
+/// Four MR dampers: one model, four states.
+#[derive(Debug, Clone)]
+struct MrBank {
+    damper: MrDamper,
+    states: [SpencerState; CORNERS],
+    plan: TickPlan,
+}
+
+/// The four dampers' law.
+#[derive(Debug, Clone)]
+enum Law {
+    Passive(SineDamper),
+    Mr(Box<MrBank>),
+}
+
+/// A plant state sample kept for the stroke extrapolation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sample {
+    tick: u64,
+    x: [f64; CORNERS],
+    v: [f64; CORNERS],
+}
+
+/// Swap requested for a later tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PendingSwap {
+    to: SenderId,
+    at_tick: u64,
+}
+
+/// Four secondary vertical dampers, one per bogie side (corners 0 FL, 1 FR, 2 RL, 3 RR).
 pub struct DamperNode {
-    law: SineDamper,
+    law: Law,
+    map: CommandMap,
     active: SenderId,
-    last_command: [f64; CORNERS],
+    pending: Option<PendingSwap>,
+    failsafe: FailSafe,
+    failsafe_command: f64,
+    lost: LostTokens,
+    /// Last step's tick (for the token-loss stamp).
+    last_tick: u64,
+    /// Commands stamped at or before this tick do not prove a lost controller alive.
+    lost_at: Option<u64>,
+    held: [f64; CORNERS],
+    clamped_total: u64,
+    clamped_prev: bool,
+    swaps: u64,
+    queued: [Option<NodeEvent>; 4],
+    last: Option<Sample>,
+    prev: Option<Sample>,
 }
 
 impl DamperNode {
     /// Builds the node.
     ///
     /// ```
-    /// use railcosim_damper::{DamperConfig, DamperModelConfig, DamperNode};
-    /// use railcosim_msgs::{PlantState, SenderId};
+    /// use railcosim_damper::{DamperConfig, DamperModelConfig, DamperNode, MrConfig};
+    /// use railcosim_msgs::{DamperCommand, PlantState, SenderId};
     /// use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
-    /// let cfg = DamperConfig { model: DamperModelConfig::default(), active: SenderId::new("controller").unwrap() };
+    /// let ctl = SenderId::new("controller").unwrap();
+    /// let cfg = DamperConfig { model: DamperModelConfig::Mr(MrConfig::default()), active: ctl, ..Default::default() };
     /// let mut damper = DamperNode::new(&cfg).unwrap();
     /// let mut out = Outbox::default();
     /// damper.init(&TickCtx { tick: 0, dt: 1e-3 }, &mut out).unwrap();
     /// let mut state = PlantState::default();
     /// let mut inbox = Inbox::default();
-    /// for k in 1..=10 {
+    /// for k in 1..=200 {
+    ///     let t = (k - 1) as f64 * 1e-3;
+    ///     state.stroke = [0.1 * t; 4]; // 0.1 m/s extension
     ///     state.stroke_rate = [0.1; 4];
     ///     inbox.state = Some(Stamped { tick: k - 1, sender: SenderId::new("plant").unwrap(), stale: false, body: state });
+    ///     inbox.command = Some(Stamped { tick: k - 1, sender: ctl, stale: false, body: DamperCommand { command: [1.0; 4] } });
     ///     out.clear();
     ///     damper.step(&TickCtx { tick: k, dt: 1e-3 }, &inbox, &mut out).unwrap();
     /// }
-    /// assert!(out.force.unwrap().force[0] > 2900.0); // about 30 kN s/m x 0.1 m/s
+    /// let f = out.force.unwrap();
+    /// assert!(f.force[0] > 6000.0 && f.command == [1.0; 4]); // S = 6, 2.25 V, 0.1 m/s
     /// ```
     pub fn new(cfg: &DamperConfig) -> Result<Self, NodeError> {
-        let law = match cfg.model {
+        let (law, map) = match &cfg.model {
             DamperModelConfig::Passive { fmax, g, h } => {
-                if !(fmax > 0.0 && g > 0.0 && h.is_finite()) {
+                let (fmax, g, h) = (*fmax, *g, *h);
+                if !(fmax > 0.0 && g > 0.0 && h.is_finite() && fmax.is_finite() && g.is_finite()) {
                     return Err(NodeError::Config(format!(
                         "passive damper needs fmax > 0 and g > 0, got fmax = {fmax}, g = {g}, h = {h}"
                     )));
                 }
-                SineDamper { fmax, g, h }
+                (
+                    Law::Passive(SineDamper { fmax, g, h }),
+                    CommandMap::default(),
+                )
+            }
+            DamperModelConfig::Mr(mr) => {
+                let damper = MrDamper::new(mr).map_err(|e| NodeError::Config(e.to_string()))?;
+                let plan = damper.plan(1e-3);
+                let map = *damper.command_map();
+                let states = [SpencerState::default(); CORNERS];
+                (
+                    Law::Mr(Box::new(MrBank {
+                        damper,
+                        states,
+                        plan,
+                    })),
+                    map,
+                )
             }
         };
-        Ok(Self {
+        let failsafe_command = map.resolve(cfg.failsafe_command);
+        if !(0.0..=1.0).contains(&failsafe_command) {
+            return Err(NodeError::Config(format!(
+                "failsafe_command {} is {failsafe_command:.4} as a normalised command, outside [0, 1] \
+                 (v_max = {} V, i_max = {} A)",
+                cfg.failsafe_command, map.v_max, map.i_max
+            )));
+        }
+        let mut node = Self {
             law,
+            map,
             active: cfg.active,
-            last_command: [0.0; CORNERS],
-        })
+            pending: None,
+            failsafe: FailSafe::new(cfg.failsafe_after_ticks),
+            failsafe_command,
+            lost: LostTokens::default(),
+            last_tick: 0,
+            lost_at: None,
+            held: [failsafe_command; CORNERS],
+            clamped_total: 0,
+            clamped_prev: false,
+            swaps: 0,
+            queued: [None; 4],
+            last: None,
+            prev: None,
+        };
+        node.reset_states();
+        Ok(node)
+    }
+
+    /// The controller whose commands are applied.
+    pub fn active(&self) -> SenderId {
+        self.active
+    }
+
+    /// The fail-safe command, normalised [-].
+    pub fn failsafe_command(&self) -> f64 {
+        self.failsafe_command
+    }
+
+    /// Whether the fail-safe command is applied.
+    pub fn in_failsafe(&self) -> bool {
+        self.failsafe.engaged()
+    }
+
+    /// Command values clamped so far.
+    pub fn clamped_total(&self) -> u64 {
+        self.clamped_total
+    }
+
+    /// The command map (volts and amperes of a normalised command).
+    pub fn command_map(&self) -> &CommandMap {
+        &self.map
+    }
+
+    fn reset_states(&mut self) {
+        let c = self.held;
+        if let Law::Mr(bank) = &mut self.law {
+            let MrBank { damper, states, .. } = bank.as_mut();
+            for (s, c) in states.iter_mut().zip(c) {
+                *s = damper.initial_state(c);
+            }
+        }
+    }
+
+    fn queue(&mut self, e: NodeEvent) {
+        if let Some(slot) = self.queued.iter_mut().find(|s| s.is_none()) {
+            *slot = Some(e);
+        }
+    }
+
+    fn apply_swap(&mut self, to: SenderId) {
+        let from = self.active;
+        if from == to {
+            return;
+        }
+        self.active = to;
+        self.swaps += 1;
+        self.failsafe.reset_missing();
+        let lost = self.lost.contains(to);
+        self.failsafe.set_token_lost(lost);
+        self.lost_at = lost.then_some(self.last_tick);
+        self.queue(NodeEvent::ControllerSwap { from, to });
+    }
+
+    /// Applies a pending swap due at or before `tick`.
+    fn apply_due_swap(&mut self, tick: u64) {
+        if let Some(p) = self.pending.filter(|p| p.at_tick <= tick) {
+            self.pending = None;
+            self.apply_swap(p.to);
+        }
+    }
+
+    fn fresh_command(&self, k: u64, c: Option<Stamped<DamperCommand>>) -> Option<[f64; CORNERS]> {
+        let c = c?;
+        let stamped_ok = c.tick.saturating_add(1) >= k && c.tick < k;
+        let alive = self.lost_at.is_none_or(|t| c.tick > t);
+        let finite = c.body.command.iter().all(|u| u.is_finite());
+        (c.sender == self.active && stamped_ok && alive && finite).then_some(c.body.command)
+    }
+
+    /// Stroke motion of `corner` over [t_{k−1}, t_k] (τ from t_{k−1}).
+    fn motion(&self, corner: usize, k: u64, dt: f64) -> Cubic {
+        let Some(last) = self.last else {
+            return Cubic::default();
+        };
+        let (x1, v1) = (last.x[corner], last.v[corner]);
+        let age = k.saturating_sub(1).saturating_sub(last.tick);
+        match self.prev {
+            Some(p) if age == 0 && p.tick + 1 == last.tick => {
+                Cubic::hermite_from_previous(p.x[corner], p.v[corner], x1, v1, dt)
+            }
+            _ if age < EXTRAPOLATION_TICKS => Cubic::linear(x1 + v1 * age as f64 * dt, v1),
+            _ => Cubic::linear(x1 + v1 * EXTRAPOLATION_TICKS as f64 * dt, 0.0),
+        }
     }
 }
 
@@ -114,28 +357,208 @@ impl Node for DamperNode {
     fn expected_sender(&self, kind: MsgKind) -> Option<SenderId> {
         (kind == MsgKind::Command).then_some(self.active)
     }
-    fn init(&mut self, _ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
+    fn must_wait_for(&self, kind: MsgKind) -> bool {
+        kind != MsgKind::Command || !(self.failsafe.engaged() || self.failsafe.token_lost())
+    }
+    fn on_liveliness(&mut self, sender: SenderId, alive: bool) {
+        self.lost.set(sender, alive);
+        if sender == self.active {
+            self.failsafe.set_token_lost(!alive);
+            self.lost_at = (!alive).then_some(self.last_tick);
+        }
+    }
+    fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
+        self.last_tick = ctx.tick;
+        self.reset_states();
+        let mut force = [0.0; CORNERS];
+        match &mut self.law {
+            Law::Passive(_) => {}
+            Law::Mr(bank) => {
+                let MrBank {
+                    damper,
+                    states,
+                    plan,
+                } = bank.as_mut();
+                *plan = damper.plan(ctx.dt);
+                for (f, s) in force.iter_mut().zip(states.iter()) {
+                    *f = damper.force(s, 0.0, 0.0);
+                }
+            }
+        }
         out.force = Some(DamperForce {
+            force,
+            command: self.held,
             active: self.active,
-            ..Default::default()
+            status: 0,
         });
         Ok(())
     }
-    fn step(&mut self, _ctx: &TickCtx, inbox: &Inbox, out: &mut Outbox) -> Result<(), NodeError> {
-        if let Some(c) = inbox.command {
-            self.last_command = c.body.command.map(|u| u.clamp(0.0, 1.0));
+
+    fn step(&mut self, ctx: &TickCtx, inbox: &Inbox, out: &mut Outbox) -> Result<(), NodeError> {
+        let k = ctx.tick;
+        self.apply_due_swap(k);
+        for e in self.queued.iter_mut().filter_map(Option::take) {
+            out.events.push(e);
         }
-        let mut f = DamperForce {
-            command: self.last_command,
-            active: self.active,
-            ..Default::default()
-        };
-        if let Some(s) = inbox.state {
-            for (c, force) in f.force.iter_mut().enumerate() {
-                *force = self.law.force(s.body.stroke_rate[c]);
+        let mut status = 0;
+
+        // Commands: clamp, count, fail-safe.
+        let fresh = self.fresh_command(k, inbox.command);
+        let mut clamped_now = 0u64;
+        if let Some(cmd) = fresh {
+            self.lost_at = None;
+            self.lost.set(self.active, true);
+            for (h, u) in self.held.iter_mut().zip(cmd) {
+                let c = u.clamp(0.0, 1.0);
+                if c != u {
+                    clamped_now += 1;
+                }
+                *h = c;
             }
         }
-        out.force = Some(f);
+        if clamped_now > 0 {
+            self.clamped_total += clamped_now;
+            status |= STATUS_CLAMPED;
+            if !self.clamped_prev {
+                out.events.push(NodeEvent::CommandClamped {
+                    count: self.clamped_total,
+                });
+            }
+        }
+        self.clamped_prev = clamped_now > 0;
+        match self.failsafe.tick(fresh.is_some()) {
+            Some(Transition::Enter {
+                token_lost,
+                missing_ticks,
+            }) => out.events.push(NodeEvent::FailSafeEnter {
+                token_lost,
+                missing_ticks,
+            }),
+            Some(Transition::Exit) => out.events.push(NodeEvent::FailSafeExit),
+            None => {}
+        }
+        let applied = if self.failsafe.engaged() {
+            status |= STATUS_FAILSAFE;
+            [self.failsafe_command; CORNERS]
+        } else {
+            self.held
+        };
+
+        // Plant state history for the stroke extrapolation.
+        if let Some(s) = inbox.state {
+            if self.last.is_none_or(|l| s.tick > l.tick) && s.tick < k {
+                self.prev = self.last;
+                self.last = Some(Sample {
+                    tick: s.tick,
+                    x: s.body.stroke,
+                    v: s.body.stroke_rate,
+                });
+            }
+        }
+
+        // Forces at t_k.
+        let dt = ctx.dt;
+        let mut force = [0.0; CORNERS];
+        let motions: [Cubic; CORNERS] = std::array::from_fn(|c| self.motion(c, k, dt));
+        match &mut self.law {
+            Law::Passive(law) => {
+                for (f, m) in force.iter_mut().zip(&motions) {
+                    *f = law.force(m.at(dt).1);
+                }
+            }
+            Law::Mr(bank) => {
+                let MrBank {
+                    damper,
+                    states,
+                    plan,
+                } = bank.as_mut();
+                if plan.dt != dt {
+                    *plan = damper.plan(dt);
+                }
+                for c in 0..CORNERS {
+                    let m = &motions[c];
+                    damper.advance(plan, &mut states[c], applied[c], m);
+                    let (x, v) = m.at(plan.dt);
+                    force[c] = damper.force(&states[c], x, v);
+                }
+            }
+        }
+        if force.iter().any(|f| !f.is_finite()) {
+            return Err(NodeError::Model(format!(
+                "damper force is not finite at tick {k}: {force:?}"
+            )));
+        }
+        out.force = Some(DamperForce {
+            force,
+            command: applied,
+            active: self.active,
+            status,
+        });
+        self.last_tick = k;
+        // A swap due at k+1 takes effect now, so that the next inputs come from the new id.
+        self.apply_due_swap(k + 1);
         Ok(())
+    }
+
+    fn finish(&mut self) -> Result<serde_json::Value, NodeError> {
+        Ok(serde_json::json!({
+            "model": match self.law { Law::Passive(_) => "passive", Law::Mr(_) => "mr" },
+            "active_controller": self.active.as_string(),
+            "clamped_values": self.clamped_total,
+            "failsafe_entries": self.failsafe.entries(),
+            "failsafe_ticks": self.failsafe.engaged_ticks(),
+            "controller_swaps": self.swaps,
+        }))
+    }
+
+    /// `what = "active-controller"`, request `{"controller": "<id>", "at_tick": <u64>}`
+    /// (`at_tick` optional, default the tick of the call, `ctx.tick`). A tick in the future
+    /// is kept pending and applied at that tick boundary (before the inputs of `at_tick`
+    /// are gathered); a tick in the past applies now. Replies
+    /// `{"effective_tick", "previous", "controller", "pending"}`.
+    fn admin(
+        &mut self,
+        what: &str,
+        request: &serde_json::Value,
+        ctx: &TickCtx,
+    ) -> Result<AdminReply, NodeError> {
+        if what != "active-controller" {
+            return Err(NodeError::Admin(format!(
+                "the damper node knows only \"active-controller\", not {what:?}"
+            )));
+        }
+        let name = request
+            .get("controller")
+            .and_then(|v| v.as_str())
+            .ok_or_else(|| {
+                NodeError::Admin(format!(
+                    "expected {{\"controller\": \"<id>\"}}, got {request}"
+                ))
+            })?;
+        let to = SenderId::new(name).map_err(|e| NodeError::Admin(e.to_string()))?;
+        let at_tick = match request.get("at_tick") {
+            None | Some(serde_json::Value::Null) => ctx.tick,
+            Some(v) => v.as_u64().ok_or_else(|| {
+                NodeError::Admin(format!("at_tick must be a tick number, got {v}"))
+            })?,
+        };
+        let previous = self.active;
+        let effective = at_tick.max(ctx.tick);
+        let pending = effective > ctx.tick;
+        if pending {
+            self.pending = Some(PendingSwap {
+                to,
+                at_tick: effective,
+            });
+        } else {
+            self.pending = None;
+            self.apply_swap(to);
+        }
+        Ok(serde_json::json!({
+            "effective_tick": effective,
+            "previous": previous.as_string(),
+            "controller": to.as_string(),
+            "pending": pending,
+        }))
     }
 }

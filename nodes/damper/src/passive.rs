@@ -19,13 +19,25 @@ pub struct SineDamper {
 impl SineDamper {
     /// Primary vertical damper, per axle-box (8): Fmax 2110 N, g 4.739 s/m, h 7.63e-5 rad;
     /// c0 = 10.0 kN s/m.
-    pub const PRIMARY_VERTICAL: SineDamper = SineDamper { fmax: 2110.0, g: 4.739, h: 7.63e-5 };
+    pub const PRIMARY_VERTICAL: SineDamper = SineDamper {
+        fmax: 2110.0,
+        g: 4.739,
+        h: 7.63e-5,
+    };
     /// Secondary vertical damper, per bogie side (4): Fmax 11450 N, g 2.621 s/m,
     /// h -0.00202 rad; c0 = 30.0 kN s/m.
-    pub const SECONDARY_VERTICAL: SineDamper = SineDamper { fmax: 11450.0, g: 2.621, h: -0.00202 };
+    pub const SECONDARY_VERTICAL: SineDamper = SineDamper {
+        fmax: 11450.0,
+        g: 2.621,
+        h: -0.00202,
+    };
     /// Secondary lateral damper, per bogie (2): Fmax 6680 N, g 4.791 s/m, h -0.00357 rad;
     /// c0 = 32.0 kN s/m.
-    pub const SECONDARY_LATERAL: SineDamper = SineDamper { fmax: 6680.0, g: 4.791, h: -0.00357 };
+    pub const SECONDARY_LATERAL: SineDamper = SineDamper {
+        fmax: 6680.0,
+        g: 4.791,
+        h: -0.00357,
+    };
 
     /// Force at extension velocity `v` [m/s] -> [N].
     #[inline]
@@ -53,7 +65,11 @@ pub struct TanhDamper {
 
 impl TanhDamper {
     /// Yaw damper, per bogie side (4): c0 = 269 kN s/m.
-    pub const YAW: TanhDamper = TanhDamper { fmax: 10_000.0, g: 26.929, h: 0.016387 };
+    pub const YAW: TanhDamper = TanhDamper {
+        fmax: 10_000.0,
+        g: 26.929,
+        h: 0.016387,
+    };
 
     /// Force at extension velocity `v` [m/s] -> [N].
     #[inline]
@@ -82,7 +98,11 @@ mod tests {
 
     #[test]
     fn zero_at_rest_dissipative_and_clamped() {
-        for d in [SineDamper::PRIMARY_VERTICAL, SineDamper::SECONDARY_VERTICAL, SineDamper::SECONDARY_LATERAL] {
+        for d in [
+            SineDamper::PRIMARY_VERTICAL,
+            SineDamper::SECONDARY_VERTICAL,
+            SineDamper::SECONDARY_LATERAL,
+        ] {
             assert_eq!(d.force(0.0), 0.0);
             for &v in &[-1.0, -0.3, -0.01, 0.01, 0.3, 1.0] {
                 assert!(d.force(v) * v > 0.0, "v = {v}");
@@ -92,7 +112,7 @@ mod tests {
             assert_eq!(d.force(vsat * 1.5), d.force(vsat * 3.0));
             assert!(d.force(vsat * 1.5) >= d.force(vsat * 0.9));
         }
-        assert!((SineDamper::SECONDARY_VERTICAL.force(0.0) ).abs() < 1e-12);
+        assert!((SineDamper::SECONDARY_VERTICAL.force(0.0)).abs() < 1e-12);
         assert_eq!(TanhDamper::YAW.force(0.0), 0.0);
         // v_sat of the secondary vertical damper is 0.600 m/s (spec §2.4).
         let d = SineDamper::SECONDARY_VERTICAL;
