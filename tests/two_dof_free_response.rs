@@ -42,13 +42,9 @@ fn free_response(z0: f64, internal: bool) -> Vec<f64> {
         z_c0: z0,
         z_b0: 0.0,
         internal_damper: internal,
-    })
+    }, 1.0)
     .unwrap();
-    let damper = DamperNode::new(&DamperConfig {
-        model: DamperModelConfig::default(),
-        active: SenderId::new("controller").unwrap(),
-    })
-    .unwrap();
+    let damper = DamperNode::new(&DamperConfig { model: DamperModelConfig::default(), ..Default::default() }).unwrap();
     let mut nodes = vec![
         InprocNode { name: "plant".into(), sender: SenderId::new("plant").unwrap(), node: Box::new(plant), sources: vec![(MsgKind::Force, vec![1])] },
         InprocNode { name: "damper".into(), sender: SenderId::new("damper").unwrap(), node: Box::new(damper), sources: vec![(MsgKind::State, vec![0])] },

@@ -28,19 +28,28 @@ pub fn build_node(plan: &LaunchPlan, node: &PlannedNode, ctx: &BuildContext) -> 
     let err = |e: NodeError| LaunchError::node(&plan.file, &node.name, Some("config"), e.to_string());
     Ok(match &node.config {
         NodeConfig::Track(p) => {
-            let cfg = TrackConfig::at_speed(run.speed_mps());
+            let cfg = TrackConfig::for_run(run.speed_mps(), run.duration, run.seed);
             Box::new(TrackNode::new(p.build(&cfg).map_err(err)?, cfg))
         }
-        NodeConfig::Plant(p) => Box::new(PlantNode::new(p).map_err(err)?),
+        NodeConfig::Plant(p) => Box::new(PlantNode::new(p, run.speed_mps()).map_err(err)?),
         NodeConfig::Damper(d) => {
             let wired = node
                 .inputs
                 .iter()
                 .find(|(k, _)| *k == MsgKind::Command)
                 .map(|(_, s)| s.clone());
-            let active = d.active.clone().or(wired).unwrap_or_else(|| "controller".into());
+            let active = d.options.active.clone().or(wired).unwrap_or_else(|| "controller".into());
             let active = SenderId::new(&active).map_err(|e| LaunchError::node(&plan.file, &node.name, Some("config.active"), e.to_string()))?;
-            Box::new(DamperNode::new(&DamperConfig { model: d.model.clone(), active }).map_err(err)?)
+            let defaults = DamperConfig::default();
+            Box::new(
+                DamperNode::new(&DamperConfig {
+                    model: d.model.clone(),
+                    active,
+                    failsafe_after_ticks: d.options.failsafe_after_ticks.unwrap_or(defaults.failsafe_after_ticks),
+                    failsafe_command: d.options.failsafe_command.unwrap_or(defaults.failsafe_command),
+                })
+                .map_err(err)?,
+            )
         }
         NodeConfig::Controller(s) => Box::new(ControllerNode::new(s).map_err(err)?),
         NodeConfig::Recorder(_) => {

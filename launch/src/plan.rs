@@ -5,7 +5,7 @@ use crate::file::{LaunchFile, RunSection};
 use crate::kinds::NodeKind;
 use crate::overrides;
 use railcosim_controller::StrategyConfig;
-use railcosim_damper::DamperModelConfig;
+use railcosim_damper::{CommandValue, DamperModelConfig};
 use railcosim_msgs::{MsgKind, SenderId};
 use railcosim_plant::PlantModelConfig;
 use railcosim_track::node::ProfileConfig;
@@ -22,14 +22,33 @@ pub struct RecorderOptions {
     pub settle_s: Option<f64>,
 }
 
-/// Damper options besides the model.
+/// Damper options besides the model (`active`, `failsafe_after_ticks`, `failsafe_command`
+/// beside the model's own keys in `[nodes.<damper>.config]`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperOptionsFile {
+    /// Initially active controller (default: the node wired to the `command` input).
+    #[serde(default)]
+    pub active: Option<String>,
+    /// Fail-safe after more than this many ticks without a fresh command (default 5).
+    #[serde(default)]
+    pub failsafe_after_ticks: Option<u64>,
+    /// Fail-safe command: a normalised number or `"0.25A"` / `"0.3V"` (default Sa-L).
+    #[serde(default)]
+    pub failsafe_command: Option<CommandValue>,
+}
+
+/// Damper model and options.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DamperOptions {
     /// Model.
     pub model: DamperModelConfig,
-    /// Initially active controller (default: the node wired to the `command` input).
-    pub active: Option<String>,
+    /// Node options.
+    pub options: DamperOptionsFile,
 }
+
+/// Keys of the damper config that are node options, not model keys.
+const DAMPER_OPTION_KEYS: [&str; 3] = ["active", "failsafe_after_ticks", "failsafe_command"];
 
 /// A node's parsed configuration.
 #[derive(Debug, Clone, PartialEq)]
@@ -199,7 +218,7 @@ impl LaunchPlan {
             let cfg = &sec.config;
             let config = match kind {
                 NodeKind::Track => NodeConfig::Track(if cfg.is_empty() {
-                    ProfileConfig::Eq19 { amplitude: 0.01, wavelength: 25.0, fade_in: 50.0 }
+                    ProfileConfig::default()
                 } else {
                     typed(file, name, "config", cfg)?
                 }),
@@ -209,16 +228,11 @@ impl LaunchPlan {
                     typed(file, name, "config", cfg)?
                 }),
                 NodeKind::Damper => {
-                    let mut t = cfg.clone();
-                    let active = match t.remove("active") {
-                        None => None,
-                        Some(toml::Value::String(s)) => Some(s),
-                        Some(v) => {
-                            return Err(LaunchError::node(file, name, Some("config.active"), format!("expected a controller node name, got {v}")))
-                        }
-                    };
-                    let model = if t.is_empty() { DamperModelConfig::default() } else { typed(file, name, "config", &t)? };
-                    NodeConfig::Damper(DamperOptions { model, active })
+                    let (opts, model): (toml::Table, toml::Table) =
+                        cfg.clone().into_iter().partition(|(k, _)| DAMPER_OPTION_KEYS.contains(&k.as_str()));
+                    let options = typed(file, name, "config", &opts)?;
+                    let model = if model.is_empty() { DamperModelConfig::default() } else { typed(file, name, "config", &model)? };
+                    NodeConfig::Damper(DamperOptions { model, options })
                 }
                 NodeKind::Controller => NodeConfig::Controller(if cfg.is_empty() {
                     StrategyConfig::default()
@@ -232,7 +246,7 @@ impl LaunchPlan {
         // The damper's active controller must be a controller node.
         for n in &nodes {
             if let NodeConfig::Damper(d) = &n.config {
-                if let Some(a) = &d.active {
+                if let Some(a) = &d.options.active {
                     let ok = nodes.iter().any(|m| &m.name == a && m.kind == NodeKind::Controller);
                     if !ok {
                         return Err(LaunchError::node(file, &n.name, Some("config.active"), format!("'{a}' is not a controller node of this file")));
@@ -273,7 +287,11 @@ impl LaunchPlan {
         rec.or(self.launch.run.settle_s).unwrap_or_else(|| {
             let v = self.launch.run.speed_mps();
             let fade = self.nodes.iter().find_map(|n| match &n.config {
-                NodeConfig::Track(ProfileConfig::Eq19 { fade_in, .. }) => Some(*fade_in),
+                NodeConfig::Track(
+                    ProfileConfig::Eq19 { fade_in, .. }
+                    | ProfileConfig::Random { fade_in, .. }
+                    | ProfileConfig::Csv { fade_in, .. },
+                ) => Some(*fade_in),
                 _ => None,
             });
             match fade {
