@@ -74,6 +74,17 @@ pub trait Node: Send {
     fn flush(&mut self) -> Result<(), NodeError> {
         Ok(())
     }
+    /// Monitoring outputs (JSON) the shell publishes after each [`Node::flush`], as
+    /// `(suffix, value)` on `railcosim/<run>/<node>/<suffix>` (the recorder's windowed
+    /// `indices` and `progress`). Called outside `step`; may allocate. Default: none.
+    fn publications(&mut self) -> Vec<(&'static str, serde_json::Value)> {
+        Vec::new()
+    }
+    /// The node's summary so far (answers `railcosim/<run>/<node>/summary` queries during
+    /// the run). Default: `Null`.
+    fn snapshot(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
     /// End of run: returns the node's summary (JSON; `Null` if it has none).
     fn finish(&mut self) -> Result<serde_json::Value, NodeError> {
         Ok(serde_json::Value::Null)

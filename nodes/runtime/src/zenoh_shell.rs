@@ -156,6 +156,7 @@ enum Incoming {
     Event(Box<Event>),
     Pace(u64),
     Admin(Query),
+    SummaryQuery(Query),
 }
 
 /// Per-input message queue (per sender for commands).
@@ -431,6 +432,15 @@ fn run_inner(
     } else {
         None
     };
+    // Summary queries: answered at tick boundaries with the node's snapshot.
+    let tx_sq = tx.clone();
+    let _summary_q = session
+        .declare_queryable(keys::port(run, &cfg.node_name, "summary"))
+        .callback(move |q| {
+            let _ = tx_sq.send(Incoming::SummaryQuery(q));
+        })
+        .wait()
+        .map_err(zerr)?;
     // Admin requests: `<node>/admin/<what>`, applied at a tick boundary by the loop.
     let tx_admin = tx.clone();
     let _admin_q = session
@@ -537,7 +547,14 @@ fn run_inner(
                 tick: k,
                 error,
             })?;
+            for (suffix, value) in node.publications() {
+                let _ = session
+                    .put(keys::port(run, &cfg.node_name, suffix), value.to_string())
+                    .encoding(Encoding::APPLICATION_JSON)
+                    .wait();
+            }
         }
+        st.answer_summary_queries(node);
         st.report.ticks = k;
         if cfg.serves_summary && k % crate::inproc::FLUSH_EVERY == 0 {
             let p = serde_json::json!({ "tick": k, "end_tick": cfg.clock.end_tick, "t": k as f64 * dt });
@@ -574,8 +591,12 @@ struct LoopState<'a> {
     report: &'a mut DoneReport,
     queues: BTreeMap<MsgKind, InputQueue>,
     sources: BTreeMap<MsgKind, String>,
+    /// Sender id of the node wired to each input (messages of other senders on the same
+    /// kind, e.g. a shadow controller's commands, are not taken unless the node asks).
+    wired: BTreeMap<MsgKind, SenderId>,
     pending_admin: Vec<Query>,
     pending_events: Vec<EventKind>,
+    pending_summary: Vec<Query>,
     paced_to: u64,
     stopped: bool,
     logged: std::collections::HashSet<String>,
@@ -588,8 +609,14 @@ impl<'a> LoopState<'a> {
             report,
             queues: cfg.inputs.iter().map(|(k, _)| (*k, InputQueue::default())).collect(),
             sources: cfg.inputs.iter().map(|(k, s)| (*k, s.clone())).collect(),
+            wired: cfg
+                .inputs
+                .iter()
+                .filter_map(|(k, s)| SenderId::new(s).ok().map(|id| (*k, id)))
+                .collect(),
             pending_admin: Vec::new(),
             pending_events: Vec::new(),
+            pending_summary: Vec::new(),
             paced_to: 0,
             stopped: false,
             logged: Default::default(),
@@ -663,6 +690,7 @@ impl<'a> LoopState<'a> {
             Incoming::Event(e) => node.on_event(&e),
             Incoming::Pace(t) => self.paced_to = self.paced_to.max(t),
             Incoming::Admin(q) => self.pending_admin.push(q),
+            Incoming::SummaryQuery(q) => self.pending_summary.push(q),
         }
         None
     }
@@ -716,7 +744,8 @@ impl<'a> LoopState<'a> {
                 if have {
                     continue;
                 }
-                if let Some(m) = q.take_exact(want, node.expected_sender(*kind)) {
+                let from = node.expected_sender(*kind).or(self.wired.get(kind).copied());
+                if let Some(m) = q.take_exact(want, from) {
                     put_into(&mut inbox, m);
                 } else if node.must_wait_for(*kind) {
                     missing = Some(*kind);
@@ -771,8 +800,10 @@ impl<'a> LoopState<'a> {
         }
         let mut inbox = Inbox::default();
         let mut stale_events = Vec::new();
+
         for (kind, q) in self.queues.iter_mut() {
-            if let Some(m) = q.take_latest(k - 1, node.expected_sender(*kind)) {
+            let from = node.expected_sender(*kind).or(self.wired.get(kind).copied());
+            if let Some(m) = q.take_latest(k - 1, from) {
                 if m.tick + 1 < k {
                     let c = self.report.stale.entry(kind.port().to_owned()).or_insert(0);
                     *c += 1;
@@ -790,6 +821,20 @@ impl<'a> LoopState<'a> {
         }
         self.pending_events.extend(stale_events);
         Ok(inbox)
+    }
+
+    /// Answers pending summary queries with the node's snapshot.
+    fn answer_summary_queries(&mut self, node: &dyn Node) {
+        if self.pending_summary.is_empty() {
+            return;
+        }
+        let snap = node.snapshot().to_string();
+        for q in self.pending_summary.drain(..) {
+            let key = q.key_expr().clone();
+            if let Err(e) = q.reply(key, snap.clone()).encoding(Encoding::APPLICATION_JSON).wait() {
+                tracing::warn!("summary reply failed: {e}");
+            }
+        }
     }
 
     /// Applies the admin requests due at tick `ctx.tick` and answers them.
