@@ -52,7 +52,7 @@ pub fn build_node(plan: &LaunchPlan, node: &PlannedNode, ctx: &BuildContext) -> 
             )
         }
         NodeConfig::Controller(s) => Box::new(ControllerNode::new(s).map_err(err)?),
-        NodeConfig::Recorder(_) => {
+        NodeConfig::Recorder(options) => {
             debug_assert_eq!(node.kind, NodeKind::Recorder);
             Box::new(
                 RecorderNode::new(RecorderConfig {
@@ -61,6 +61,7 @@ pub fn build_node(plan: &LaunchPlan, node: &PlannedNode, ctx: &BuildContext) -> 
                     end_tick: plan.clock().end_tick,
                     inputs: node.inputs.iter().map(|(k, _)| *k).collect(),
                     meta: ctx.meta.clone(),
+                    options: options.clone(),
                 })
                 .map_err(err)?,
             )

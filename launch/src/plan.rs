@@ -13,14 +13,9 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 use std::path::Path;
 
-/// Recorder options.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RecorderOptions {
-    /// Settling time [s]; overrides `run.settle_s`.
-    #[serde(default)]
-    pub settle_s: Option<f64>,
-}
+/// Recorder options (`settle_s`, `window_s`, `sperling_classic`, `en12299_wb`, `iso_wb`,
+/// `weighting`, `mcap`, `plots`, `linger_s`), defined by the recorder crate.
+pub use railcosim_recorder::RecorderOptions;
 
 /// Damper options besides the model (`active`, `failsafe_after_ticks`, `failsafe_command`
 /// beside the model's own keys in `[nodes.<damper>.config]`).
@@ -239,7 +234,11 @@ impl LaunchPlan {
                 } else {
                     typed(file, name, "config", cfg)?
                 }),
-                NodeKind::Recorder => NodeConfig::Recorder(typed(file, name, "config", cfg)?),
+                NodeKind::Recorder => {
+                    let o: RecorderOptions = typed(file, name, "config", cfg)?;
+                    o.validate().map_err(|m| LaunchError::node(file, name, Some("config"), m))?;
+                    NodeConfig::Recorder(o)
+                }
             };
             nodes.push(PlannedNode { name: name.clone(), kind, inputs, config });
         }

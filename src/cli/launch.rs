@@ -61,6 +61,10 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o.reports.iter().map(|(n, r)| (n.clone(), r.summary.clone())).collect();
         let nodes = serde_json::to_value(&o.reports)?;
+        // Exact rejected/stale counts of every node into the recorder's summary.json.
+        if out.join("summary.json").exists() {
+            railcosim_recorder::merge_node_reports(&out, &nodes).context("merging node reports into summary.json")?;
+        }
         ("processes", s, serde_json::json!({ "run_id": o.run_id, "nodes": nodes }))
     };
     let wall = started.elapsed().as_secs_f64();
@@ -112,10 +116,49 @@ fn print_summary(doc: &serde_json::Value) {
                 1e3 * p["rms_disp_lateral"].as_f64().unwrap_or(f64::NAN),
             );
         }
+        print_indices(r);
         let gaps: u64 = r["gaps"].as_object().map(|m| m.values().filter_map(|v| v.as_array()).map(|a| a.len() as u64).sum()).unwrap_or(0);
         println!(
             "  gaps {gaps}, stale ticks {}, fail-safe ticks {}, events {}",
             r["stale_ticks"], r["failsafe_ticks"], r["events"].as_array().map_or(0, |e| e.len())
+        );
+    }
+}
+
+fn print_indices(r: &serde_json::Value) {
+    let Some(ride) = r["ride"].as_array() else { return };
+    if ride.iter().all(|p| p["headline"].is_null()) {
+        if let Some(e) = ride.first().and_then(|p| p["error"].as_str()) {
+            println!("  ride indices: none ({e})");
+        }
+        return;
+    }
+    println!(
+        "  ride indices ({:.1} s after settling): {:<6} {:>8} {:>8} {:>8} {:>8} {:>10} {:>10} {:>7}",
+        r["record_s"].as_f64().unwrap_or(0.0),
+        "point",
+        "RQ z",
+        "RC z",
+        "RQ y",
+        "RC y",
+        "a_w Wk z",
+        "a_w Wd y",
+        "N_MV"
+    );
+    for p in ride {
+        let h = &p["headline"];
+        let g = |k: &str| h[k].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "  {:>37} {:<6} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>10.4} {:>10.4} {:>7.3}",
+            "",
+            p["point"].as_str().unwrap_or("?"),
+            g("wz_quality_vertical"),
+            g("wz_comfort_vertical"),
+            g("wz_quality_lateral"),
+            g("wz_comfort_lateral"),
+            g("a_w_vertical_wk"),
+            g("a_w_lateral_wd"),
+            g("n_mv")
         );
     }
 }

@@ -3,6 +3,8 @@
 pub mod describe;
 pub mod launch;
 pub mod node;
+pub mod ride_index;
+pub mod study;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -25,6 +27,10 @@ pub enum Command {
     Node(node::NodeArgs),
     /// Print the graph of a launch file.
     Describe(describe::DescribeArgs),
+    /// Every ride index (Sperling, ISO 2631, EN 12299) of an acceleration CSV.
+    RideIndex(ride_index::RideIndexArgs),
+    /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables.
+    Study(study::StudyArgs),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +39,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Launch(a) => launch::run(a),
         Command::Node(a) => node::run(a),
         Command::Describe(a) => describe::run(a),
+        Command::RideIndex(a) => ride_index::run(a),
+        Command::Study(a) => study::run(a),
     }
 }

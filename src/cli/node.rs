@@ -71,6 +71,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         subscribe_events: node.kind == NodeKind::Recorder,
         serves_summary: node.kind == NodeKind::Recorder,
         rt_priority: run.rt_priority,
+        linger: match &node.config {
+            railcosim_launch::plan::NodeConfig::Recorder(o) => Duration::from_secs_f64(o.linger_s),
+            _ => Duration::ZERO,
+        },
     };
     let session = open_session(a.zenoh_config.as_deref(), &a.zenoh_mode, &a.listen, &a.connect)?;
     let report = run_node(&session, model, &cfg);

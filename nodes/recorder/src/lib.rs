@@ -1,15 +1,33 @@
-//! The recorder node: keeps every tick, detects gaps from tick numbers, computes the
-//! carbody's rms acceleration and displacement after a settling time, and writes a CSV
-//! time series and a JSON summary per run.
+//! The recorder node: keeps every tick, detects gaps from tick numbers, feeds live ride-index
+//! monitors, and writes one folder per run:
 //!
-//! `step` only copies the tick's inputs into preallocated storage; the CSV rows are
-//! written in [`railcosim_runtime::Node::flush`], which the shell calls between steps, so a
-//! recorder killed mid-run leaves a CSV readable up to the last flushed tick.
+//! | file | content |
+//! |---|---|
+//! | `timeseries.csv` | every tick, every recorded channel, units in the header |
+//! | `run.mcap` | the same channels plus events and live indices as JSON messages with JSON schemas (Foxglove opens it) |
+//! | `summary.json` | rms values and ride indices (Sperling, ISO 2631, EN 12299) at the CG and above each bogie, gaps, fail-safe intervals, events and their counts, the launch file and the software version |
+//! | `acceleration.svg`, `displacement.svg`, `psd.svg` | time histories (cf. the paper's Fig. 16-17) and acceleration spectra with the weighting curves |
+//!
+//! `step` only copies the tick's inputs into preallocated storage and pushes them into the
+//! live monitors (no allocation); the CSV rows and MCAP chunks are written in
+//! [`railcosim_runtime::Node::flush`], which the shell calls every 1000 ticks, each with a
+//! single `write`, so a recorder killed mid-run leaves both files readable up to the last
+//! flushed tick. The live window (every flush, over the last `window_s` = 5 s) is handed to
+//! the Zenoh shell by [`railcosim_runtime::Node::publications`] (`recorder/indices`).
 
 pub mod channels;
 pub mod csv;
+pub mod format;
+pub mod live;
+pub mod mcap;
 pub mod node;
+pub mod options;
+pub mod plots;
+pub mod ride;
 pub mod summary;
+pub mod topics;
 
 pub use node::{RecorderConfig, RecorderNode};
-pub use summary::{PointStats, RunSummary};
+pub use options::RecorderOptions;
+pub use ride::{Headline, PointRide, POINT_NAMES};
+pub use summary::{merge_node_reports, Counts, PointStats, RunSummary};

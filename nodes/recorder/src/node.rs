@@ -2,10 +2,17 @@
 
 use crate::channels::{Row, ANY_STALE};
 use crate::csv::CsvWriter;
+use crate::live::{LiveIndices, LiveWindow};
+use crate::mcap::McapWriter;
+use crate::options::RecorderOptions;
+use crate::plots::{self, PlotInput};
+use crate::ride::{point_ride, PointSignals, POINT_NAMES};
 use crate::summary::{Gap, Interval, PointStats, RunSummary};
-use railcosim_msgs::events::Event;
+use crate::topics;
+use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::force::STATUS_FAILSAFE;
 use railcosim_msgs::{MsgKind, SenderId, POINTS};
+use railcosim_ride::RideConfig;
 use railcosim_runtime::inproc::FLUSH_EVERY;
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
 use std::path::PathBuf;
@@ -15,18 +22,33 @@ use std::path::PathBuf;
 pub struct RecorderConfig {
     /// Folder of the run's files.
     pub out_dir: PathBuf,
-    /// Time discarded before computing statistics [s].
+    /// Time discarded before computing statistics and indices [s].
     pub settle_s: f64,
     /// Last tick of the run (sizes the buffers).
     pub end_tick: u64,
     /// Inputs wired to the recorder (gaps are looked for on these).
     pub inputs: Vec<MsgKind>,
-    /// Run metadata copied into the summary.
+    /// Run metadata copied into the summary (launch file, seed, software, ...).
     pub meta: serde_json::Value,
+    /// Launch-file options (window, Sperling form, Wb sets, outputs).
+    pub options: RecorderOptions,
 }
 
-/// Index channels kept for the whole run: vertical/lateral acceleration and displacement
-/// at the three points.
+impl Default for RecorderConfig {
+    fn default() -> Self {
+        Self {
+            out_dir: PathBuf::from("runs/recorder"),
+            settle_s: 0.0,
+            end_tick: 0,
+            inputs: MsgKind::ALL.to_vec(),
+            meta: serde_json::Value::Null,
+            options: RecorderOptions::default(),
+        }
+    }
+}
+
+/// Channels kept for the whole run: vertical/lateral acceleration and displacement at the
+/// three points.
 #[derive(Debug, Clone, Copy, Default)]
 struct IndexSample {
     acc_v: [f64; POINTS],
@@ -35,69 +57,119 @@ struct IndexSample {
     disp_l: [f64; POINTS],
 }
 
-/// Keeps every tick and writes the run's files.
+/// Keeps every tick and writes the run's files: `timeseries.csv` and `run.mcap` at every
+/// flush, `summary.json` and the SVG plots at the end.
+///
+/// `step` copies the tick's inputs into preallocated storage and feeds the live monitors
+/// (no allocation, no I/O); [`Node::flush`] writes the pending rows (one `write` per file)
+/// and evaluates the live window, which [`Node::publications`] hands to the shell.
 pub struct RecorderNode {
     cfg: RecorderConfig,
+    ride: RideConfig,
     dt: f64,
     pending: Vec<Row>,
     samples: Vec<IndexSample>,
     csv: Option<CsvWriter>,
+    mcap: Option<McapWriter>,
+    mcap_error: Option<String>,
+    live: Option<LiveIndices>,
+    window: Option<LiveWindow>,
+    window_fresh: bool,
+    text: String,
     gap_open: [Option<u64>; 4],
     summary: RunSummary,
     failsafe_open: Option<u64>,
     last_active: Option<SenderId>,
+    pending_events: Vec<Event>,
+    notes: Vec<serde_json::Value>,
+    finished: Option<serde_json::Value>,
 }
 
 fn kind_index(k: MsgKind) -> usize {
     k as usize - 1
 }
 
+fn io_error(what: &str, e: impl std::fmt::Display) -> NodeError {
+    NodeError::Io(std::io::Error::other(format!("{what}: {e}")))
+}
+
 impl RecorderNode {
-    /// Creates the run folder and the CSV file.
+    /// Creates the run folder, the CSV file and (option `mcap`) the MCAP file.
     ///
     /// ```
     /// use railcosim_msgs::{MsgKind, PlantState, SenderId};
     /// use railcosim_recorder::{RecorderConfig, RecorderNode};
     /// use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
     /// let dir = std::env::temp_dir().join(format!("railcosim-doc-{}", std::process::id()));
-    /// let cfg = RecorderConfig { out_dir: dir.clone(), settle_s: 0.0, end_tick: 10, inputs: vec![MsgKind::State], meta: serde_json::Value::Null };
+    /// let n = 8000; // 8 s at 1 ms: 3 s settling, then a 5-s record
+    /// let cfg = RecorderConfig { out_dir: dir.clone(), settle_s: 3.0, end_tick: n, inputs: vec![MsgKind::State], ..Default::default() };
     /// let mut rec = RecorderNode::new(cfg).unwrap();
     /// let mut out = Outbox::default();
     /// rec.init(&TickCtx { tick: 0, dt: 1e-3 }, &mut out).unwrap();
-    /// for k in 1..=10 {
+    /// for k in 1..=n {
+    ///     let t = (k - 1) as f64 * 1e-3;
     ///     let mut s = PlantState::default();
-    ///     s.acc_vertical = [1.0; 3];
+    ///     s.acc_vertical = [0.1 * (2.0 * std::f64::consts::PI * t).sin(); 3]; // 0.1 m/s^2 at 1 Hz
     ///     let inbox = Inbox { state: Some(Stamped { tick: k - 1, sender: SenderId::new("plant").unwrap(), stale: false, body: s }), ..Default::default() };
     ///     rec.step(&TickCtx { tick: k, dt: 1e-3 }, &inbox, &mut out).unwrap();
+    ///     if k % 1000 == 0 {
+    ///         rec.flush().unwrap(); // the shell's flush, every 1000 ticks
+    ///     }
     /// }
     /// let summary = rec.finish().unwrap();
-    /// assert_eq!(summary["points"][0]["rms_acc_vertical"], 1.0);
-    /// assert!(dir.join("timeseries.csv").exists());
+    /// // Spec §3.1: vertical ride comfort of 0.1 m/s^2 at 1 Hz, filter form, = 1.6100.
+    /// let wz = summary["ride"][0]["headline"]["wz_comfort_vertical"].as_f64().unwrap();
+    /// assert!((wz - 1.61).abs() < 2e-3);
+    /// assert!(dir.join("timeseries.csv").exists() && dir.join("run.mcap").exists());
     /// ```
     pub fn new(cfg: RecorderConfig) -> Result<Self, NodeError> {
+        cfg.options.validate().map_err(NodeError::Config)?;
+        if !(cfg.settle_s.is_finite() && cfg.settle_s >= 0.0) {
+            return Err(NodeError::Config(format!("settling time must be >= 0 s, got {}", cfg.settle_s)));
+        }
+        let ride = cfg.options.ride_config().map_err(NodeError::Config)?;
         std::fs::create_dir_all(&cfg.out_dir)?;
         let csv = CsvWriter::create(&cfg.out_dir.join("timeseries.csv"))?;
+        let mcap = if cfg.options.mcap {
+            let lib = format!("railcosim {}", env!("CARGO_PKG_VERSION"));
+            Some(McapWriter::create(&cfg.out_dir.join("run.mcap"), &lib, &topics::CHANNELS)?)
+        } else {
+            None
+        };
         let n = cfg.end_tick as usize + 1;
         let mut summary = RunSummary {
             version: env!("CARGO_PKG_VERSION").to_owned(),
             settle_s: cfg.settle_s,
+            end_tick: cfg.end_tick,
             meta: cfg.meta.clone(),
+            ride_config: serde_json::to_value(&ride).unwrap_or_default(),
             ..Default::default()
         };
+        summary.counts.source = "events".into();
         for k in &cfg.inputs {
             summary.gaps.insert(k.port().to_owned(), Vec::with_capacity(64));
         }
         summary.failsafe.reserve(64);
         summary.active_controllers.reserve(16);
         Ok(Self {
+            ride,
             dt: 0.0,
             pending: Vec::with_capacity(2 * FLUSH_EVERY as usize),
             samples: Vec::with_capacity(n),
             csv: Some(csv),
+            mcap,
+            mcap_error: None,
+            live: None,
+            window: None,
+            window_fresh: false,
+            text: String::with_capacity(1024),
             gap_open: [None; 4],
             summary,
             failsafe_open: None,
             last_active: None,
+            pending_events: Vec::new(),
+            notes: Vec::new(),
+            finished: None,
             cfg,
         })
     }
@@ -116,6 +188,8 @@ impl RecorderNode {
 
     fn close_gap(&mut self, kind: MsgKind, from: u64, to: u64) {
         if let Some(v) = self.summary.gaps.get_mut(kind.port()) {
+            // Preallocated; past the reserve a gap is still kept (the vector grows), which
+            // only happens on a badly broken run.
             v.push(Gap { from_tick: from, ticks: to - from });
         }
     }
@@ -132,7 +206,7 @@ impl RecorderNode {
     }
 
     fn stats(&self) -> [PointStats; 3] {
-        let first = (self.cfg.settle_s / self.dt.max(1e-12)).ceil() as usize;
+        let first = (self.cfg.settle_s / self.dt.max(1e-12)).round() as usize;
         let xs = self.samples.get(first..).unwrap_or(&[]);
         let n = xs.len().max(1) as f64;
         let mut out = [PointStats::default(); 3];
@@ -145,6 +219,91 @@ impl RecorderNode {
             o.peak_acc_vertical = xs.iter().map(|s| s.acc_v[p].abs()).fold(0.0, f64::max);
         }
         out
+    }
+
+    /// Recorder-side events of the last flush period (gaps and fail-safe intervals that
+    /// closed), published on `recorder/events`.
+    fn note_closed_intervals(&mut self, gaps_before: &[usize], failsafe_before: usize) {
+        for (port, before) in self.summary.gaps.iter().zip(gaps_before) {
+            for g in &port.1[*before..] {
+                let e = Event {
+                    tick: g.from_tick,
+                    t: g.from_tick as f64 * self.dt,
+                    node: "recorder".into(),
+                    kind: EventKind::Gap {
+                        port: port.0.clone(),
+                        from_tick: g.from_tick,
+                        ticks: g.ticks,
+                    },
+                };
+                self.notes.push(serde_json::to_value(&e).unwrap_or_default());
+            }
+        }
+        for iv in &self.summary.failsafe[failsafe_before..] {
+            self.notes.push(serde_json::json!({
+                "tick": iv.from_tick, "t": iv.from_s, "node": "recorder", "kind": "fail-safe-interval",
+                "from_tick": iv.from_tick, "to_tick": iv.to_tick, "from_s": iv.from_s, "to_s": iv.to_s,
+            }));
+        }
+    }
+
+    fn write_mcap(&mut self) {
+        let Some(m) = self.mcap.as_mut() else { return };
+        let dt_ns = (self.dt * 1e9).round() as u64;
+        let text = &mut self.text;
+        for r in &self.pending {
+            let at = r.tick * dt_ns;
+            for (ch, f) in [
+                (topics::CARBODY, topics::carbody as fn(&mut String, &Row)),
+                (topics::SUSPENSION, topics::suspension),
+                (topics::TRACK, topics::track),
+            ] {
+                text.clear();
+                f(text, r);
+                m.message(ch, at, text.as_bytes());
+            }
+        }
+        for e in self.pending_events.drain(..) {
+            m.message(topics::EVENTS, e.tick * dt_ns, &e.to_json());
+        }
+        if let (true, Some(w)) = (self.window_fresh, self.window.as_ref()) {
+            if let Ok(b) = serde_json::to_vec(w) {
+                m.message(topics::INDICES, w.tick * dt_ns, &b);
+            }
+        }
+        if let Err(e) = m.flush_chunk() {
+            // The MCAP file is an extra: a failure is reported in the summary, the run goes on.
+            first_error(&mut self.mcap_error, format!("run.mcap: {e}"));
+            self.mcap = None;
+        }
+    }
+
+    fn point_signals(&self) -> Vec<[Vec<f64>; 4]> {
+        (0..POINTS)
+            .map(|p| {
+                [
+                    self.samples.iter().map(|s| s.acc_v[p]).collect(),
+                    self.samples.iter().map(|s| s.acc_l[p]).collect(),
+                    self.samples.iter().map(|s| s.disp_v[p]).collect(),
+                    self.samples.iter().map(|s| s.disp_l[p]).collect(),
+                ]
+            })
+            .collect()
+    }
+
+    fn label(&self) -> String {
+        let m = &self.cfg.meta;
+        match (m["run"].as_str(), m["speed_kmh"].as_f64()) {
+            (Some(r), Some(v)) => format!("{r}, {v} km/h"),
+            (Some(r), None) => r.to_owned(),
+            _ => "run".to_owned(),
+        }
+    }
+}
+
+fn first_error(slot: &mut Option<String>, msg: String) {
+    if slot.is_none() {
+        *slot = Some(msg);
     }
 }
 
@@ -161,6 +320,9 @@ impl Node for RecorderNode {
     fn init(&mut self, ctx: &TickCtx, _out: &mut Outbox) -> Result<(), NodeError> {
         self.dt = ctx.dt;
         self.summary.dt = ctx.dt;
+        let live = LiveIndices::new(1.0 / ctx.dt, self.cfg.options.window_s, self.cfg.settle_s, &self.ride)
+            .map_err(|e| NodeError::Config(format!("live ride indices: {e}")))?;
+        self.live = Some(live);
         Ok(())
     }
     fn step(&mut self, ctx: &TickCtx, inbox: &Inbox, _out: &mut Outbox) -> Result<(), NodeError> {
@@ -207,6 +369,11 @@ impl Node for RecorderNode {
             }
         }
         let s = &row.state;
+        if let Some(live) = self.live.as_mut() {
+            live.push(&s.acc_vertical, &s.acc_lateral);
+        }
+        // Both are preallocated: `samples` for every tick of the run, `pending` for two
+        // flush periods (the shells flush every 1000 ticks).
         self.samples.push(IndexSample {
             acc_v: s.acc_vertical,
             acc_l: s.acc_lateral,
@@ -219,20 +386,75 @@ impl Node for RecorderNode {
     }
     fn on_event(&mut self, event: &Event) {
         if let Ok(v) = serde_json::to_value(event) {
+            self.summary.counts.count_event(&v);
             self.summary.events.push(v);
+        }
+        if self.mcap.is_some() {
+            self.pending_events.push(event.clone());
         }
     }
     fn flush(&mut self) -> Result<(), NodeError> {
+        let gaps_before: Vec<usize> = self.summary.gaps.values().map(|v| v.len()).collect();
+        let failsafe_before = self.summary.failsafe.len();
         if let Some(csv) = self.csv.as_mut() {
             for r in &self.pending {
-                csv.write(r)?;
+                csv.push(r);
             }
-            csv.flush()?;
+            csv.write_block()?;
         }
+        let last = self.pending.last().map(|r| (r.tick, r.t));
+        if let (Some(live), Some((tick, t))) = (self.live.as_mut(), last) {
+            if let Some(w) = live.window(tick, t) {
+                self.window = Some(w);
+                self.window_fresh = true;
+                self.summary.windows += 1;
+            }
+        }
+        self.write_mcap();
+        self.window_fresh = self.window_fresh && self.window.is_some();
         self.pending.clear();
+        self.note_closed_intervals(&gaps_before, failsafe_before);
         Ok(())
     }
+    fn publications(&mut self) -> Vec<(&'static str, serde_json::Value)> {
+        let mut out = Vec::new();
+        if std::mem::take(&mut self.window_fresh) {
+            if let Some(w) = self.window.as_ref().and_then(|w| serde_json::to_value(w).ok()) {
+                out.push(("indices", w));
+            }
+        }
+        if !self.notes.is_empty() {
+            out.push(("events", serde_json::Value::Array(std::mem::take(&mut self.notes))));
+        }
+        out
+    }
+    fn snapshot(&self) -> serde_json::Value {
+        if let Some(done) = &self.finished {
+            return done.clone();
+        }
+        serde_json::json!({
+            "complete": false,
+            "version": self.summary.version,
+            "ticks_recorded": self.summary.ticks_recorded,
+            "end_tick": self.summary.end_tick,
+            "dt": self.dt,
+            "settle_s": self.cfg.settle_s,
+            "gaps": self.summary.gaps,
+            "stale_ticks": self.summary.stale_ticks,
+            "failsafe": self.summary.failsafe,
+            "failsafe_ticks": self.summary.failsafe_ticks,
+            "active_controllers": self.summary.active_controllers,
+            "counts": self.summary.counts,
+            "events": self.summary.events.len(),
+            "windows": self.summary.windows,
+            "window": self.window,
+            "meta": self.cfg.meta,
+        })
+    }
     fn finish(&mut self) -> Result<serde_json::Value, NodeError> {
+        if let Some(done) = &self.finished {
+            return Ok(done.clone());
+        }
         self.flush()?;
         let end = self.summary.ticks_recorded;
         for kind in self.cfg.inputs.clone() {
@@ -241,10 +463,58 @@ impl Node for RecorderNode {
             }
         }
         self.close_failsafe(end);
+        self.summary.complete = self.summary.ticks_recorded == self.cfg.end_tick;
         self.summary.points = self.stats();
-        let v = serde_json::to_value(&self.summary).map_err(|e| NodeError::Model(e.to_string()))?;
+        let fs = 1.0 / self.dt.max(1e-12);
+        let n0 = ((self.cfg.settle_s * fs).round() as usize).min(self.samples.len());
+        self.summary.record_s = (self.samples.len() - n0) as f64 * self.dt;
+        let sig = self.point_signals();
+        self.summary.ride = sig
+            .iter()
+            .zip(POINT_NAMES)
+            .map(|(s, name)| {
+                let ps = PointSignals {
+                    acc_vertical: &s[0],
+                    acc_lateral: &s[1],
+                    disp_vertical: &s[2],
+                    disp_lateral: &s[3],
+                };
+                point_ride(name, &ps, fs, self.cfg.settle_s, &self.ride)
+            })
+            .collect();
+        let dir = self.cfg.out_dir.clone();
+        let mut files = vec!["timeseries.csv".to_owned()];
+        if let Some(m) = self.mcap.take() {
+            match m.finish() {
+                Ok(_) => files.push("run.mcap".into()),
+                Err(e) => first_error(&mut self.mcap_error, format!("run.mcap: {e}")),
+            }
+        }
+        if self.cfg.options.plots && !self.samples.is_empty() {
+            let t: Vec<f64> = (0..self.samples.len()).map(|k| k as f64 * self.dt).collect();
+            let label = self.label();
+            let input = PlotInput {
+                t: &t,
+                acc_vertical: [&sig[0][0], &sig[1][0], &sig[2][0]],
+                acc_lateral: [&sig[0][1], &sig[1][1], &sig[2][1]],
+                disp_vertical: [&sig[0][2], &sig[1][2], &sig[2][2]],
+                disp_lateral: [&sig[0][3], &sig[1][3], &sig[2][3]],
+                fs,
+                settle_s: self.cfg.settle_s,
+                label: &label,
+            };
+            let written = plots::write_all(&dir, &input).map_err(|e| io_error("plots", e))?;
+            files.extend(written.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()));
+        }
+        files.push("summary.json".into());
+        self.summary.files = files;
+        let mut v = serde_json::to_value(&self.summary).map_err(|e| NodeError::Model(e.to_string()))?;
+        if let (Some(e), Some(o)) = (&self.mcap_error, v.as_object_mut()) {
+            o.insert("mcap_error".into(), e.clone().into());
+        }
         let text = serde_json::to_string_pretty(&v).map_err(|e| NodeError::Model(e.to_string()))?;
-        std::fs::write(self.cfg.out_dir.join("summary.json"), text)?;
+        std::fs::write(dir.join("summary.json"), text)?;
+        self.finished = Some(v.clone());
         Ok(v)
     }
 }

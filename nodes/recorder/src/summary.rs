@@ -1,6 +1,11 @@
-//! The run summary: rms values after the settling time, counts and events.
+//! The run summary (`summary.json`): rms values and ride indices after the settling time,
+//! gaps, fail-safe intervals, events and their counts, the launch file and the software
+//! version.
 
+use crate::ride::PointRide;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
 
 /// rms values at one carbody point.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -39,19 +44,83 @@ pub struct Interval {
     pub to_s: f64,
 }
 
+/// Counts of rejected messages, stale inputs and deadline misses.
+///
+/// The recorder fills them from the events it receives (which report running totals at
+/// powers of two, so these are lower bounds: `source = "events"`); after a process run the
+/// launcher replaces them with the exact totals of every node's report
+/// (`source = "node reports"`, see [`merge_node_reports`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counts {
+    /// Where the numbers come from: `events` or `node reports`.
+    pub source: String,
+    /// Rejected payloads per `node/port:reason`.
+    pub rejected: BTreeMap<String, u64>,
+    /// Stale (held) inputs per `node/port`.
+    pub stale_inputs: BTreeMap<String, u64>,
+    /// Deadline misses per node.
+    pub deadline_misses: BTreeMap<String, u64>,
+    /// Events received, per kind.
+    pub events: BTreeMap<String, u64>,
+}
+
+impl Counts {
+    /// Total rejected payloads.
+    pub fn rejected_total(&self) -> u64 {
+        self.rejected.values().sum()
+    }
+    /// Total stale inputs.
+    pub fn stale_total(&self) -> u64 {
+        self.stale_inputs.values().sum()
+    }
+
+    /// Accounts for one event (JSON of [`railcosim_msgs::events::Event`]).
+    pub fn count_event(&mut self, e: &serde_json::Value) {
+        let kind = e["kind"].as_str().unwrap_or("unknown").to_owned();
+        let node = e["node"].as_str().unwrap_or("?");
+        let total = e["count"].as_u64();
+        let keep_max = |m: &mut BTreeMap<String, u64>, key: String| {
+            if let Some(c) = total {
+                let v = m.entry(key).or_insert(0);
+                *v = (*v).max(c);
+            }
+        };
+        match kind.as_str() {
+            "rejected" => {
+                let key = format!("{node}/{}:{}", e["port"].as_str().unwrap_or("?"), e["reason"].as_str().unwrap_or("?"));
+                keep_max(&mut self.rejected, key);
+            }
+            "stale-input" => keep_max(&mut self.stale_inputs, format!("{node}/{}", e["port"].as_str().unwrap_or("?"))),
+            "deadline-miss" => keep_max(&mut self.deadline_misses, node.to_owned()),
+            _ => {}
+        }
+        *self.events.entry(kind).or_insert(0) += 1;
+    }
+}
+
 /// Summary of one run (`summary.json`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
     /// Software version that wrote it.
     pub version: String,
+    /// Whether every tick of the run was recorded (false after a failed or stopped run).
+    pub complete: bool,
     /// Ticks recorded.
     pub ticks_recorded: u64,
+    /// Ticks the run was to last.
+    pub end_tick: u64,
     /// Tick length [s].
     pub dt: f64,
     /// Settling time discarded before the statistics [s].
     pub settle_s: f64,
+    /// Record length after settling [s].
+    pub record_s: f64,
     /// Statistics at the CG, above the front bogie and above the rear bogie.
     pub points: [PointStats; 3],
+    /// Ride indices at the CG, above the front bogie and above the rear bogie.
+    pub ride: Vec<PointRide>,
+    /// Ride-index settings used.
+    pub ride_config: serde_json::Value,
     /// Gaps per input port.
     pub gaps: std::collections::BTreeMap<String, Vec<Gap>>,
     /// Ticks with a stale (held) input.
@@ -64,6 +133,95 @@ pub struct RunSummary {
     pub active_controllers: Vec<(String, u64)>,
     /// Events received from every node.
     pub events: Vec<serde_json::Value>,
+    /// Counts of rejected messages, stale inputs, deadline misses and events.
+    pub counts: Counts,
+    /// Live windows computed (published on `recorder/indices` in process runs).
+    pub windows: u64,
+    /// Files written into the run folder.
+    pub files: Vec<String>,
     /// Run metadata from the launcher (launch file, seed, speed, ...).
     pub meta: serde_json::Value,
+}
+
+/// Replaces the counts in `<out_dir>/summary.json` by the exact totals of the nodes'
+/// done reports (`reports`: node name -> report JSON with `rejected`, `stale` and
+/// `deadline_misses`, as the launcher collects them) and adds a `nodes` section with each
+/// report's counters and timing. Returns the merged counts.
+pub fn merge_node_reports(out_dir: &Path, reports: &serde_json::Value) -> std::io::Result<Counts> {
+    let path = out_dir.join("summary.json");
+    let text = std::fs::read_to_string(&path)?;
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    let mut counts: Counts = serde_json::from_value(doc["counts"].clone()).unwrap_or_default();
+    counts.source = "node reports".into();
+    counts.rejected.clear();
+    counts.stale_inputs.clear();
+    counts.deadline_misses.clear();
+    let mut nodes = serde_json::Map::new();
+    if let Some(m) = reports.as_object() {
+        for (name, r) in m {
+            for (key, v) in r["rejected"].as_object().into_iter().flatten() {
+                counts.rejected.insert(format!("{name}/{key}"), v.as_u64().unwrap_or(0));
+            }
+            for (port, v) in r["stale"].as_object().into_iter().flatten() {
+                counts.stale_inputs.insert(format!("{name}/{port}"), v.as_u64().unwrap_or(0));
+            }
+            let misses = r["deadline_misses"].as_u64().unwrap_or(0);
+            if misses > 0 {
+                counts.deadline_misses.insert(name.clone(), misses);
+            }
+            let mut brief = serde_json::Map::new();
+            for k in ["ok", "error", "ticks", "rejected", "stale", "deadline_misses", "jitter_p50_us", "jitter_p99_us", "jitter_max_us", "wall_s"] {
+                brief.insert(k.into(), r[k].clone());
+            }
+            nodes.insert(name.clone(), serde_json::Value::Object(brief));
+        }
+    }
+    if let Some(o) = doc.as_object_mut() {
+        o.insert("counts".into(), serde_json::to_value(&counts).unwrap_or_default());
+        o.insert("nodes".into(), serde_json::Value::Object(nodes));
+    }
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    std::fs::write(&path, text)?;
+    Ok(counts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_keep_the_running_totals() {
+        let mut c = Counts::default();
+        for n in [1, 2, 4] {
+            c.count_event(&serde_json::json!({"kind": "rejected", "node": "plant", "port": "force", "reason": "too-short", "count": n}));
+        }
+        c.count_event(&serde_json::json!({"kind": "stale-input", "node": "damper", "port": "state", "count": 8}));
+        c.count_event(&serde_json::json!({"kind": "fail-safe-enter", "node": "damper", "reason": "x"}));
+        assert_eq!(c.rejected["plant/force:too-short"], 4);
+        assert_eq!(c.stale_total(), 8);
+        assert_eq!(c.events["rejected"], 3);
+        assert_eq!(c.events["fail-safe-enter"], 1);
+    }
+
+    #[test]
+    fn merge_uses_the_exact_report_totals() {
+        let dir = std::env::temp_dir().join(format!("railcosim-merge-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let s = RunSummary { version: "x".into(), ..Default::default() };
+        std::fs::write(dir.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
+        let reports = serde_json::json!({
+            "plant": {"ok": true, "rejected": {"force:too-short": 37}, "stale": {}, "deadline_misses": 0},
+            "damper": {"ok": true, "rejected": {}, "stale": {"state": 3}, "deadline_misses": 2}
+        });
+        let c = merge_node_reports(&dir, &reports).unwrap();
+        assert_eq!(c.rejected_total(), 37);
+        let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(doc["counts"]["source"], "node reports");
+        assert_eq!(doc["counts"]["stale_inputs"]["damper/state"], 3);
+        assert_eq!(doc["counts"]["deadline_misses"]["damper"], 2);
+        assert_eq!(doc["nodes"]["plant"]["rejected"]["force:too-short"], 37);
+        assert_eq!(doc["version"], "x");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

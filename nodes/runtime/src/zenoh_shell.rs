@@ -57,6 +57,9 @@ pub struct ShellConfig {
     pub serves_summary: bool,
     /// `SCHED_FIFO` priority for the tick thread (realtime), if any.
     pub rt_priority: Option<i32>,
+    /// With `serves_summary`: keep answering summary queries with the final summary this
+    /// long after the end (zero: stop at once).
+    pub linger: Duration,
 }
 
 /// The start signal the launcher publishes (JSON).
@@ -329,7 +332,28 @@ pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -
     {
         tracing::error!("could not publish the done report: {e}");
     }
+    if cfg.serves_summary && !cfg.linger.is_zero() {
+        linger_with_summary(session, cfg, &report.summary);
+    }
     report
+}
+
+/// Answers `recorder/summary` queries with the final summary for `cfg.linger`.
+fn linger_with_summary(session: &Session, cfg: &ShellConfig, summary: &serde_json::Value) {
+    let text = summary.to_string();
+    let q = session
+        .declare_queryable(keys::summary(&cfg.run_id))
+        .callback(move |q| {
+            let key = q.key_expr().clone();
+            if let Err(e) = q.reply(key, text.clone()).encoding(Encoding::APPLICATION_JSON).wait() {
+                tracing::warn!("summary reply failed: {e}");
+            }
+        })
+        .wait();
+    match q {
+        Ok(_q) => std::thread::sleep(cfg.linger),
+        Err(e) => tracing::warn!("no final summary queryable: {e}"),
+    }
 }
 
 fn run_inner(

@@ -1,0 +1,128 @@
+//! The recorder's launch-file options (`[nodes.recorder.config]`).
+
+use railcosim_ride::{RideConfig, WbVariant, WeightingMethod};
+use serde::{Deserialize, Serialize};
+
+/// Recorder options as written in a launch file; every key is optional.
+///
+/// ```toml
+/// [nodes.recorder.config]
+/// settle_s = 5.0            # discarded before the indices [s]; default run.settle_s, else the track fade-in
+/// window_s = 5.0            # live window of the published indices [s]
+/// sperling_classic = true   # also the classic spectral-sum Sperling form
+/// en12299_wb = "en12299"    # Wb set of N_MV: "en12299" (as coded by comfpy/pyridy) or "iso8041"
+/// iso_wb = "iso8041"        # Wb set of the ISO 2631-4 vertical value
+/// weighting = "iir"         # "iir" (bilinear biquads) or "fft" (exact)
+/// mcap = true               # write run.mcap
+/// plots = true              # write the SVG plots
+/// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecorderOptions {
+    /// Settling time [s]; overrides `run.settle_s`.
+    pub settle_s: Option<f64>,
+    /// Window of the live indices [s]; default 5 s.
+    pub window_s: f64,
+    /// Also compute the classic (spectral-sum) Sperling form; default `false`.
+    pub sperling_classic: bool,
+    /// Wb parameter set of EN 12299 N_MV: `en12299` (default) or `iso8041`.
+    pub en12299_wb: String,
+    /// Wb parameter set of the ISO 2631-4 vertical a_w: `iso8041` (default) or `en12299`.
+    pub iso_wb: String,
+    /// ISO weighting method: `iir` (default) or `fft`.
+    pub weighting: String,
+    /// Write `run.mcap`; default `true`.
+    pub mcap: bool,
+    /// Write the SVG plots; default `true`.
+    pub plots: bool,
+    /// Process runs: keep answering summary queries with the final summary this long after
+    /// the end [s]; default 0.
+    pub linger_s: f64,
+}
+
+impl Default for RecorderOptions {
+    fn default() -> Self {
+        Self {
+            settle_s: None,
+            window_s: 5.0,
+            sperling_classic: false,
+            en12299_wb: "en12299".into(),
+            iso_wb: "iso8041".into(),
+            weighting: "iir".into(),
+            mcap: true,
+            plots: true,
+            linger_s: 0.0,
+        }
+    }
+}
+
+/// A Wb parameter set by name: `iso8041` (or `iso`) and `en12299` (or `comfpy`, `en`).
+pub fn wb_by_name(name: &str) -> Result<WbVariant, String> {
+    match name.trim().to_ascii_lowercase().replace(['_', ' '], "-").as_str() {
+        "iso8041" | "iso" | "iso-8041" | "iso2631-4" => Ok(WbVariant::Iso8041),
+        "en12299" | "en" | "en-12299" | "comfpy" | "en12299-comfpy" => Ok(WbVariant::En12299AsCodedByComfpy),
+        other => Err(format!("unknown Wb parameter set {other:?} (use \"iso8041\" or \"en12299\")")),
+    }
+}
+
+/// A weighting method by name: `iir` or `fft`.
+pub fn method_by_name(name: &str) -> Result<WeightingMethod, String> {
+    match name.trim().to_ascii_lowercase().as_str() {
+        "iir" => Ok(WeightingMethod::Iir),
+        "fft" => Ok(WeightingMethod::Fft),
+        other => Err(format!("unknown weighting method {other:?} (use \"iir\" or \"fft\")")),
+    }
+}
+
+impl RecorderOptions {
+    /// The ride-index settings these options select.
+    pub fn ride_config(&self) -> Result<RideConfig, String> {
+        let mut c = RideConfig::default();
+        c.sperling.classic = self.sperling_classic;
+        c.en12299.wb = wb_by_name(&self.en12299_wb)?;
+        c.iso.wb = wb_by_name(&self.iso_wb)?;
+        c.iso.method = method_by_name(&self.weighting)?;
+        Ok(c)
+    }
+
+    /// Checks every value; the error names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if let Some(s) = self.settle_s {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(format!("settle_s must be finite and >= 0, got {s}"));
+            }
+        }
+        if !(self.window_s.is_finite() && self.window_s > 0.0) {
+            return Err(format!("window_s must be > 0 s, got {}", self.window_s));
+        }
+        if !(self.linger_s.is_finite() && (0.0..=3600.0).contains(&self.linger_s)) {
+            return Err(format!("linger_s must be in [0, 3600] s, got {}", self.linger_s));
+        }
+        self.ride_config().map(|_| ())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_validation() {
+        assert_eq!(wb_by_name("ISO8041"), Ok(WbVariant::Iso8041));
+        assert_eq!(wb_by_name("en12299"), Ok(WbVariant::En12299AsCodedByComfpy));
+        assert!(wb_by_name("wk").unwrap_err().contains("\"wk\""));
+        let mut o = RecorderOptions::default();
+        assert!(o.validate().is_ok());
+        let c = o.ride_config().unwrap();
+        assert_eq!(c.en12299.wb, WbVariant::En12299AsCodedByComfpy);
+        o.window_s = 0.0;
+        assert!(o.validate().unwrap_err().contains("window_s"));
+        o.window_s = 5.0;
+        o.weighting = "fir".into();
+        assert!(o.validate().unwrap_err().contains("\"fir\""));
+        let parsed: RecorderOptions = toml::from_str("sperling_classic = true\nmcap = false").unwrap();
+        assert!(parsed.sperling_classic && !parsed.mcap && parsed.plots);
+        assert!(toml::from_str::<RecorderOptions>("windw_s = 1").is_err());
+    }
+}

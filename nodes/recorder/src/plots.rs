@@ -1,0 +1,258 @@
+//! SVG plots of a run (written at the end by the recorder):
+//!
+//! - `acceleration.svg`: carbody vertical (and, when excited, lateral) acceleration time
+//!   histories at the CG and above each bogie, like the paper's Fig. 16;
+//! - `displacement.svg`: carbody vertical (and lateral) displacement, like Fig. 17;
+//! - `psd.svg`: Welch PSD of the accelerations after settling, and the weighting curves
+//!   (ISO 8041 Wk, Wb in both sets, Wd; Sperling B_RC vertical/lateral and B_RQ) on the
+//!   same frequency axis.
+//!
+//! Long records are thinned for drawing by keeping each bucket's first, smallest and
+//! largest sample, so peaks stay visible.
+
+use crate::ride::POINT_NAMES;
+use railcosim_plot::{Chart, Figure, LegendPosition, PlotError, Series};
+use railcosim_ride::psd::{welch, WelchConfig};
+use railcosim_ride::sperling::{b_weight, Direction, SperlingIndex};
+use railcosim_ride::{WbVariant, Weighting};
+use std::path::{Path, PathBuf};
+
+/// Samples kept per drawn series (about).
+pub const MAX_DRAWN: usize = 3000;
+
+/// Thins `(t, y)` to about [`MAX_DRAWN`] points: per bucket the first, min and max samples
+/// in time order.
+pub fn thin(t: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = t.len().min(y.len());
+    let buckets = MAX_DRAWN / 3;
+    if n <= MAX_DRAWN {
+        return (t[..n].to_vec(), y[..n].to_vec());
+    }
+    let per = n.div_ceil(buckets);
+    let (mut xt, mut xy) = (Vec::with_capacity(MAX_DRAWN + 3), Vec::with_capacity(MAX_DRAWN + 3));
+    let mut start = 0;
+    while start < n {
+        let end = (start + per).min(n);
+        let (mut lo, mut hi) = (start, start);
+        for i in start..end {
+            if y[i] < y[lo] {
+                lo = i;
+            }
+            if y[i] > y[hi] {
+                hi = i;
+            }
+        }
+        let mut idx = [start, lo, hi];
+        idx.sort_unstable();
+        let mut last = usize::MAX;
+        for i in idx {
+            if i != last {
+                xt.push(t[i]);
+                xy.push(y[i]);
+                last = i;
+            }
+        }
+        start = end;
+    }
+    (xt, xy)
+}
+
+/// The signals the plots need, one vector per point (CG, front, rear).
+#[derive(Debug, Clone, Copy)]
+pub struct PlotInput<'a> {
+    /// Sample times [s].
+    pub t: &'a [f64],
+    /// Vertical acceleration per point [m/s^2].
+    pub acc_vertical: [&'a [f64]; 3],
+    /// Lateral acceleration per point [m/s^2].
+    pub acc_lateral: [&'a [f64]; 3],
+    /// Vertical displacement per point [m].
+    pub disp_vertical: [&'a [f64]; 3],
+    /// Lateral displacement per point [m].
+    pub disp_lateral: [&'a [f64]; 3],
+    /// Sample rate [Hz].
+    pub fs: f64,
+    /// Settling time (the PSD uses the samples after it) [s].
+    pub settle_s: f64,
+    /// Run label for titles (e.g. `vehicle-eq19, 120 km/h`).
+    pub label: &'a str,
+}
+
+fn excited(sig: &[&[f64]; 3]) -> bool {
+    sig.iter().any(|s| s.iter().any(|v| *v != 0.0))
+}
+
+fn history(title: &str, y_label: &str, t: &[f64], sig: &[&[f64]; 3], scale: f64) -> Chart {
+    let mut c = Chart::new(title).x_label("t [s]").y_label(y_label);
+    for (p, name) in POINT_NAMES.iter().enumerate() {
+        let y: Vec<f64> = sig[p].iter().map(|v| v * scale).collect();
+        let (xt, xy) = thin(t, &y);
+        c.push(Series::line(*name, xt, xy));
+    }
+    c
+}
+
+/// Time histories of the carbody accelerations (cf. the paper's Fig. 16).
+pub fn acceleration_figure(i: &PlotInput<'_>) -> Figure {
+    let mut f = Figure::new()
+        .title(format!("Carbody acceleration, {}", i.label))
+        .panel_size(900.0, 300.0)
+        .panel(history("Vertical acceleration", "a_z [m/s^2]", i.t, &i.acc_vertical, 1.0));
+    if excited(&i.acc_lateral) {
+        f.push(history("Lateral acceleration", "a_y [m/s^2]", i.t, &i.acc_lateral, 1.0));
+    }
+    f
+}
+
+/// Time histories of the carbody displacements (cf. the paper's Fig. 17).
+pub fn displacement_figure(i: &PlotInput<'_>) -> Figure {
+    let mut f = Figure::new()
+        .title(format!("Carbody displacement, {}", i.label))
+        .panel_size(900.0, 300.0)
+        .panel(history("Vertical displacement", "z [mm]", i.t, &i.disp_vertical, 1e3));
+    if excited(&i.disp_lateral) {
+        f.push(history("Lateral displacement", "y [mm]", i.t, &i.disp_lateral, 1e3));
+    }
+    f
+}
+
+/// Frequencies of the weighting curves [Hz]: 0.1 to 100 Hz, log-spaced.
+fn log_freqs() -> Vec<f64> {
+    (0..=300).map(|k| 10f64.powf(-1.0 + 3.0 * k as f64 / 300.0)).collect()
+}
+
+fn psd_chart(title: &str, sig: &[&[f64]; 3], i: &PlotInput<'_>) -> Option<Chart> {
+    let n0 = ((i.settle_s * i.fs).round() as usize).min(i.t.len());
+    let mut c = Chart::new(title)
+        .x_label("f [Hz]")
+        .y_label("PSD [(m/s^2)^2/Hz]")
+        .x_log()
+        .y_log()
+        .x_range(0.1, 100.0)
+        .legend(LegendPosition::BottomLeft);
+    let mut any = false;
+    for (p, name) in POINT_NAMES.iter().enumerate() {
+        let x = &sig[p][n0.min(sig[p].len())..];
+        let seg = (x.len() as f64 / i.fs / 2.0).clamp(0.5, 10.0);
+        let cfg = WelchConfig {
+            segment_s: seg,
+            ..WelchConfig::default()
+        };
+        let Ok(psd) = welch(x, i.fs, &cfg) else { continue };
+        let keep: Vec<usize> = (0..psd.freq.len()).filter(|&k| psd.freq[k] >= 0.1 && psd.freq[k] <= 100.0).collect();
+        let f: Vec<f64> = keep.iter().map(|&k| psd.freq[k]).collect();
+        let g: Vec<f64> = keep.iter().map(|&k| psd.density[k]).collect();
+        any |= g.iter().any(|v| *v > 0.0);
+        c.push(Series::line(*name, f, g));
+    }
+    // Nine decades below the highest line: the interesting range, not the FFT noise floor.
+    let top = c.series.iter().flat_map(|s| s.y.iter().copied()).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    if top > 0.0 {
+        let hi = 10f64.powf(top.log10().ceil());
+        c = c.y_range(hi * 1e-9, hi);
+    }
+    any.then_some(c)
+}
+
+/// Welch PSD of the accelerations after settling, with the weighting curves.
+pub fn psd_figure(i: &PlotInput<'_>) -> Figure {
+    let mut f = Figure::new()
+        .title(format!("Carbody acceleration spectra and weightings, {}", i.label))
+        .panel_size(900.0, 340.0);
+    if let Some(c) = psd_chart("Vertical acceleration PSD (after settling)", &i.acc_vertical, i) {
+        f.push(c);
+    }
+    if excited(&i.acc_lateral) {
+        if let Some(c) = psd_chart("Lateral acceleration PSD (after settling)", &i.acc_lateral, i) {
+            f.push(c);
+        }
+    }
+    let fr = log_freqs();
+    let mut w = Chart::new("Weighting curves (ISO 8041, Sperling)")
+        .x_label("f [Hz]")
+        .y_label("|W(f)| [-]")
+        .x_log()
+        .y_log()
+        .x_range(0.1, 100.0)
+        .legend(LegendPosition::BottomLeft);
+    for (name, wt) in [
+        ("Wk (ISO 2631-1 z)", Weighting::Wk),
+        ("Wb ISO 8041 (ISO 2631-4 z)", Weighting::Wb(WbVariant::Iso8041)),
+        ("Wb EN 12299 (comfpy/pyridy)", Weighting::Wb(WbVariant::En12299AsCodedByComfpy)),
+        ("Wd (x, y)", Weighting::Wd),
+    ] {
+        w.push(Series::line(name, fr.clone(), fr.iter().map(|&f| wt.magnitude(f)).collect()));
+    }
+    for (name, idx, dir) in [
+        ("Sperling B_RC vertical", SperlingIndex::RideComfort, Direction::Vertical),
+        ("Sperling B_RC lateral", SperlingIndex::RideComfort, Direction::Lateral),
+        ("Sperling B_RQ", SperlingIndex::RideQuality, Direction::Vertical),
+    ] {
+        w.push(Series::line(name, fr.clone(), fr.iter().map(|&f| b_weight(idx, dir, f)).collect()).dashed());
+    }
+    f.push(w);
+    f
+}
+
+/// Writes the three figures into `dir`; returns the files written.
+pub fn write_all(dir: &Path, i: &PlotInput<'_>) -> Result<Vec<PathBuf>, PlotError> {
+    let mut out = Vec::new();
+    for (name, fig) in [
+        ("acceleration.svg", acceleration_figure(i)),
+        ("displacement.svg", displacement_figure(i)),
+        ("psd.svg", psd_figure(i)),
+    ] {
+        let p = dir.join(name);
+        fig.save(&p)?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_extremes_and_order() {
+        let n = 100_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+        let mut y: Vec<f64> = (0..n).map(|k| (k as f64 * 1e-3).sin()).collect();
+        y[54_321] = 9.0;
+        y[7] = -9.0;
+        let (xt, xy) = thin(&t, &y);
+        assert!(xt.len() <= MAX_DRAWN + 3 && xt.len() > MAX_DRAWN / 2);
+        assert!(xt.windows(2).all(|w| w[0] < w[1]));
+        assert!(xy.contains(&9.0) && xy.contains(&-9.0));
+        let (st, _) = thin(&t[..10], &y[..10]);
+        assert_eq!(st.len(), 10);
+    }
+
+    #[test]
+    fn figures_hold_the_expected_panels() {
+        let fs = 1000.0;
+        let n = 12_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+        let a: Vec<f64> = t.iter().map(|t| 0.2 * (2.0 * std::f64::consts::PI * 1.5 * t).sin()).collect();
+        let z = vec![0.0; n];
+        let i = PlotInput {
+            t: &t,
+            acc_vertical: [&a, &a, &a],
+            acc_lateral: [&z, &z, &z],
+            disp_vertical: [&a, &z, &z],
+            disp_lateral: [&z, &z, &z],
+            fs,
+            settle_s: 2.0,
+            label: "test",
+        };
+        assert_eq!(acceleration_figure(&i).panels.len(), 1, "no lateral panel without lateral motion");
+        let p = psd_figure(&i);
+        assert_eq!(p.panels.len(), 2);
+        let svg = p.to_svg();
+        assert!(svg.contains("Sperling B_RQ") && svg.contains("Wk (ISO 2631-1 z)"));
+        // The PSD of a 1.5 Hz tone peaks at 1.5 Hz.
+        let s = &p.panels[0].series[0];
+        let (k, _) = s.y.iter().enumerate().fold((0, 0.0), |m, (k, &v)| if v > m.1 { (k, v) } else { m });
+        assert!((s.x[k] - 1.5).abs() < 0.11, "peak at {}", s.x[k]);
+    }
+}
