@@ -14,7 +14,8 @@ pub struct RideIndexArgs {
     /// Acceleration CSV: a header row, then one row per sample; accelerations in m/s^2,
     /// displacements in m, time in s.
     pub file: PathBuf,
-    /// Sample rate [Hz] (default: from the time column, which must then be uniform).
+    /// Sample rate [Hz] (default: from the time column, which must then be uniform; for a
+    /// recorder file, 1/dt of its run).
     #[arg(long)]
     pub fs: Option<f64>,
     /// Columns: `vertical=NAME,lateral=NAME[,longitudinal=NAME][,time=NAME]`
@@ -71,12 +72,15 @@ fn is_recorder_file(path: &Path) -> bool {
     head.starts_with(b"tick,t[s],present,az_cg[m/s^2]")
 }
 
-/// The settling time of the run that wrote `csv`, from the `summary.json` beside it.
-fn recorder_settle(csv: &Path) -> Option<f64> {
-    let dir = csv.parent()?;
-    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v["settle_s"].as_f64()
+/// Settling time [s] and tick [s] of the run that wrote `csv`, from the `summary.json`
+/// beside it.
+fn recorder_run(csv: &Path) -> (Option<f64>, Option<f64>) {
+    let text = csv
+        .parent()
+        .and_then(|d| std::fs::read_to_string(d.join("summary.json")).ok())
+        .unwrap_or_default();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    (v["settle_s"].as_f64(), v["dt"].as_f64().filter(|dt| *dt > 0.0))
 }
 
 /// Runs `ride-index`.
@@ -90,18 +94,17 @@ pub fn run(a: RideIndexArgs) -> anyhow::Result<ExitCode> {
         (None, true) => recorder_columns(&a.point),
         (None, false) => ColumnSpec::default(),
     };
-    let settle_s = match (a.settle, recorder) {
-        (Some(s), _) => s,
-        (None, true) => recorder_settle(&a.file).unwrap_or(5.0),
-        (None, false) => 5.0,
-    };
+    // A recorder file: the run's own settling time and exact tick rate, as the recorder used.
+    let (run_settle, run_dt) = if recorder { recorder_run(&a.file) } else { (None, None) };
+    let settle_s = a.settle.or(run_settle).unwrap_or(5.0);
+    let fs = a.fs.or(run_dt.map(|dt| 1.0 / dt));
     let mut config = railcosim_ride::RideConfig::default();
     config.sperling.classic = a.classic;
     config.en12299.wb = wb_by_name(&a.en12299_wb).map_err(anyhow::Error::msg).context("--en12299-wb")?;
     config.iso.wb = wb_by_name(&a.iso_wb).map_err(anyhow::Error::msg).context("--iso-wb")?;
     config.iso.method = method_by_name(&a.weighting).map_err(anyhow::Error::msg).context("--weighting")?;
     let opts = CsvOptions {
-        fs: a.fs,
+        fs,
         columns,
         settle_s,
         config,

@@ -247,7 +247,7 @@ impl RecorderNode {
         }
     }
 
-    fn write_mcap(&mut self) {
+    fn write_mcap(&mut self, new_window: bool) {
         let Some(m) = self.mcap.as_mut() else { return };
         let dt_ns = (self.dt * 1e9).round() as u64;
         let text = &mut self.text;
@@ -266,7 +266,7 @@ impl RecorderNode {
         for e in self.pending_events.drain(..) {
             m.message(topics::EVENTS, e.tick * dt_ns, &e.to_json());
         }
-        if let (true, Some(w)) = (self.window_fresh, self.window.as_ref()) {
+        if let (true, Some(w)) = (new_window, self.window.as_ref()) {
             if let Ok(b) = serde_json::to_vec(w) {
                 m.message(topics::INDICES, w.tick * dt_ns, &b);
             }
@@ -403,15 +403,16 @@ impl Node for RecorderNode {
             csv.write_block()?;
         }
         let last = self.pending.last().map(|r| (r.tick, r.t));
+        let mut new_window = false;
         if let (Some(live), Some((tick, t))) = (self.live.as_mut(), last) {
             if let Some(w) = live.window(tick, t) {
                 self.window = Some(w);
                 self.window_fresh = true;
+                new_window = true;
                 self.summary.windows += 1;
             }
         }
-        self.write_mcap();
-        self.window_fresh = self.window_fresh && self.window.is_some();
+        self.write_mcap(new_window);
         self.pending.clear();
         self.note_closed_intervals(&gaps_before, failsafe_before);
         Ok(())
