@@ -318,6 +318,8 @@ pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -
         }
     }
     let json = serde_json::to_vec(&report).unwrap_or_default();
+    // Declared before the final summary goes out, so a query prompted by it is answered.
+    let lingering = (cfg.serves_summary && !cfg.linger.is_zero()).then(|| final_summary_queryable(session, cfg, &report.summary));
     if cfg.serves_summary {
         let _ = session
             .put(keys::summary(&cfg.run_id), report.summary.to_string())
@@ -332,16 +334,21 @@ pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -
     {
         tracing::error!("could not publish the done report: {e}");
     }
-    if cfg.serves_summary && !cfg.linger.is_zero() {
-        linger_with_summary(session, cfg, &report.summary);
+    if let Some(q) = lingering {
+        std::thread::sleep(cfg.linger);
+        drop(q);
     }
     report
 }
 
-/// Answers `recorder/summary` queries with the final summary for `cfg.linger`.
-fn linger_with_summary(session: &Session, cfg: &ShellConfig, summary: &serde_json::Value) {
+/// A queryable answering `recorder/summary` with the final summary (kept for `cfg.linger`).
+fn final_summary_queryable(
+    session: &Session,
+    cfg: &ShellConfig,
+    summary: &serde_json::Value,
+) -> Option<zenoh::query::Queryable<()>> {
     let text = summary.to_string();
-    let q = session
+    session
         .declare_queryable(keys::summary(&cfg.run_id))
         .callback(move |q| {
             let key = q.key_expr().clone();
@@ -349,11 +356,9 @@ fn linger_with_summary(session: &Session, cfg: &ShellConfig, summary: &serde_jso
                 tracing::warn!("summary reply failed: {e}");
             }
         })
-        .wait();
-    match q {
-        Ok(_q) => std::thread::sleep(cfg.linger),
-        Err(e) => tracing::warn!("no final summary queryable: {e}"),
-    }
+        .wait()
+        .map_err(|e| tracing::warn!("no final summary queryable: {e}"))
+        .ok()
 }
 
 fn run_inner(

@@ -1,0 +1,100 @@
+"""The recorder's ``run.mcap`` read with the Python ``mcap`` package (the reference reader):
+a finished file opens with the seeking reader with every CRC checked, its summary counts the
+messages, its JSON messages carry the CSV's numbers and match their JSON schemas' required
+keys; a file cut short (a killed recorder) still streams every complete chunk.
+
+The binary is ``$RAILCOSIM_BIN`` (default ``target/release/railcosim``).
+"""
+
+import csv
+import io
+import json
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def binary() -> str:
+    b = os.environ.get("RAILCOSIM_BIN", str(REPO / "target" / "release" / "railcosim"))
+    if not Path(b).exists():
+        pytest.fail(f"railcosim binary not found at {b}: build it or set RAILCOSIM_BIN")
+    return b
+
+
+@pytest.fixture(scope="module")
+def run_dir() -> Path:
+    out = Path(tempfile.mkdtemp(prefix="railcosim-pymcap-")) / "run"
+    subprocess.run(
+        [binary(), "launch", str(REPO / "launch" / "vehicle-german-high.toml"), "--in-process", "--quiet",
+         "--out", str(out), "--set", "run.duration=8", "--set", "speed_kmh=60"],
+        check=True, capture_output=True)
+    return out
+
+
+def test_seeking_reader_with_crcs_and_summary(run_dir):
+    with open(run_dir / "run.mcap", "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        topics = sorted(c.topic for c in summary.channels.values())
+        assert topics == ["/carbody", "/events", "/ride/indices", "/suspension", "/track"]
+        for s in summary.schemas.values():
+            assert s.encoding == "jsonschema"
+            json.loads(s.data)
+        for c in summary.channels.values():
+            assert c.message_encoding == "json"
+        stats = summary.statistics
+        by_topic = {summary.channels[i].topic: n for i, n in stats.channel_message_counts.items()}
+        assert by_topic["/carbody"] == by_topic["/suspension"] == by_topic["/track"] == 8000
+        assert stats.chunk_count == 8 and len(summary.chunk_indexes) == 8
+        # Messages in log-time order, timestamps = simulation time.
+        times = [m.log_time for _, _, m in reader.iter_messages(topics=["/carbody"])]
+        assert times == sorted(times) and times[0] == 0 and times[-1] == 7_999_000_000
+
+
+def test_messages_carry_the_csv_and_match_their_schemas(run_dir):
+    rows = list(csv.DictReader(open(run_dir / "timeseries.csv")))
+    with open(run_dir / "run.mcap", "rb") as f:
+        reader = make_reader(f)
+        seen = 0
+        for schema, channel, message in reader.iter_messages(topics=["/carbody", "/suspension"]):
+            doc = json.loads(message.data)
+            required = json.loads(schema.data)["required"]
+            assert all(k in doc for k in required), (channel.topic, required, doc)
+            k = round(doc["t"] * 1000)
+            if channel.topic == "/carbody":
+                for p in ("cg", "front", "rear"):
+                    assert doc[p]["ay"] == float(rows[k][f"ay_{p}[m/s^2]"])
+                    assert doc[p]["z"] == float(rows[k][f"z_{p}[m]"])
+            else:
+                assert doc["force"][2] == float(rows[k]["force_2[N]"])
+                assert doc["active"] == rows[k]["active_controller"]
+            seen += 1
+        assert seen == 16000
+    # The German track excites the carbody laterally.
+    assert any(float(r["ay_cg[m/s^2]"]) != 0.0 for r in rows)
+
+
+def test_truncated_file_streams_up_to_the_cut(run_dir):
+    data = (run_dir / "run.mcap").read_bytes()
+    cut = data[: int(len(data) * 0.6)]
+    # No footer: the seeking reader refuses it ...
+    with pytest.raises(McapError):
+        make_reader(io.BytesIO(cut)).get_summary()
+    # ... the streaming reader reads every complete record, chunk CRCs checked.
+    got = 0
+    try:
+        for rec in StreamReader(io.BytesIO(cut), validate_crcs=True).records:
+            if type(rec).__name__ == "Message":
+                got += 1
+    except McapError:
+        pass  # the cut record
+    # Three tick messages per tick: the complete chunks before the 60 % cut, at least 4 s.
+    assert got >= 3 * 4000 and got % 3000 == 0, got
