@@ -27,37 +27,66 @@ fn killed_recorder_leaves_readable_files() {
     let out = dir.join("run");
     let launch = shipped("vehicle-eq19.toml");
     let child = Command::new(bin())
-        .args(["launch", launch.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap(), "--set", "run.duration=600"])
+        .args([
+            "launch",
+            launch.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "run.duration=600",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let pids: serde_json::Value = wait_for("pids.json", || {
-        std::fs::read(out.join("pids.json")).ok().and_then(|b| serde_json::from_slice(&b).ok())
+        std::fs::read(out.join("pids.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok())
     });
     let pid = pids["recorder"].as_u64().expect("recorder pid");
     // At least seven flushes (7000 ticks) in both files.
     wait_for("seven flushed blocks", || {
         let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
-        let rows = csv.iter().filter(|&&b| b == b'\n').count().saturating_sub(1);
+        let rows = csv
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            .saturating_sub(1);
         (rows >= 7000).then_some(())
     });
-    let st = Command::new("kill").args(["-9", &pid.to_string()]).status().unwrap();
+    let st = Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap();
     assert!(st.success());
     let o = child.wait_with_output().unwrap();
     let msg = text(&o);
-    assert!(!o.status.success(), "the run must fail when the recorder is killed: {msg}");
-    assert!(msg.contains("node 'recorder'") && msg.contains("signal 9"), "{msg}");
+    assert!(
+        !o.status.success(),
+        "the run must fail when the recorder is killed: {msg}"
+    );
+    assert!(
+        msg.contains("node 'recorder'") && msg.contains("signal 9"),
+        "{msg}"
+    );
 
     // CSV: whole rows, ticks 0.. consecutive, a whole number of 1000-tick blocks.
     let csv = read_csv(&out.join("timeseries.csv"));
     assert!(!csv.partial_last_line, "the last row is cut");
     let n = csv.rows.len();
     assert!(n >= 7000 && n % 1000 == 0, "{n} rows");
-    assert!(csv.rows.iter().all(|r| r.len() == csv.header.len()), "ragged row");
+    assert!(
+        csv.rows.iter().all(|r| r.len() == csv.header.len()),
+        "ragged row"
+    );
     let ticks = csv.column("tick");
     assert!(ticks.iter().enumerate().all(|(k, t)| *t == k as f64));
-    assert!(!out.join("summary.json").exists(), "a killed recorder wrote no summary");
+    assert!(
+        !out.join("summary.json").exists(),
+        "a killed recorder wrote no summary"
+    );
 
     // MCAP: no footer, but every complete chunk reads (CRC checked) and holds the CSV's ticks
     // (the kill may fall between the CSV and the MCAP write of one flush).
@@ -65,15 +94,24 @@ fn killed_recorder_leaves_readable_files() {
     assert!(m.truncated);
     let counts = m.counts();
     let carbody = counts["/carbody"];
-    assert!(carbody == n || carbody + 1000 == n, "{carbody} MCAP ticks vs {n} CSV rows");
+    assert!(
+        carbody == n || carbody + 1000 == n,
+        "{carbody} MCAP ticks vs {n} CSV rows"
+    );
     assert_eq!(counts["/suspension"], carbody);
     let az = csv.column("az_front[m/s^2]");
     let msgs = m.messages();
-    let last = msgs.iter().filter(|x| x.0 == 1).last().unwrap();
+    let last = msgs.iter().rfind(|x| x.0 == 1).unwrap();
     let v: serde_json::Value = serde_json::from_slice(&last.2).unwrap();
     assert_eq!(v["front"]["az"].as_f64().unwrap(), az[carbody - 1]);
 
     // The cut CSV is still a valid ride-index input.
-    let o = railcosim(&["ride-index", out.join("timeseries.csv").to_str().unwrap(), "--settle", "1", "--json"]);
+    let o = railcosim(&[
+        "ride-index",
+        out.join("timeseries.csv").to_str().unwrap(),
+        "--settle",
+        "1",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", text(&o));
 }

@@ -11,7 +11,14 @@ use recorder_common::*;
 fn run_in_process(name: &str, sets: &[&str]) -> std::path::PathBuf {
     let dir = scratch(name).join("run");
     let launch = shipped("vehicle-eq19.toml");
-    let mut args = vec!["launch", launch.to_str().unwrap(), "--in-process", "--quiet", "--out", dir.to_str().unwrap()];
+    let mut args = vec![
+        "launch",
+        launch.to_str().unwrap(),
+        "--in-process",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
     for s in sets {
         args.extend(["--set", s]);
     }
@@ -22,27 +29,58 @@ fn run_in_process(name: &str, sets: &[&str]) -> std::path::PathBuf {
 
 #[test]
 fn run_folder_holds_every_output_and_they_agree() {
-    let dir = run_in_process("outputs", &["run.duration=10", "run.settle_s=3", "recorder.sperling_classic=true"]);
-    for f in ["timeseries.csv", "summary.json", "run.mcap", "acceleration.svg", "displacement.svg", "psd.svg"] {
+    let dir = run_in_process(
+        "outputs",
+        &[
+            "run.duration=10",
+            "run.settle_s=3",
+            "recorder.sperling_classic=true",
+        ],
+    );
+    for f in [
+        "timeseries.csv",
+        "summary.json",
+        "run.mcap",
+        "acceleration.svg",
+        "displacement.svg",
+        "psd.svg",
+    ] {
         assert!(dir.join(f).exists(), "{f} missing");
     }
 
     // CSV: every tick, units in the header.
     let csv = read_csv(&dir.join("timeseries.csv"));
     assert_eq!(csv.rows.len(), 10_000);
-    for h in ["t[s]", "az_cg[m/s^2]", "z_front[m]", "force_3[N]", "stroke_rate_0[m/s]"] {
-        assert!(csv.header.iter().any(|c| c == h), "no {h} in {:?}", csv.header);
+    for h in [
+        "t[s]",
+        "az_cg[m/s^2]",
+        "z_front[m]",
+        "force_3[N]",
+        "stroke_rate_0[m/s]",
+    ] {
+        assert!(
+            csv.header.iter().any(|c| c == h),
+            "no {h} in {:?}",
+            csv.header
+        );
     }
     assert!(csv.rows.iter().all(|r| r.len() == csv.header.len()));
 
     // Summary: rms after settling equals the rms of the CSV column after settling.
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["complete"], true);
     assert_eq!(s["settle_s"], 3.0);
     assert_eq!(s["record_s"], 7.0);
     assert!(s["version"].as_str().is_some_and(|v| !v.is_empty()));
-    assert!(s["meta"]["launch"].as_str().unwrap().contains("[nodes.recorder]"));
-    assert!(s["meta"]["software"].as_str().unwrap().starts_with("railcosim "));
+    assert!(s["meta"]["launch"]
+        .as_str()
+        .unwrap()
+        .contains("[nodes.recorder]"));
+    assert!(s["meta"]["software"]
+        .as_str()
+        .unwrap()
+        .starts_with("railcosim "));
     assert_eq!(s["counts"]["source"], "events");
     assert!(s["events"].is_array());
     let az = csv.column("az_cg[m/s^2]");
@@ -60,28 +98,55 @@ fn run_folder_holds_every_output_and_they_agree() {
     // more than the CG; the symmetric track excites nothing lateral.
     for p in [1, 2] {
         assert!(ride[p]["headline"]["rms_acc_vertical"].as_f64().unwrap() > want_a);
-        assert!(ride[p]["headline"]["wz_comfort_vertical"].as_f64().unwrap() > cg["wz_comfort_vertical"].as_f64().unwrap());
+        assert!(
+            ride[p]["headline"]["wz_comfort_vertical"].as_f64().unwrap()
+                > cg["wz_comfort_vertical"].as_f64().unwrap()
+        );
     }
     assert_eq!(cg["rms_acc_lateral"], 0.0);
     // Every index is there, with both Sperling forms (classic asked for), within 3 % of
     // each other on this narrow-band record.
-    for k in ["wz_quality_vertical", "wz_comfort_vertical", "a_w_vertical_wk", "a_w_vertical_wb", "n_mv"] {
+    for k in [
+        "wz_quality_vertical",
+        "wz_comfort_vertical",
+        "a_w_vertical_wk",
+        "a_w_vertical_wb",
+        "n_mv",
+    ] {
         assert!(cg[k].as_f64().unwrap() > 0.0, "{k} = {}", cg[k]);
     }
     let classic = cg["wz_comfort_vertical_classic"].as_f64().unwrap();
     assert!(classic > 0.0);
     let sp = &ride[0]["indices"]["sperling"];
     assert_eq!(sp["band_hz"], serde_json::json!([0.5, 30.0]));
-    assert_eq!(sp["filter"]["vertical"]["ride_comfort"]["blocks"].as_array().unwrap().len(), 1);
+    assert_eq!(
+        sp["filter"]["vertical"]["ride_comfort"]["blocks"]
+            .as_array()
+            .unwrap()
+            .len(),
+        1
+    );
 
     // MCAP: one message per tick on each tick channel, carrying the CSV's numbers.
     let m = parse(&std::fs::read(dir.join("run.mcap")).unwrap());
     assert!(!m.truncated, "a finished run has footer and magic");
     let ch = m.channels();
-    assert_eq!(ch.values().cloned().collect::<Vec<_>>(), ["/carbody", "/suspension", "/track", "/events", "/ride/indices"]);
+    assert_eq!(
+        ch.values().cloned().collect::<Vec<_>>(),
+        [
+            "/carbody",
+            "/suspension",
+            "/track",
+            "/events",
+            "/ride/indices"
+        ]
+    );
     for (_, (name, enc, data)) in m.schemas() {
         assert_eq!(enc, "jsonschema", "{name}");
-        assert!(serde_json::from_str::<serde_json::Value>(&data).is_ok(), "{name}: schema is JSON");
+        assert!(
+            serde_json::from_str::<serde_json::Value>(&data).is_ok(),
+            "{name}: schema is JSON"
+        );
     }
     let counts = m.counts();
     for t in ["/carbody", "/suspension", "/track"] {
@@ -104,21 +169,42 @@ fn run_folder_holds_every_output_and_they_agree() {
 
     // Plots: the paper's Fig. 16-17 style histories and the PSD with the weightings.
     let acc = std::fs::read_to_string(dir.join("acceleration.svg")).unwrap();
-    assert!(acc.starts_with("<svg") && acc.contains("Vertical acceleration") && acc.contains("a_z [m/s^2]"));
+    assert!(
+        acc.starts_with("<svg")
+            && acc.contains("Vertical acceleration")
+            && acc.contains("a_z [m/s^2]")
+    );
     let psd = std::fs::read_to_string(dir.join("psd.svg")).unwrap();
-    for label in ["Wk (ISO 2631-1 z)", "Wd (x, y)", "Sperling B_RC vertical", "PSD [(m/s^2)^2/Hz]"] {
+    for label in [
+        "Wk (ISO 2631-1 z)",
+        "Wd (x, y)",
+        "Sperling B_RC vertical",
+        "PSD [(m/s^2)^2/Hz]",
+    ] {
         assert!(psd.contains(label), "psd.svg lacks {label}");
     }
 
     // `ride-index` on the recorder's own CSV reproduces the recorder's indices.
-    let o = railcosim(&["ride-index", dir.join("timeseries.csv").to_str().unwrap(), "--json"]);
+    let o = railcosim(&[
+        "ride-index",
+        dir.join("timeseries.csv").to_str().unwrap(),
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["columns"]["vertical"], "az_cg[m/s^2]");
     assert_eq!(r["indices"]["settle_s"], 3.0);
-    let a = r["indices"]["sperling"]["filter"]["vertical"]["ride_comfort"]["whole_record"].as_f64().unwrap();
+    let a = r["indices"]["sperling"]["filter"]["vertical"]["ride_comfort"]["whole_record"]
+        .as_f64()
+        .unwrap();
     assert!((a / cg["wz_comfort_vertical"].as_f64().unwrap() - 1.0).abs() < 1e-12);
-    let o = railcosim(&["ride-index", dir.join("timeseries.csv").to_str().unwrap(), "--point", "rear", "--json"]);
+    let o = railcosim(&[
+        "ride-index",
+        dir.join("timeseries.csv").to_str().unwrap(),
+        "--point",
+        "rear",
+        "--json",
+    ]);
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let n = r["indices"]["en12299"]["n_mv"].as_f64().unwrap();
     assert!((n / ride[2]["headline"]["n_mv"].as_f64().unwrap() - 1.0).abs() < 1e-12);
@@ -127,19 +213,60 @@ fn run_folder_holds_every_output_and_they_agree() {
 #[test]
 fn short_record_reports_why_indices_are_missing_and_options_are_checked() {
     // 4 s with 1.5 s settling: shorter than one 5-s block.
-    let dir = run_in_process("short", &["run.duration=4", "recorder.mcap=false", "recorder.plots=false"]);
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let dir = run_in_process(
+        "short",
+        &[
+            "run.duration=4",
+            "recorder.mcap=false",
+            "recorder.plots=false",
+        ],
+    );
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     assert!(s["ride"][0]["headline"].is_null());
-    assert!(s["ride"][0]["error"].as_str().unwrap().contains("too few samples"), "{}", s["ride"][0]["error"]);
-    assert!(s["points"][0]["rms_acc_vertical"].as_f64().unwrap() > 0.0, "rms values still there");
+    assert!(
+        s["ride"][0]["error"]
+            .as_str()
+            .unwrap()
+            .contains("too few samples"),
+        "{}",
+        s["ride"][0]["error"]
+    );
+    assert!(
+        s["points"][0]["rms_acc_vertical"].as_f64().unwrap() > 0.0,
+        "rms values still there"
+    );
     assert!(!dir.join("run.mcap").exists() && !dir.join("psd.svg").exists());
     // Bad recorder options are launch errors naming the key, before anything runs.
     let launch = shipped("vehicle-eq19.toml");
-    let o = railcosim(&["describe", launch.to_str().unwrap(), "--set", "recorder.window_s=0"]);
+    let o = railcosim(&[
+        "describe",
+        launch.to_str().unwrap(),
+        "--set",
+        "recorder.window_s=0",
+    ]);
     assert!(!o.status.success());
     assert!(text(&o).contains("window_s"), "{}", text(&o));
-    let o = railcosim(&["describe", launch.to_str().unwrap(), "--set", "recorder.en12299_wb=wk"]);
-    assert!(!o.status.success() && text(&o).contains("\"wk\""), "{}", text(&o));
-    let o = railcosim(&["describe", launch.to_str().unwrap(), "--set", "recorder.windw_s=1"]);
-    assert!(!o.status.success() && text(&o).contains("windw_s"), "{}", text(&o));
+    let o = railcosim(&[
+        "describe",
+        launch.to_str().unwrap(),
+        "--set",
+        "recorder.en12299_wb=wk",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("\"wk\""),
+        "{}",
+        text(&o)
+    );
+    let o = railcosim(&[
+        "describe",
+        launch.to_str().unwrap(),
+        "--set",
+        "recorder.windw_s=1",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("windw_s"),
+        "{}",
+        text(&o)
+    );
 }

@@ -7,7 +7,13 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 /// Writes `t,az,ay` rows at `fs` for `secs` seconds.
-fn tone_csv(name: &str, fs: f64, secs: f64, az: impl Fn(f64) -> f64, ay: impl Fn(f64) -> f64) -> PathBuf {
+fn tone_csv(
+    name: &str,
+    fs: f64,
+    secs: f64,
+    az: impl Fn(f64) -> f64,
+    ay: impl Fn(f64) -> f64,
+) -> PathBuf {
     let path = scratch(name).join("accel.csv");
     let n = (fs * secs).round() as usize;
     let mut s = String::from("# synthetic test record\nt,az,ay\n");
@@ -26,11 +32,17 @@ fn json_of(args: &[&str]) -> serde_json::Value {
 }
 
 fn wz(v: &serde_json::Value, form: &str, dir: &str, index: &str) -> f64 {
-    v["indices"]["sperling"][form][dir][index]["whole_record"].as_f64().unwrap()
+    v["indices"]["sperling"][form][dir][index]["whole_record"]
+        .as_f64()
+        .unwrap()
 }
 
 fn close(got: f64, want: f64, rel: f64, what: &str) {
-    assert!((got / want - 1.0).abs() < rel, "{what}: got {got}, want {want} (within {} %)", rel * 100.0);
+    assert!(
+        (got / want - 1.0).abs() < rel,
+        "{what}: got {got}, want {want} (within {} %)",
+        rel * 100.0
+    );
 }
 
 #[test]
@@ -42,25 +54,86 @@ fn single_and_two_tone_vectors_of_spec_section_3() {
     let f = p.to_str().unwrap();
     let v = json_of(&["ride-index", f, "--classic", "--json"]);
     assert_eq!(v["fs_source"], "TimeColumn");
-    close(v["fs_hz"].as_f64().unwrap(), 1000.0, 1e-9, "fs from the time column");
-    close(wz(&v, "filter", "vertical", "ride_comfort"), 1.6100, 1e-3, "RC vertical filter 0.1@1");
-    close(wz(&v, "classic", "vertical", "ride_comfort"), 1.5977, 1e-3, "RC vertical classic 0.1@1");
-    close(wz(&v, "classic", "vertical", "ride_quality"), 1.7878, 1e-3, "RQ classic 0.1@1");
-    close(wz(&v, "filter", "vertical", "ride_quality"), 1.8378, 1e-3, "RQ filter 0.1@1");
-    close(wz(&v, "filter", "lateral", "ride_comfort"), 2.0048, 1e-3, "RC lateral filter 0.1@5");
-    close(wz(&v, "classic", "lateral", "ride_comfort"), 2.0536, 1e-3, "RC lateral classic 0.1@5");
+    close(
+        v["fs_hz"].as_f64().unwrap(),
+        1000.0,
+        1e-9,
+        "fs from the time column",
+    );
+    close(
+        wz(&v, "filter", "vertical", "ride_comfort"),
+        1.6100,
+        1e-3,
+        "RC vertical filter 0.1@1",
+    );
+    close(
+        wz(&v, "classic", "vertical", "ride_comfort"),
+        1.5977,
+        1e-3,
+        "RC vertical classic 0.1@1",
+    );
+    close(
+        wz(&v, "classic", "vertical", "ride_quality"),
+        1.7878,
+        1e-3,
+        "RQ classic 0.1@1",
+    );
+    close(
+        wz(&v, "filter", "vertical", "ride_quality"),
+        1.8378,
+        1e-3,
+        "RQ filter 0.1@1",
+    );
+    close(
+        wz(&v, "filter", "lateral", "ride_comfort"),
+        2.0048,
+        1e-3,
+        "RC lateral filter 0.1@5",
+    );
+    close(
+        wz(&v, "classic", "lateral", "ride_comfort"),
+        2.0536,
+        1e-3,
+        "RC lateral classic 0.1@5",
+    );
     // ISO 2631-1: Wd at 5 Hz, 0.1 m/s^2 peak: 0.1 * 0.4091 / sqrt 2.
-    close(v["indices"]["iso2631"]["lateral_wd"]["a_w_rms"].as_f64().unwrap(), 0.1 * 0.4091 / 2f64.sqrt(), 1e-3, "a_w Wd 5 Hz");
-    close(v["indices"]["rms"]["vertical_acc"].as_f64().unwrap(), 0.1 / 2f64.sqrt(), 1e-6, "rms");
+    close(
+        v["indices"]["iso2631"]["lateral_wd"]["a_w_rms"]
+            .as_f64()
+            .unwrap(),
+        0.1 * 0.4091 / 2f64.sqrt(),
+        1e-3,
+        "a_w Wd 5 Hz",
+    );
+    close(
+        v["indices"]["rms"]["vertical_acc"].as_f64().unwrap(),
+        0.1 / 2f64.sqrt(),
+        1e-6,
+        "rms",
+    );
 
     // Two tones on z: 0.1 @ 1 Hz + 0.1 @ 5 Hz, energy total 1.96396 (filter form).
-    let p = tone_csv("ri-two", 1000.0, 65.0, |t| sine(0.1, 1.0)(t) + sine(0.1, 5.0)(t), |_| 0.0);
+    let p = tone_csv(
+        "ri-two",
+        1000.0,
+        65.0,
+        |t| sine(0.1, 1.0)(t) + sine(0.1, 5.0)(t),
+        |_| 0.0,
+    );
     let v = json_of(&["ride-index", p.to_str().unwrap(), "--json"]);
-    close(wz(&v, "filter", "vertical", "ride_comfort"), 1.96396, 1e-3, "two-tone energy total");
+    close(
+        wz(&v, "filter", "vertical", "ride_comfort"),
+        1.96396,
+        1e-3,
+        "two-tone energy total",
+    );
     // The human table names the indices.
     let o = railcosim(&["ride-index", p.to_str().unwrap()]);
     let t = text(&o);
-    assert!(o.status.success() && t.contains("Sperling ride comfort Wz") && t.contains("EN 12299 N_MV"), "{t}");
+    assert!(
+        o.status.success() && t.contains("Sperling ride comfort Wz") && t.contains("EN 12299 N_MV"),
+        "{t}"
+    );
 }
 
 #[test]
@@ -72,17 +145,53 @@ fn n_mv_vector_with_both_wb_sets() {
     let mut s = String::from("time;lat;vert\n");
     for k in 0..(305.0 * fs) as usize {
         let t = k as f64 / fs;
-        s.push_str(&format!("{t};{};{}\n", 0.1 * (2.0 * PI * t).sin(), 0.2 * (8.0 * PI * t).sin()));
+        s.push_str(&format!(
+            "{t};{};{}\n",
+            0.1 * (2.0 * PI * t).sin(),
+            0.2 * (8.0 * PI * t).sin()
+        ));
     }
     std::fs::write(&path, s).unwrap();
     let f = path.to_str().unwrap();
     let cols = "vertical=vert,lateral=lat";
-    let en = json_of(&["ride-index", f, "--columns", cols, "--fs", "200", "--weighting", "fft", "--json"]);
+    let en = json_of(&[
+        "ride-index",
+        f,
+        "--columns",
+        cols,
+        "--fs",
+        "200",
+        "--weighting",
+        "fft",
+        "--json",
+    ]);
     assert_eq!(en["fs_source"], "Given");
-    close(en["indices"]["en12299"]["n_mv"].as_f64().unwrap(), 0.8187, 2e-3, "N_MV, EN Wb");
+    close(
+        en["indices"]["en12299"]["n_mv"].as_f64().unwrap(),
+        0.8187,
+        2e-3,
+        "N_MV, EN Wb",
+    );
     assert_eq!(en["indices"]["en12299"]["full_section"], true);
-    let iso = json_of(&["ride-index", f, "--columns", cols, "--fs", "200", "--en12299-wb", "iso8041", "--weighting", "fft", "--json"]);
-    close(iso["indices"]["en12299"]["n_mv"].as_f64().unwrap(), 0.8679, 2e-3, "N_MV, ISO Wb");
+    let iso = json_of(&[
+        "ride-index",
+        f,
+        "--columns",
+        cols,
+        "--fs",
+        "200",
+        "--en12299-wb",
+        "iso8041",
+        "--weighting",
+        "fft",
+        "--json",
+    ]);
+    close(
+        iso["indices"]["en12299"]["n_mv"].as_f64().unwrap(),
+        0.8679,
+        2e-3,
+        "N_MV, ISO Wb",
+    );
 }
 
 fn fails_with(args: &[&str], needles: &[&str]) {
@@ -112,13 +221,42 @@ fn bad_files_get_clear_errors() {
     };
     let good = |k: usize, t: f64| format!("{t},{},0\n", (k as f64 * 0.01).sin());
     let missing = w("missing.csv", &rows(&good));
-    fails_with(&["ride-index", &missing, "--columns", "vertical=acc_z,lateral=ay"], &["'acc_z' not found", "t, az, ay"]);
-    let text_cell = w("text.csv", &rows(&|k, t| if k == 4321 { format!("{t},oops,0\n") } else { good(k, t) }));
-    fails_with(&["ride-index", &text_cell], &["line 4323", "'az'", "'oops'"]);
-    let jump = w("jump.csv", &rows(&|k, t| good(k, if k >= 5000 { t + 0.01 } else { t })));
+    fails_with(
+        &[
+            "ride-index",
+            &missing,
+            "--columns",
+            "vertical=acc_z,lateral=ay",
+        ],
+        &["'acc_z' not found", "t, az, ay"],
+    );
+    let text_cell = w(
+        "text.csv",
+        &rows(&|k, t| {
+            if k == 4321 {
+                format!("{t},oops,0\n")
+            } else {
+                good(k, t)
+            }
+        }),
+    );
+    fails_with(
+        &["ride-index", &text_cell],
+        &["line 4323", "'az'", "'oops'"],
+    );
+    let jump = w(
+        "jump.csv",
+        &rows(&|k, t| good(k, if k >= 5000 { t + 0.01 } else { t })),
+    );
     fails_with(&["ride-index", &jump], &["line 5002", "non-uniform"]);
     let short = w("short.csv", "t,az,ay\n0,1,0\n0.001,1,0\n");
     fails_with(&["ride-index", &short], &["too few samples"]);
-    fails_with(&["ride-index", &dir.join("nope.csv").display().to_string()], &["not found"]);
-    fails_with(&["ride-index", &missing, "--en12299-wb", "wk"], &["--en12299-wb", "\"wk\""]);
+    fails_with(
+        &["ride-index", &dir.join("nope.csv").display().to_string()],
+        &["not found"],
+    );
+    fails_with(
+        &["ride-index", &missing, "--en12299-wb", "wk"],
+        &["--en12299-wb", "\"wk\""],
+    );
 }

@@ -8,10 +8,27 @@ use common::*;
 
 /// PSS as shipped; an MR damper at a constant 0.25 A (0.0833 of 3 A, the paper's Sa-L
 /// current) standing in for Sa-L; a strategy that does not exist.
-const CASES: [&str; 3] = ["PSS:", "MR-0.25A:damper.model=mr;controller.command=0.0833", "Broken:controller.strategy=no-such-law"];
+const CASES: [&str; 3] = [
+    "PSS:",
+    "MR-0.25A:damper.model=mr;controller.command=0.0833",
+    "Broken:controller.strategy=no-such-law",
+];
 
 fn study(out: &std::path::Path, in_process: bool) -> serde_json::Value {
-    let mut args = vec!["study", "paper", "--track", "eq19", "--speeds", "120", "--duration", "7", "--settle", "2", "--json", "--quiet"];
+    let mut args = vec![
+        "study",
+        "paper",
+        "--track",
+        "eq19",
+        "--speeds",
+        "120",
+        "--duration",
+        "7",
+        "--settle",
+        "2",
+        "--json",
+        "--quiet",
+    ];
     for c in CASES {
         args.extend(["--case", c]);
     }
@@ -25,7 +42,9 @@ fn study(out: &std::path::Path, in_process: bool) -> serde_json::Value {
 }
 
 fn num(cell: &str) -> f64 {
-    cell.trim().parse().unwrap_or_else(|_| panic!("not a number: {cell:?}"))
+    cell.trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("not a number: {cell:?}"))
 }
 
 #[test]
@@ -37,33 +56,64 @@ fn processes_and_in_process_give_identical_tables() {
     assert_eq!(ja["transport"], "processes");
     assert_eq!(jb["transport"], "in-process");
     for f in ["tables.md", "tables.csv"] {
-        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
         assert!(x == y, "{f} differs between the modes");
     }
-    for f in ["study.json", "study-eq19.svg", "eq19/120kmh/PSS/timeseries.csv", "eq19/120kmh/MR-0.25A/summary.json"] {
+    for f in [
+        "study.json",
+        "study-eq19.svg",
+        "eq19/120kmh/PSS/timeseries.csv",
+        "eq19/120kmh/MR-0.25A/summary.json",
+    ] {
         assert!(b.join(f).exists(), "{f} missing");
     }
     assert_eq!(jb["failed"], 1);
     let results = jb["results"].as_array().unwrap();
     assert_eq!(results.len(), 3);
     let broken = results.iter().find(|r| r["case"] == "Broken").unwrap();
-    assert!(broken["error"].as_str().unwrap().contains("no-such-law"), "{broken}");
+    assert!(
+        broken["error"].as_str().unwrap().contains("no-such-law"),
+        "{broken}"
+    );
 
     // Table 4 row at 120 km/h: | 120 | PSS | MR | failed | PRI MR | PRI Broken |
     let md = std::fs::read_to_string(b.join("tables.md")).unwrap();
-    assert!(md.contains("record analysed") && md.contains("settling time 2 s"), "settings documented");
+    assert!(
+        md.contains("record analysed") && md.contains("settling time 2 s"),
+        "settings documented"
+    );
     let t4 = md.split("### Table 4").nth(1).unwrap();
-    let row: Vec<&str> = t4.lines().find(|l| l.starts_with("| 120 |")).unwrap().split('|').collect();
+    let row: Vec<&str> = t4
+        .lines()
+        .find(|l| l.starts_with("| 120 |"))
+        .unwrap()
+        .split('|')
+        .collect();
     let (pss, mr) = (num(row[2]), num(row[3]));
     assert_eq!(row[4].trim(), "failed");
     let pri = num(row[5]);
-    assert!((pri - (pss - mr) / pss * 100.0).abs() < 0.01 + 100.0 * 5e-5 / pss, "PRI {pri} from {pss} and {mr}");
+    assert!(
+        (pri - (pss - mr) / pss * 100.0).abs() < 0.01 + 100.0 * 5e-5 / pss,
+        "PRI {pri} from {pss} and {mr}"
+    );
     assert_eq!(row[6].trim(), "-");
     // The stand-in really ran the MR damper: a different response from the passive one.
-    assert!((pss - mr).abs() > 1e-4, "MR case identical to PSS: {pss} vs {mr}");
+    assert!(
+        (pss - mr).abs() > 1e-4,
+        "MR case identical to PSS: {pss} vs {mr}"
+    );
     // The tables hold every paper quantity plus ISO 2631 and N_MV; the symmetric Eq. 19
     // track excites nothing lateral, so no lateral tables.
-    for t in ["Table 5: rms vertical displacement", "Table 6: ride quality", "Table 7: ride comfort", "ISO 2631-1 weighted rms a_w, vertical (Wk)", "EN 12299 mean comfort N_MV"] {
+    for t in [
+        "Table 5: rms vertical displacement",
+        "Table 6: ride quality",
+        "Table 7: ride comfort",
+        "ISO 2631-1 weighted rms a_w, vertical (Wk)",
+        "EN 12299 mean comfort N_MV",
+    ] {
         assert!(md.contains(t), "no table {t}");
     }
     assert!(!md.contains("lateral acceleration"));
@@ -71,9 +121,15 @@ fn processes_and_in_process_give_identical_tables() {
 
     // CSV: the same numbers as the JSON results, at full precision.
     let csv = std::fs::read_to_string(b.join("tables.csv")).unwrap();
-    let line = csv.lines().find(|l| l.starts_with("eq19,120,PSS,ok,cg,rms_acc_vertical,")).unwrap();
+    let line = csv
+        .lines()
+        .find(|l| l.starts_with("eq19,120,PSS,ok,cg,rms_acc_vertical,"))
+        .unwrap();
     let v: f64 = line.split(',').nth(7).unwrap().parse().unwrap();
-    let pss_json = results.iter().find(|r| r["case"] == "PSS").unwrap()["points"][0]["rms_acc_vertical"].as_f64().unwrap();
+    let pss_json = results.iter().find(|r| r["case"] == "PSS").unwrap()["points"][0]
+        ["rms_acc_vertical"]
+        .as_f64()
+        .unwrap();
     assert_eq!(v, pss_json);
     assert!((v - pss).abs() < 5e-5, "Markdown rounds the CSV value");
 }
@@ -88,7 +144,14 @@ fn bad_study_arguments_are_refused_before_any_run() {
         (vec!["--set", "ghost.x=1"], "no node 'ghost'"),
         (vec!["--track", "/nonexistent/file.toml"], "cannot read"),
     ] {
-        let mut a = vec!["study", "paper", "--in-process", "--quiet", "--out", dir.to_str().unwrap()];
+        let mut a = vec![
+            "study",
+            "paper",
+            "--in-process",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
         a.extend(args.iter().copied());
         let o = railcosim(&a);
         assert!(!o.status.success(), "{args:?} accepted");

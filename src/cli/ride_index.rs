@@ -80,7 +80,10 @@ fn recorder_run(csv: &Path) -> (Option<f64>, Option<f64>) {
         .and_then(|d| std::fs::read_to_string(d.join("summary.json")).ok())
         .unwrap_or_default();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-    (v["settle_s"].as_f64(), v["dt"].as_f64().filter(|dt| *dt > 0.0))
+    (
+        v["settle_s"].as_f64(),
+        v["dt"].as_f64().filter(|dt| *dt > 0.0),
+    )
 }
 
 /// Runs `ride-index`.
@@ -95,14 +98,24 @@ pub fn run(a: RideIndexArgs) -> anyhow::Result<ExitCode> {
         (None, false) => ColumnSpec::default(),
     };
     // A recorder file: the run's own settling time and exact tick rate, as the recorder used.
-    let (run_settle, run_dt) = if recorder { recorder_run(&a.file) } else { (None, None) };
+    let (run_settle, run_dt) = if recorder {
+        recorder_run(&a.file)
+    } else {
+        (None, None)
+    };
     let settle_s = a.settle.or(run_settle).unwrap_or(5.0);
     let fs = a.fs.or(run_dt.map(|dt| 1.0 / dt));
     let mut config = railcosim_ride::RideConfig::default();
     config.sperling.classic = a.classic;
-    config.en12299.wb = wb_by_name(&a.en12299_wb).map_err(anyhow::Error::msg).context("--en12299-wb")?;
-    config.iso.wb = wb_by_name(&a.iso_wb).map_err(anyhow::Error::msg).context("--iso-wb")?;
-    config.iso.method = method_by_name(&a.weighting).map_err(anyhow::Error::msg).context("--weighting")?;
+    config.en12299.wb = wb_by_name(&a.en12299_wb)
+        .map_err(anyhow::Error::msg)
+        .context("--en12299-wb")?;
+    config.iso.wb = wb_by_name(&a.iso_wb)
+        .map_err(anyhow::Error::msg)
+        .context("--iso-wb")?;
+    config.iso.method = method_by_name(&a.weighting)
+        .map_err(anyhow::Error::msg)
+        .context("--weighting")?;
     let opts = CsvOptions {
         fs,
         columns,

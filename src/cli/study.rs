@@ -100,29 +100,54 @@ pub struct Case {
 
 /// The paper's four cases; the strategies are selected by name in the controller.
 pub fn paper_cases() -> Vec<Case> {
-    let mr = |strategy: &str| vec!["damper.model=mr".to_owned(), format!("controller.strategy={strategy}")];
+    let mr = |strategy: &str| {
+        vec![
+            "damper.model=mr".to_owned(),
+            format!("controller.strategy={strategy}"),
+        ]
+    };
     vec![
-        Case { label: "PSS".into(), sets: vec![] },
-        Case { label: "Sa-L".into(), sets: mr("sa-low") },
-        Case { label: "Sa-H".into(), sets: mr("sa-high") },
-        Case { label: "Sa-C".into(), sets: mr("sa-c") },
+        Case {
+            label: "PSS".into(),
+            sets: vec![],
+        },
+        Case {
+            label: "Sa-L".into(),
+            sets: mr("sa-low"),
+        },
+        Case {
+            label: "Sa-H".into(),
+            sets: mr("sa-high"),
+        },
+        Case {
+            label: "Sa-C".into(),
+            sets: mr("sa-c"),
+        },
     ]
 }
 
 /// Parses `LABEL:KEY=VALUE;KEY=VALUE`.
 pub fn parse_case(spec: &str) -> anyhow::Result<Case> {
-    let (label, sets) = spec
-        .split_once(':')
-        .with_context(|| format!("--case {spec:?}: expected LABEL:KEY=VALUE;... (or LABEL: for the file as shipped)"))?;
+    let (label, sets) = spec.split_once(':').with_context(|| {
+        format!("--case {spec:?}: expected LABEL:KEY=VALUE;... (or LABEL: for the file as shipped)")
+    })?;
     let label = label.trim();
     if label.is_empty() {
         bail!("--case {spec:?}: empty label");
     }
-    let sets: Vec<String> = sets.split(';').map(str::trim).filter(|s| !s.is_empty()).map(str::to_owned).collect();
+    let sets: Vec<String> = sets
+        .split(';')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_owned)
+        .collect();
     if let Some(bad) = sets.iter().find(|s| !s.contains('=')) {
         bail!("--case {spec:?}: {bad:?} is not KEY=VALUE");
     }
-    Ok(Case { label: label.to_owned(), sets })
+    Ok(Case {
+        label: label.to_owned(),
+        sets,
+    })
 }
 
 /// A track of the study: where its base launch file comes from.
@@ -148,15 +173,28 @@ fn track_base(name: &str) -> anyhow::Result<TrackBase> {
         "eq19" => base("launch/vehicle-eq19.toml", EQ19, vec![]),
         "german-high" => base("launch/vehicle-german-high.toml", GERMAN_HIGH, vec![]),
         p if p.ends_with(".toml") => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("--track {p}: cannot read the launch file"))?;
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("--track {p}: cannot read the launch file"))?;
             base(p, &text, vec![])
         }
-        spectrum => base("launch/vehicle-german-high.toml", GERMAN_HIGH, vec![format!("track.spectrum={spectrum}")]),
+        spectrum => base(
+            "launch/vehicle-german-high.toml",
+            GERMAN_HIGH,
+            vec![format!("track.spectrum={spectrum}")],
+        ),
     })
 }
 
 fn slug(s: &str) -> String {
-    s.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// The result of one case.
@@ -198,17 +236,105 @@ struct Metric {
 }
 
 const METRICS: [Metric; 11] = [
-    Metric { key: "rms_acc_vertical", title: "Table 4: rms vertical acceleration", unit: "m/s^2", scale: 1.0, digits: 4, lateral: false, get: |h| h.rms_acc_vertical },
-    Metric { key: "rms_disp_vertical", title: "Table 5: rms vertical displacement", unit: "mm", scale: 1e3, digits: 3, lateral: false, get: |h| h.rms_disp_vertical },
-    Metric { key: "wz_quality_vertical", title: "Table 6: ride quality, Sperling Wz (vertical, filter form)", unit: "-", scale: 1.0, digits: 3, lateral: false, get: |h| h.wz_quality_vertical },
-    Metric { key: "wz_comfort_vertical", title: "Table 7: ride comfort, Sperling Wz (vertical, filter form)", unit: "-", scale: 1.0, digits: 3, lateral: false, get: |h| h.wz_comfort_vertical },
-    Metric { key: "a_w_vertical_wk", title: "ISO 2631-1 weighted rms a_w, vertical (Wk)", unit: "m/s^2", scale: 1.0, digits: 4, lateral: false, get: |h| h.a_w_vertical_wk },
-    Metric { key: "n_mv", title: "EN 12299 mean comfort N_MV (standard method)", unit: "-", scale: 1.0, digits: 3, lateral: false, get: |h| h.n_mv },
-    Metric { key: "rms_acc_lateral", title: "rms lateral acceleration", unit: "m/s^2", scale: 1.0, digits: 4, lateral: true, get: |h| h.rms_acc_lateral },
-    Metric { key: "rms_disp_lateral", title: "rms lateral displacement", unit: "mm", scale: 1e3, digits: 3, lateral: true, get: |h| h.rms_disp_lateral },
-    Metric { key: "wz_quality_lateral", title: "ride quality, Sperling Wz (lateral, filter form)", unit: "-", scale: 1.0, digits: 3, lateral: true, get: |h| h.wz_quality_lateral },
-    Metric { key: "wz_comfort_lateral", title: "ride comfort, Sperling Wz (lateral, filter form)", unit: "-", scale: 1.0, digits: 3, lateral: true, get: |h| h.wz_comfort_lateral },
-    Metric { key: "a_w_lateral_wd", title: "ISO 2631-1 weighted rms a_w, lateral (Wd)", unit: "m/s^2", scale: 1.0, digits: 4, lateral: true, get: |h| h.a_w_lateral_wd },
+    Metric {
+        key: "rms_acc_vertical",
+        title: "Table 4: rms vertical acceleration",
+        unit: "m/s^2",
+        scale: 1.0,
+        digits: 4,
+        lateral: false,
+        get: |h| h.rms_acc_vertical,
+    },
+    Metric {
+        key: "rms_disp_vertical",
+        title: "Table 5: rms vertical displacement",
+        unit: "mm",
+        scale: 1e3,
+        digits: 3,
+        lateral: false,
+        get: |h| h.rms_disp_vertical,
+    },
+    Metric {
+        key: "wz_quality_vertical",
+        title: "Table 6: ride quality, Sperling Wz (vertical, filter form)",
+        unit: "-",
+        scale: 1.0,
+        digits: 3,
+        lateral: false,
+        get: |h| h.wz_quality_vertical,
+    },
+    Metric {
+        key: "wz_comfort_vertical",
+        title: "Table 7: ride comfort, Sperling Wz (vertical, filter form)",
+        unit: "-",
+        scale: 1.0,
+        digits: 3,
+        lateral: false,
+        get: |h| h.wz_comfort_vertical,
+    },
+    Metric {
+        key: "a_w_vertical_wk",
+        title: "ISO 2631-1 weighted rms a_w, vertical (Wk)",
+        unit: "m/s^2",
+        scale: 1.0,
+        digits: 4,
+        lateral: false,
+        get: |h| h.a_w_vertical_wk,
+    },
+    Metric {
+        key: "n_mv",
+        title: "EN 12299 mean comfort N_MV (standard method)",
+        unit: "-",
+        scale: 1.0,
+        digits: 3,
+        lateral: false,
+        get: |h| h.n_mv,
+    },
+    Metric {
+        key: "rms_acc_lateral",
+        title: "rms lateral acceleration",
+        unit: "m/s^2",
+        scale: 1.0,
+        digits: 4,
+        lateral: true,
+        get: |h| h.rms_acc_lateral,
+    },
+    Metric {
+        key: "rms_disp_lateral",
+        title: "rms lateral displacement",
+        unit: "mm",
+        scale: 1e3,
+        digits: 3,
+        lateral: true,
+        get: |h| h.rms_disp_lateral,
+    },
+    Metric {
+        key: "wz_quality_lateral",
+        title: "ride quality, Sperling Wz (lateral, filter form)",
+        unit: "-",
+        scale: 1.0,
+        digits: 3,
+        lateral: true,
+        get: |h| h.wz_quality_lateral,
+    },
+    Metric {
+        key: "wz_comfort_lateral",
+        title: "ride comfort, Sperling Wz (lateral, filter form)",
+        unit: "-",
+        scale: 1.0,
+        digits: 3,
+        lateral: true,
+        get: |h| h.wz_comfort_lateral,
+    },
+    Metric {
+        key: "a_w_lateral_wd",
+        title: "ISO 2631-1 weighted rms a_w, lateral (Wd)",
+        unit: "m/s^2",
+        scale: 1.0,
+        digits: 4,
+        lateral: true,
+        get: |h| h.a_w_lateral_wd,
+    },
 ];
 
 /// Short, mode-independent text of a failed run: the node's own error (the process
@@ -228,8 +354,17 @@ fn one_line(s: &str) -> String {
 
 /// Headlines per point from a run's `summary.json` (rms values from the plain statistics
 /// when the record was too short for the indices).
-fn read_headlines(dir: &Path) -> anyhow::Result<(Vec<Option<Headline>>, Vec<String>, u64, u64)> {
-    let text = std::fs::read_to_string(dir.join("summary.json")).context("reading the recorder's summary.json")?;
+/// What the study takes from one run's summary.
+struct RunNumbers {
+    points: Vec<Option<Headline>>,
+    notes: Vec<String>,
+    rejected: u64,
+    stale: u64,
+}
+
+fn read_headlines(dir: &Path) -> anyhow::Result<RunNumbers> {
+    let text = std::fs::read_to_string(dir.join("summary.json"))
+        .context("reading the recorder's summary.json")?;
     let v: serde_json::Value = serde_json::from_str(&text).context("parsing summary.json")?;
     let mut out = Vec::new();
     let mut notes = Vec::new();
@@ -267,8 +402,16 @@ fn read_headlines(dir: &Path) -> anyhow::Result<(Vec<Option<Headline>>, Vec<Stri
         out.push(h);
     }
     let c = &v["counts"];
-    let sum = |m: &serde_json::Value| m.as_object().map_or(0, |o| o.values().filter_map(|x| x.as_u64()).sum());
-    Ok((out, notes, sum(&c["rejected"]), sum(&c["stale_inputs"])))
+    let sum = |m: &serde_json::Value| {
+        m.as_object()
+            .map_or(0, |o| o.values().filter_map(|x| x.as_u64()).sum())
+    };
+    Ok(RunNumbers {
+        points: out,
+        notes,
+        rejected: sum(&c["rejected"]),
+        stale: sum(&c["stale_inputs"]),
+    })
 }
 
 struct Progress {
@@ -292,7 +435,11 @@ impl Progress {
             "[{bar}] {:>3}/{} {what}{} {:.1} s",
             self.done,
             self.total,
-            if self.failed > 0 { format!(" ({} failed)", self.failed) } else { String::new() },
+            if self.failed > 0 {
+                format!(" ({} failed)", self.failed)
+            } else {
+                String::new()
+            },
             self.started.elapsed().as_secs_f64()
         );
         let mut e = std::io::stderr();
@@ -333,16 +480,33 @@ fn value_of(r: &CaseResult, point: usize, m: &Metric) -> Option<f64> {
 }
 
 /// The Markdown tables of one track.
-fn track_tables(out: &mut String, track: &str, speeds: &[f64], cases: &[Case], results: &[CaseResult], point: usize) {
-    let find = |v: f64, c: &str| results.iter().find(|r| r.track == track && r.speed_kmh == v && r.case == c);
+fn track_tables(
+    out: &mut String,
+    track: &str,
+    speeds: &[f64],
+    cases: &[Case],
+    results: &[CaseResult],
+    point: usize,
+) {
+    let find = |v: f64, c: &str| {
+        results
+            .iter()
+            .find(|r| r.track == track && r.speed_kmh == v && r.case == c)
+    };
     let base = &cases[0].label;
-    let lateral = results
-        .iter()
-        .filter(|r| r.track == track)
-        .any(|r| METRICS.iter().filter(|m| m.lateral).any(|m| value_of(r, point, m).is_some_and(|x| x != 0.0 && x.is_finite())));
+    let lateral = results.iter().filter(|r| r.track == track).any(|r| {
+        METRICS
+            .iter()
+            .filter(|m| m.lateral)
+            .any(|m| value_of(r, point, m).is_some_and(|x| x != 0.0 && x.is_finite()))
+    });
     let _ = writeln!(out, "## Track {track}\n");
     for m in METRICS.iter().filter(|m| !m.lateral || lateral) {
-        let _ = writeln!(out, "### {} at the {} [{}]\n", m.title, POINT_NAMES[point], m.unit);
+        let _ = writeln!(
+            out,
+            "### {} at the {} [{}]\n",
+            m.title, POINT_NAMES[point], m.unit
+        );
         let mut head = String::from("| Speed [km/h] |");
         let mut rule = String::from("|---:|");
         for c in cases {
@@ -378,18 +542,32 @@ fn track_tables(out: &mut String, track: &str, speeds: &[f64], cases: &[Case], r
         }
         let _ = writeln!(out);
     }
-    let failed: Vec<&CaseResult> = results.iter().filter(|r| r.track == track && r.error.is_some()).collect();
+    let failed: Vec<&CaseResult> = results
+        .iter()
+        .filter(|r| r.track == track && r.error.is_some())
+        .collect();
     if !failed.is_empty() {
         let _ = writeln!(out, "Failed runs on {track}:\n");
         for r in failed {
-            let _ = writeln!(out, "- {} km/h, {}: {}", r.speed_kmh, r.case, r.error.as_deref().unwrap_or(""));
+            let _ = writeln!(
+                out,
+                "- {} km/h, {}: {}",
+                r.speed_kmh,
+                r.case,
+                r.error.as_deref().unwrap_or("")
+            );
         }
         let _ = writeln!(out);
     }
     let notes: BTreeSet<String> = results
         .iter()
         .filter(|r| r.track == track)
-        .flat_map(|r| r.notes.iter().filter(|n| n.starts_with(POINT_NAMES[point])).map(move |n| format!("- {} km/h, {}: {n}", r.speed_kmh, r.case)))
+        .flat_map(|r| {
+            r.notes
+                .iter()
+                .filter(|n| n.starts_with(POINT_NAMES[point]))
+                .map(move |n| format!("- {} km/h, {}: {n}", r.speed_kmh, r.case))
+        })
         .collect();
     if !notes.is_empty() {
         let _ = writeln!(out, "Indices not available (n/a):\n");
@@ -403,15 +581,26 @@ fn track_tables(out: &mut String, track: &str, speeds: &[f64], cases: &[Case], r
 /// The long-format CSV: one row per track, speed, case, point and quantity.
 fn tables_csv(results: &[CaseResult], cases: &[Case]) -> String {
     let base = &cases[0].label;
-    let mut s = format!("track,speed_kmh,case,status,point,quantity,unit,value,pri_vs_{base}_pct\n");
+    let mut s =
+        format!("track,speed_kmh,case,status,point,quantity,unit,value,pri_vs_{base}_pct\n");
     for r in results {
         let status = if r.error.is_some() { "failed" } else { "ok" };
-        let b = results.iter().find(|x| x.track == r.track && x.speed_kmh == r.speed_kmh && &x.case == base);
+        let b = results
+            .iter()
+            .find(|x| x.track == r.track && x.speed_kmh == r.speed_kmh && &x.case == base);
         for (p, pname) in POINT_NAMES.iter().enumerate() {
             for m in &METRICS {
                 let v = value_of(r, p, m);
                 let bv = b.and_then(|b| value_of(b, p, m));
-                let _ = write!(s, "{},{},{},{status},{pname},{},{},", r.track, r.speed_kmh, r.case, m.key, if m.unit == "mm" { "m" } else { m.unit });
+                let _ = write!(
+                    s,
+                    "{},{},{},{status},{pname},{},{},",
+                    r.track,
+                    r.speed_kmh,
+                    r.case,
+                    m.key,
+                    if m.unit == "mm" { "m" } else { m.unit }
+                );
                 match v {
                     Some(x) if x.is_finite() => number(&mut s, x),
                     _ => s.push_str("NaN"),
@@ -429,13 +618,25 @@ fn tables_csv(results: &[CaseResult], cases: &[Case]) -> String {
 }
 
 /// Strategies against speed, one panel per quantity.
-fn track_figure(track: &str, speeds: &[f64], cases: &[Case], results: &[CaseResult], point: usize) -> Figure {
+fn track_figure(
+    track: &str,
+    speeds: &[f64],
+    cases: &[Case],
+    results: &[CaseResult],
+    point: usize,
+) -> Figure {
     let mut f = Figure::new()
-        .title(format!("Suspension strategies against speed, track {track}, {}", POINT_NAMES[point]))
+        .title(format!(
+            "Suspension strategies against speed, track {track}, {}",
+            POINT_NAMES[point]
+        ))
         .columns(2)
         .panel_size(480.0, 300.0);
     for m in METRICS.iter().filter(|m| !m.lateral) {
-        let mut c = Chart::new(m.title).x_label("V [km/h]").y_label(format!("[{}]", m.unit)).legend(LegendPosition::TopLeft);
+        let mut c = Chart::new(m.title)
+            .x_label("V [km/h]")
+            .y_label(format!("[{}]", m.unit))
+            .legend(LegendPosition::TopLeft);
         for case in cases {
             let y: Vec<f64> = speeds
                 .iter()
@@ -464,7 +665,10 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     let cases = if a.cases.is_empty() {
         paper_cases()
     } else {
-        a.cases.iter().map(|c| parse_case(c)).collect::<anyhow::Result<Vec<_>>>()?
+        a.cases
+            .iter()
+            .map(|c| parse_case(c))
+            .collect::<anyhow::Result<Vec<_>>>()?
     };
     let labels: BTreeSet<&str> = cases.iter().map(|c| c.label.as_str()).collect();
     if labels.len() != cases.len() {
@@ -476,9 +680,18 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     if !(a.duration.is_finite() && a.duration > 0.0) {
         bail!("--duration must be > 0 s");
     }
-    let tracks = a.track.iter().map(|t| track_base(t)).collect::<anyhow::Result<Vec<_>>>()?;
-    let out = run_dir::choose(a.out.as_deref(), "study-paper").context("creating the study folder")?;
-    let transport = if a.in_process { "in-process" } else { "processes" };
+    let tracks = a
+        .track
+        .iter()
+        .map(|t| track_base(t))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let out =
+        run_dir::choose(a.out.as_deref(), "study-paper").context("creating the study folder")?;
+    let transport = if a.in_process {
+        "in-process"
+    } else {
+        "processes"
+    };
     if !a.in_process {
         launcher::install_ctrl_c();
     }
@@ -503,16 +716,31 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
                 common.push(format!("run.seed={seed}"));
             }
             common.extend(a.set.iter().cloned());
-            let probe = LaunchPlan::from_text(&tb.file, &tb.text, &common).with_context(|| format!("track {}", tb.name))?;
+            let probe = LaunchPlan::from_text(&tb.file, &tb.text, &common)
+                .with_context(|| format!("track {}", tb.name))?;
             let settle = a.settle.unwrap_or_else(|| probe.settle_s().max(5.0));
             for c in &cases {
                 let mut sets = common.clone();
                 sets.push(format!("run.settle_s={settle}"));
-                sets.push(format!("run.name={}", slug(&format!("study-{}-{v}-{}", tb.name, c.label))));
+                sets.push(format!(
+                    "run.name={}",
+                    slug(&format!("study-{}-{v}-{}", tb.name, c.label))
+                ));
                 sets.extend(c.sets.iter().cloned());
-                let plan = LaunchPlan::from_text(&tb.file, &tb.text, &sets).map_err(|e| one_line(&e.to_string()));
-                let dir = out.join(slug(&tb.name)).join(format!("{v}kmh")).join(slug(&c.label));
-                jobs.push(Job { track: tb.name.clone(), speed: v, case: c.label.clone(), settle, dir, plan });
+                let plan = LaunchPlan::from_text(&tb.file, &tb.text, &sets)
+                    .map_err(|e| one_line(&e.to_string()));
+                let dir = out
+                    .join(slug(&tb.name))
+                    .join(format!("{v}kmh"))
+                    .join(slug(&c.label));
+                jobs.push(Job {
+                    track: tb.name.clone(),
+                    speed: v,
+                    case: c.label.clone(),
+                    settle,
+                    dir,
+                    plan,
+                });
             }
         }
     }
@@ -540,11 +768,13 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
                 let r = if a.in_process {
                     inprocess::run(plan, &job.dir, &[], false).map(|_| ())
                 } else {
-                    launcher::run(plan, &job.dir, &launcher::Transport::default(), false).and_then(|o| {
-                        let reports = serde_json::to_value(&o.reports)?;
-                        railcosim_recorder::merge_node_reports(&job.dir, &reports)?;
-                        Ok(())
-                    })
+                    launcher::run(plan, &job.dir, &launcher::Transport::default(), false).and_then(
+                        |o| {
+                            let reports = serde_json::to_value(&o.reports)?;
+                            railcosim_recorder::merge_node_reports(&job.dir, &reports)?;
+                            Ok(())
+                        },
+                    )
                 };
                 r.map_err(|e| short_error(&e))
             }
@@ -564,11 +794,11 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
             stale_inputs: 0,
         };
         match outcome.and_then(|_| read_headlines(&job.dir).map_err(|e| format!("{e:#}"))) {
-            Ok((points, notes, rejected, stale)) => {
-                res.points = points;
-                res.notes = notes;
-                res.rejected = rejected;
-                res.stale_inputs = stale;
+            Ok(n) => {
+                res.points = n.points;
+                res.notes = n.notes;
+                res.rejected = n.rejected;
+                res.stale_inputs = n.stale;
             }
             Err(e) => {
                 res.error = Some(e);
@@ -585,7 +815,9 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     // Tables, CSV, plots, JSON.
     let mut md = String::new();
     let settles: BTreeSet<String> = results.iter().map(|r| format!("{}", r.settle_s)).collect();
-    let seed = a.seed.map_or("as in the launch files (1)".to_owned(), |s| s.to_string());
+    let seed = a
+        .seed
+        .map_or("as in the launch files (1)".to_owned(), |s| s.to_string());
     let _ = writeln!(md, "# railcosim study paper\n");
     let _ = writeln!(
         md,
@@ -599,16 +831,27 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
         POINT_NAMES[point],
         cases[0].label
     );
-    let _ = writeln!(md, "| case | overrides of the track's launch file |\n|---|---|");
+    let _ = writeln!(
+        md,
+        "| case | overrides of the track's launch file |\n|---|---|"
+    );
     for c in &cases {
-        let sets = if c.sets.is_empty() { "none (as shipped)".to_owned() } else { c.sets.join("; ") };
+        let sets = if c.sets.is_empty() {
+            "none (as shipped)".to_owned()
+        } else {
+            c.sets.join("; ")
+        };
         let _ = writeln!(md, "| {} | {} |", c.label, sets);
     }
     if !a.set.is_empty() {
         let _ = writeln!(md, "\nApplied to every run: {}", a.set.join("; "));
     }
     let _ = writeln!(md);
-    let mut files = vec!["tables.md".to_owned(), "tables.csv".to_owned(), "study.json".to_owned()];
+    let mut files = vec![
+        "tables.md".to_owned(),
+        "tables.csv".to_owned(),
+        "study.json".to_owned(),
+    ];
     for tb in &tracks {
         track_tables(&mut md, &tb.name, &a.speeds, &cases, &results, point);
         let svg = format!("study-{}.svg", slug(&tb.name));
@@ -656,11 +899,17 @@ mod tests {
     fn case_syntax() {
         let c = parse_case("Sa-L:damper.model=mr; controller.strategy=sa-low").unwrap();
         assert_eq!(c.label, "Sa-L");
-        assert_eq!(c.sets, vec!["damper.model=mr", "controller.strategy=sa-low"]);
+        assert_eq!(
+            c.sets,
+            vec!["damper.model=mr", "controller.strategy=sa-low"]
+        );
         assert!(parse_case("PSS:").unwrap().sets.is_empty());
         assert!(parse_case("nolabel").is_err());
         assert!(parse_case(":a=1").is_err());
-        assert!(parse_case("X:oops").unwrap_err().to_string().contains("KEY=VALUE"));
+        assert!(parse_case("X:oops")
+            .unwrap_err()
+            .to_string()
+            .contains("KEY=VALUE"));
     }
 
     #[test]
@@ -682,6 +931,9 @@ mod tests {
                 assert!(plan.settle_s() > 0.0);
             }
         }
-        assert_eq!(track_base("german-low").unwrap().sets, vec!["track.spectrum=german-low"]);
+        assert_eq!(
+            track_base("german-low").unwrap().sets,
+            vec!["track.spectrum=german-low"]
+        );
     }
 }

@@ -10,7 +10,11 @@ pub fn crc32(bytes: &[u8]) -> u32 {
     for &b in bytes {
         c ^= b as u32;
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -27,7 +31,10 @@ fn u64_at(b: &[u8], i: usize) -> u64 {
 }
 fn str_at(b: &[u8], i: usize) -> (String, usize) {
     let n = u32_at(b, i) as usize;
-    (String::from_utf8(b[i + 4..i + 4 + n].to_vec()).unwrap(), i + 4 + n)
+    (
+        String::from_utf8(b[i + 4..i + 4 + n].to_vec()).unwrap(),
+        i + 4 + n,
+    )
 }
 
 /// The records of an MCAP file, in order.
@@ -94,7 +101,7 @@ impl Mcap {
     /// Every message, from the chunks (whose CRCs are checked) and the top level.
     pub fn messages(&self) -> Vec<Msg> {
         let mut out = Vec::new();
-        let mut take = |c: &[u8]| (u16_at(c, 0), u64_at(c, 6), c[22..].to_vec());
+        let take = |c: &[u8]| (u16_at(c, 0), u64_at(c, 6), c[22..].to_vec());
         for (op, c) in &self.records {
             match op {
                 0x05 => out.push(take(c)),
@@ -128,7 +135,8 @@ impl Mcap {
         let ch = self.channels();
         let mut m = BTreeMap::new();
         for (c, _, _) in self.messages() {
-            *m.entry(ch.get(&c).cloned().unwrap_or_default()).or_insert(0) += 1;
+            *m.entry(ch.get(&c).cloned().unwrap_or_default())
+                .or_insert(0) += 1;
         }
         m
     }
@@ -146,15 +154,30 @@ pub fn read_csv(path: &std::path::Path) -> Csv {
     let text = std::fs::read_to_string(path).unwrap();
     let partial_last_line = !text.ends_with('\n');
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_owned).collect();
-    let rows = lines.map(|l| l.split(',').map(str::to_owned).collect()).collect();
-    Csv { header, rows, partial_last_line }
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    Csv {
+        header,
+        rows,
+        partial_last_line,
+    }
 }
 
 impl Csv {
     /// Column `name` as numbers.
     pub fn column(&self, name: &str) -> Vec<f64> {
-        let i = self.header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+        let i = self
+            .header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
         self.rows.iter().map(|r| r[i].parse().unwrap()).collect()
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::ride::POINT_NAMES;
 use railcosim_msgs::POINTS;
-use railcosim_ride::{MonitorConfig, RideError, RideMonitor, RideConfig, WindowIndices};
+use railcosim_ride::{MonitorConfig, RideConfig, RideError, RideMonitor, WindowIndices};
 use serde::{Deserialize, Serialize};
 
 /// One published window: the indices of every point over the last `window_s` seconds.
@@ -42,7 +42,12 @@ pub struct LiveIndices {
 impl LiveIndices {
     /// Monitors at `fs` [Hz] over windows of `window_s` [s] once `settle_s` [s] have passed,
     /// with the weightings of `ride`.
-    pub fn new(fs: f64, window_s: f64, settle_s: f64, ride: &RideConfig) -> Result<Self, RideError> {
+    pub fn new(
+        fs: f64,
+        window_s: f64,
+        settle_s: f64,
+        ride: &RideConfig,
+    ) -> Result<Self, RideError> {
         let cfg = MonitorConfig {
             window_s,
             settle_s,

@@ -53,7 +53,11 @@ const fn crc_table() -> [u32; 256] {
         let mut c = i as u32;
         let mut k = 0;
         while k < 8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
             k += 1;
         }
         t[i] = c;
@@ -256,7 +260,10 @@ impl McapWriter {
     /// [`McapWriter::create`]) at `log_time` [ns] to the open chunk. Unknown channels are
     /// ignored.
     pub fn message(&mut self, channel: u16, log_time: u64, data: &[u8]) {
-        let Some(i) = (channel as usize).checked_sub(1).filter(|&i| i < self.channels.len()) else {
+        let Some(i) = (channel as usize)
+            .checked_sub(1)
+            .filter(|&i| i < self.channels.len())
+        else {
             return;
         };
         let offset = self.chunk.len() as u64;

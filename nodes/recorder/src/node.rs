@@ -125,14 +125,21 @@ impl RecorderNode {
     pub fn new(cfg: RecorderConfig) -> Result<Self, NodeError> {
         cfg.options.validate().map_err(NodeError::Config)?;
         if !(cfg.settle_s.is_finite() && cfg.settle_s >= 0.0) {
-            return Err(NodeError::Config(format!("settling time must be >= 0 s, got {}", cfg.settle_s)));
+            return Err(NodeError::Config(format!(
+                "settling time must be >= 0 s, got {}",
+                cfg.settle_s
+            )));
         }
         let ride = cfg.options.ride_config().map_err(NodeError::Config)?;
         std::fs::create_dir_all(&cfg.out_dir)?;
         let csv = CsvWriter::create(&cfg.out_dir.join("timeseries.csv"))?;
         let mcap = if cfg.options.mcap {
             let lib = format!("railcosim {}", env!("CARGO_PKG_VERSION"));
-            Some(McapWriter::create(&cfg.out_dir.join("run.mcap"), &lib, &topics::CHANNELS)?)
+            Some(McapWriter::create(
+                &cfg.out_dir.join("run.mcap"),
+                &lib,
+                &topics::CHANNELS,
+            )?)
         } else {
             None
         };
@@ -147,7 +154,9 @@ impl RecorderNode {
         };
         summary.counts.source = "events".into();
         for k in &cfg.inputs {
-            summary.gaps.insert(k.port().to_owned(), Vec::with_capacity(64));
+            summary
+                .gaps
+                .insert(k.port().to_owned(), Vec::with_capacity(64));
         }
         summary.failsafe.reserve(64);
         summary.active_controllers.reserve(16);
@@ -190,7 +199,10 @@ impl RecorderNode {
         if let Some(v) = self.summary.gaps.get_mut(kind.port()) {
             // Preallocated; past the reserve a gap is still kept (the vector grows), which
             // only happens on a badly broken run.
-            v.push(Gap { from_tick: from, ticks: to - from });
+            v.push(Gap {
+                from_tick: from,
+                ticks: to - from,
+            });
         }
     }
 
@@ -211,7 +223,9 @@ impl RecorderNode {
         let n = xs.len().max(1) as f64;
         let mut out = [PointStats::default(); 3];
         for (p, o) in out.iter_mut().enumerate() {
-            let rms = |f: &dyn Fn(&IndexSample) -> f64| (xs.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt();
+            let rms = |f: &dyn Fn(&IndexSample) -> f64| {
+                (xs.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt()
+            };
             o.rms_acc_vertical = rms(&|s| s.acc_v[p]);
             o.rms_acc_lateral = rms(&|s| s.acc_l[p]);
             o.rms_disp_vertical = rms(&|s| s.disp_v[p]);
@@ -236,7 +250,8 @@ impl RecorderNode {
                         ticks: g.ticks,
                     },
                 };
-                self.notes.push(serde_json::to_value(&e).unwrap_or_default());
+                self.notes
+                    .push(serde_json::to_value(&e).unwrap_or_default());
             }
         }
         for iv in &self.summary.failsafe[failsafe_before..] {
@@ -320,8 +335,13 @@ impl Node for RecorderNode {
     fn init(&mut self, ctx: &TickCtx, _out: &mut Outbox) -> Result<(), NodeError> {
         self.dt = ctx.dt;
         self.summary.dt = ctx.dt;
-        let live = LiveIndices::new(1.0 / ctx.dt, self.cfg.options.window_s, self.cfg.settle_s, &self.ride)
-            .map_err(|e| NodeError::Config(format!("live ride indices: {e}")))?;
+        let live = LiveIndices::new(
+            1.0 / ctx.dt,
+            self.cfg.options.window_s,
+            self.cfg.settle_s,
+            &self.ride,
+        )
+        .map_err(|e| NodeError::Config(format!("live ride indices: {e}")))?;
         self.live = Some(live);
         Ok(())
     }
@@ -365,7 +385,9 @@ impl Node for RecorderNode {
             }
             if self.last_active != Some(f.body.active) {
                 self.last_active = Some(f.body.active);
-                self.summary.active_controllers.push((f.body.active.as_string(), tick));
+                self.summary
+                    .active_controllers
+                    .push((f.body.active.as_string(), tick));
             }
         }
         let s = &row.state;
@@ -420,12 +442,19 @@ impl Node for RecorderNode {
     fn publications(&mut self) -> Vec<(&'static str, serde_json::Value)> {
         let mut out = Vec::new();
         if std::mem::take(&mut self.window_fresh) {
-            if let Some(w) = self.window.as_ref().and_then(|w| serde_json::to_value(w).ok()) {
+            if let Some(w) = self
+                .window
+                .as_ref()
+                .and_then(|w| serde_json::to_value(w).ok())
+            {
                 out.push(("indices", w));
             }
         }
         if !self.notes.is_empty() {
-            out.push(("events", serde_json::Value::Array(std::mem::take(&mut self.notes))));
+            out.push((
+                "events",
+                serde_json::Value::Array(std::mem::take(&mut self.notes)),
+            ));
         }
         out
     }
@@ -492,7 +521,9 @@ impl Node for RecorderNode {
             }
         }
         if self.cfg.options.plots && !self.samples.is_empty() {
-            let t: Vec<f64> = (0..self.samples.len()).map(|k| k as f64 * self.dt).collect();
+            let t: Vec<f64> = (0..self.samples.len())
+                .map(|k| k as f64 * self.dt)
+                .collect();
             let label = self.label();
             let input = PlotInput {
                 t: &t,
@@ -505,11 +536,17 @@ impl Node for RecorderNode {
                 label: &label,
             };
             let written = plots::write_all(&dir, &input).map_err(|e| io_error("plots", e))?;
-            files.extend(written.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()));
+            files.extend(
+                written
+                    .iter()
+                    .filter_map(|p| p.file_name())
+                    .map(|n| n.to_string_lossy().into_owned()),
+            );
         }
         files.push("summary.json".into());
         self.summary.files = files;
-        let mut v = serde_json::to_value(&self.summary).map_err(|e| NodeError::Model(e.to_string()))?;
+        let mut v =
+            serde_json::to_value(&self.summary).map_err(|e| NodeError::Model(e.to_string()))?;
         if let (Some(e), Some(o)) = (&self.mcap_error, v.as_object_mut()) {
             o.insert("mcap_error".into(), e.clone().into());
         }

@@ -59,10 +59,19 @@ impl Default for RecorderOptions {
 
 /// A Wb parameter set by name: `iso8041` (or `iso`) and `en12299` (or `comfpy`, `en`).
 pub fn wb_by_name(name: &str) -> Result<WbVariant, String> {
-    match name.trim().to_ascii_lowercase().replace(['_', ' '], "-").as_str() {
+    match name
+        .trim()
+        .to_ascii_lowercase()
+        .replace(['_', ' '], "-")
+        .as_str()
+    {
         "iso8041" | "iso" | "iso-8041" | "iso2631-4" => Ok(WbVariant::Iso8041),
-        "en12299" | "en" | "en-12299" | "comfpy" | "en12299-comfpy" => Ok(WbVariant::En12299AsCodedByComfpy),
-        other => Err(format!("unknown Wb parameter set {other:?} (use \"iso8041\" or \"en12299\")")),
+        "en12299" | "en" | "en-12299" | "comfpy" | "en12299-comfpy" => {
+            Ok(WbVariant::En12299AsCodedByComfpy)
+        }
+        other => Err(format!(
+            "unknown Wb parameter set {other:?} (use \"iso8041\" or \"en12299\")"
+        )),
     }
 }
 
@@ -71,7 +80,9 @@ pub fn method_by_name(name: &str) -> Result<WeightingMethod, String> {
     match name.trim().to_ascii_lowercase().as_str() {
         "iir" => Ok(WeightingMethod::Iir),
         "fft" => Ok(WeightingMethod::Fft),
-        other => Err(format!("unknown weighting method {other:?} (use \"iir\" or \"fft\")")),
+        other => Err(format!(
+            "unknown weighting method {other:?} (use \"iir\" or \"fft\")"
+        )),
     }
 }
 
@@ -97,7 +108,10 @@ impl RecorderOptions {
             return Err(format!("window_s must be > 0 s, got {}", self.window_s));
         }
         if !(self.linger_s.is_finite() && (0.0..=3600.0).contains(&self.linger_s)) {
-            return Err(format!("linger_s must be in [0, 3600] s, got {}", self.linger_s));
+            return Err(format!(
+                "linger_s must be in [0, 3600] s, got {}",
+                self.linger_s
+            ));
         }
         self.ride_config().map(|_| ())
     }
@@ -121,7 +135,8 @@ mod tests {
         o.window_s = 5.0;
         o.weighting = "fir".into();
         assert!(o.validate().unwrap_err().contains("\"fir\""));
-        let parsed: RecorderOptions = toml::from_str("sperling_classic = true\nmcap = false").unwrap();
+        let parsed: RecorderOptions =
+            toml::from_str("sperling_classic = true\nmcap = false").unwrap();
         assert!(parsed.sperling_classic && !parsed.mcap && parsed.plots);
         assert!(toml::from_str::<RecorderOptions>("windw_s = 1").is_err());
     }

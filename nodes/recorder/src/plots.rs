@@ -29,7 +29,10 @@ pub fn thin(t: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
         return (t[..n].to_vec(), y[..n].to_vec());
     }
     let per = n.div_ceil(buckets);
-    let (mut xt, mut xy) = (Vec::with_capacity(MAX_DRAWN + 3), Vec::with_capacity(MAX_DRAWN + 3));
+    let (mut xt, mut xy) = (
+        Vec::with_capacity(MAX_DRAWN + 3),
+        Vec::with_capacity(MAX_DRAWN + 3),
+    );
     let mut start = 0;
     while start < n {
         let end = (start + per).min(n);
@@ -97,9 +100,21 @@ pub fn acceleration_figure(i: &PlotInput<'_>) -> Figure {
     let mut f = Figure::new()
         .title(format!("Carbody acceleration, {}", i.label))
         .panel_size(900.0, 300.0)
-        .panel(history("Vertical acceleration", "a_z [m/s^2]", i.t, &i.acc_vertical, 1.0));
+        .panel(history(
+            "Vertical acceleration",
+            "a_z [m/s^2]",
+            i.t,
+            &i.acc_vertical,
+            1.0,
+        ));
     if excited(&i.acc_lateral) {
-        f.push(history("Lateral acceleration", "a_y [m/s^2]", i.t, &i.acc_lateral, 1.0));
+        f.push(history(
+            "Lateral acceleration",
+            "a_y [m/s^2]",
+            i.t,
+            &i.acc_lateral,
+            1.0,
+        ));
     }
     f
 }
@@ -109,16 +124,30 @@ pub fn displacement_figure(i: &PlotInput<'_>) -> Figure {
     let mut f = Figure::new()
         .title(format!("Carbody displacement, {}", i.label))
         .panel_size(900.0, 300.0)
-        .panel(history("Vertical displacement", "z [mm]", i.t, &i.disp_vertical, 1e3));
+        .panel(history(
+            "Vertical displacement",
+            "z [mm]",
+            i.t,
+            &i.disp_vertical,
+            1e3,
+        ));
     if excited(&i.disp_lateral) {
-        f.push(history("Lateral displacement", "y [mm]", i.t, &i.disp_lateral, 1e3));
+        f.push(history(
+            "Lateral displacement",
+            "y [mm]",
+            i.t,
+            &i.disp_lateral,
+            1e3,
+        ));
     }
     f
 }
 
 /// Frequencies of the weighting curves [Hz]: 0.1 to 100 Hz, log-spaced.
 fn log_freqs() -> Vec<f64> {
-    (0..=300).map(|k| 10f64.powf(-1.0 + 3.0 * k as f64 / 300.0)).collect()
+    (0..=300)
+        .map(|k| 10f64.powf(-1.0 + 3.0 * k as f64 / 300.0))
+        .collect()
 }
 
 fn psd_chart(title: &str, sig: &[&[f64]; 3], i: &PlotInput<'_>) -> Option<Chart> {
@@ -138,15 +167,24 @@ fn psd_chart(title: &str, sig: &[&[f64]; 3], i: &PlotInput<'_>) -> Option<Chart>
             segment_s: seg,
             ..WelchConfig::default()
         };
-        let Ok(psd) = welch(x, i.fs, &cfg) else { continue };
-        let keep: Vec<usize> = (0..psd.freq.len()).filter(|&k| psd.freq[k] >= 0.1 && psd.freq[k] <= 100.0).collect();
+        let Ok(psd) = welch(x, i.fs, &cfg) else {
+            continue;
+        };
+        let keep: Vec<usize> = (0..psd.freq.len())
+            .filter(|&k| psd.freq[k] >= 0.1 && psd.freq[k] <= 100.0)
+            .collect();
         let f: Vec<f64> = keep.iter().map(|&k| psd.freq[k]).collect();
         let g: Vec<f64> = keep.iter().map(|&k| psd.density[k]).collect();
         any |= g.iter().any(|v| *v > 0.0);
         c.push(Series::line(*name, f, g));
     }
     // Nine decades below the highest line: the interesting range, not the FFT noise floor.
-    let top = c.series.iter().flat_map(|s| s.y.iter().copied()).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let top = c
+        .series
+        .iter()
+        .flat_map(|s| s.y.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
     if top > 0.0 {
         let hi = 10f64.powf(top.log10().ceil());
         c = c.y_range(hi * 1e-9, hi);
@@ -157,13 +195,24 @@ fn psd_chart(title: &str, sig: &[&[f64]; 3], i: &PlotInput<'_>) -> Option<Chart>
 /// Welch PSD of the accelerations after settling, with the weighting curves.
 pub fn psd_figure(i: &PlotInput<'_>) -> Figure {
     let mut f = Figure::new()
-        .title(format!("Carbody acceleration spectra and weightings, {}", i.label))
+        .title(format!(
+            "Carbody acceleration spectra and weightings, {}",
+            i.label
+        ))
         .panel_size(900.0, 340.0);
-    if let Some(c) = psd_chart("Vertical acceleration PSD (after settling)", &i.acc_vertical, i) {
+    if let Some(c) = psd_chart(
+        "Vertical acceleration PSD (after settling)",
+        &i.acc_vertical,
+        i,
+    ) {
         f.push(c);
     }
     if excited(&i.acc_lateral) {
-        if let Some(c) = psd_chart("Lateral acceleration PSD (after settling)", &i.acc_lateral, i) {
+        if let Some(c) = psd_chart(
+            "Lateral acceleration PSD (after settling)",
+            &i.acc_lateral,
+            i,
+        ) {
             f.push(c);
         }
     }
@@ -177,18 +226,47 @@ pub fn psd_figure(i: &PlotInput<'_>) -> Figure {
         .legend(LegendPosition::BottomLeft);
     for (name, wt) in [
         ("Wk (ISO 2631-1 z)", Weighting::Wk),
-        ("Wb ISO 8041 (ISO 2631-4 z)", Weighting::Wb(WbVariant::Iso8041)),
-        ("Wb EN 12299 (comfpy/pyridy)", Weighting::Wb(WbVariant::En12299AsCodedByComfpy)),
+        (
+            "Wb ISO 8041 (ISO 2631-4 z)",
+            Weighting::Wb(WbVariant::Iso8041),
+        ),
+        (
+            "Wb EN 12299 (comfpy/pyridy)",
+            Weighting::Wb(WbVariant::En12299AsCodedByComfpy),
+        ),
         ("Wd (x, y)", Weighting::Wd),
     ] {
-        w.push(Series::line(name, fr.clone(), fr.iter().map(|&f| wt.magnitude(f)).collect()));
+        w.push(Series::line(
+            name,
+            fr.clone(),
+            fr.iter().map(|&f| wt.magnitude(f)).collect(),
+        ));
     }
     for (name, idx, dir) in [
-        ("Sperling B_RC vertical", SperlingIndex::RideComfort, Direction::Vertical),
-        ("Sperling B_RC lateral", SperlingIndex::RideComfort, Direction::Lateral),
-        ("Sperling B_RQ", SperlingIndex::RideQuality, Direction::Vertical),
+        (
+            "Sperling B_RC vertical",
+            SperlingIndex::RideComfort,
+            Direction::Vertical,
+        ),
+        (
+            "Sperling B_RC lateral",
+            SperlingIndex::RideComfort,
+            Direction::Lateral,
+        ),
+        (
+            "Sperling B_RQ",
+            SperlingIndex::RideQuality,
+            Direction::Vertical,
+        ),
     ] {
-        w.push(Series::line(name, fr.clone(), fr.iter().map(|&f| b_weight(idx, dir, f)).collect()).dashed());
+        w.push(
+            Series::line(
+                name,
+                fr.clone(),
+                fr.iter().map(|&f| b_weight(idx, dir, f)).collect(),
+            )
+            .dashed(),
+        );
     }
     f.push(w);
     f
@@ -233,7 +311,10 @@ mod tests {
         let fs = 1000.0;
         let n = 12_000;
         let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
-        let a: Vec<f64> = t.iter().map(|t| 0.2 * (2.0 * std::f64::consts::PI * 1.5 * t).sin()).collect();
+        let a: Vec<f64> = t
+            .iter()
+            .map(|t| 0.2 * (2.0 * std::f64::consts::PI * 1.5 * t).sin())
+            .collect();
         let z = vec![0.0; n];
         let i = PlotInput {
             t: &t,
@@ -245,14 +326,21 @@ mod tests {
             settle_s: 2.0,
             label: "test",
         };
-        assert_eq!(acceleration_figure(&i).panels.len(), 1, "no lateral panel without lateral motion");
+        assert_eq!(
+            acceleration_figure(&i).panels.len(),
+            1,
+            "no lateral panel without lateral motion"
+        );
         let p = psd_figure(&i);
         assert_eq!(p.panels.len(), 2);
         let svg = p.to_svg();
         assert!(svg.contains("Sperling B_RQ") && svg.contains("Wk (ISO 2631-1 z)"));
         // The PSD of a 1.5 Hz tone peaks at 1.5 Hz.
         let s = &p.panels[0].series[0];
-        let (k, _) = s.y.iter().enumerate().fold((0, 0.0), |m, (k, &v)| if v > m.1 { (k, v) } else { m });
+        let (k, _) =
+            s.y.iter()
+                .enumerate()
+                .fold((0, 0.0), |m, (k, &v)| if v > m.1 { (k, v) } else { m });
         assert!((s.x[k] - 1.5).abs() < 0.11, "peak at {}", s.x[k]);
     }
 }

@@ -97,7 +97,13 @@ pub struct PointSignals<'a> {
 }
 
 /// Computes the indices of one point sampled at `fs` [Hz] after `settle_s` [s].
-pub fn point_ride(name: &str, s: &PointSignals<'_>, fs: f64, settle_s: f64, cfg: &RideConfig) -> PointRide {
+pub fn point_ride(
+    name: &str,
+    s: &PointSignals<'_>,
+    fs: f64,
+    settle_s: f64,
+    cfg: &RideConfig,
+) -> PointRide {
     let set = SignalSet::new(s.acc_vertical, s.acc_lateral, fs, settle_s)
         .with_displacements(Some(s.disp_vertical), Some(s.disp_lateral));
     match RideIndices::compute(&set, cfg) {
@@ -126,7 +132,9 @@ mod tests {
         // Spec §3.1: 0.1 m/s^2 peak at 1 Hz, vertical ride comfort filter form = 1.6100.
         let fs = 1000.0;
         let n = 20_000;
-        let az: Vec<f64> = (0..n).map(|k| 0.1 * (2.0 * PI * k as f64 / fs).sin()).collect();
+        let az: Vec<f64> = (0..n)
+            .map(|k| 0.1 * (2.0 * PI * k as f64 / fs).sin())
+            .collect();
         let zero = vec![0.0; n];
         let s = PointSignals {
             acc_vertical: &az,
@@ -136,7 +144,11 @@ mod tests {
         };
         let p = point_ride("cg", &s, fs, 5.0, &RideConfig::default());
         let h = p.headline.expect("indices");
-        assert!((h.wz_comfort_vertical / 1.6100 - 1.0).abs() < 1e-3, "{}", h.wz_comfort_vertical);
+        assert!(
+            (h.wz_comfort_vertical / 1.6100 - 1.0).abs() < 1e-3,
+            "{}",
+            h.wz_comfort_vertical
+        );
         assert!((h.rms_acc_vertical - 0.1 / 2f64.sqrt()).abs() < 1e-6);
         assert_eq!(h.wz_comfort_lateral, 0.0);
         // Too short a record: a clear reason, no panic.
@@ -148,6 +160,9 @@ mod tests {
         };
         let p = point_ride("front", &short, fs, 0.5, &RideConfig::default());
         assert!(p.headline.is_none());
-        assert!(p.error.unwrap().contains("samples"), "reason names the shortfall");
+        assert!(
+            p.error.unwrap().contains("samples"),
+            "reason names the shortfall"
+        );
     }
 }

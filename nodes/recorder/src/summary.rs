@@ -87,10 +87,17 @@ impl Counts {
         };
         match kind.as_str() {
             "rejected" => {
-                let key = format!("{node}/{}:{}", e["port"].as_str().unwrap_or("?"), e["reason"].as_str().unwrap_or("?"));
+                let key = format!(
+                    "{node}/{}:{}",
+                    e["port"].as_str().unwrap_or("?"),
+                    e["reason"].as_str().unwrap_or("?")
+                );
                 keep_max(&mut self.rejected, key);
             }
-            "stale-input" => keep_max(&mut self.stale_inputs, format!("{node}/{}", e["port"].as_str().unwrap_or("?"))),
+            "stale-input" => keep_max(
+                &mut self.stale_inputs,
+                format!("{node}/{}", e["port"].as_str().unwrap_or("?")),
+            ),
             "deadline-miss" => keep_max(&mut self.deadline_misses, node.to_owned()),
             _ => {}
         }
@@ -150,8 +157,8 @@ pub struct RunSummary {
 pub fn merge_node_reports(out_dir: &Path, reports: &serde_json::Value) -> std::io::Result<Counts> {
     let path = out_dir.join("summary.json");
     let text = std::fs::read_to_string(&path)?;
-    let mut doc: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    let mut doc: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
     let mut counts: Counts = serde_json::from_value(doc["counts"].clone()).unwrap_or_default();
     counts.source = "node reports".into();
     counts.rejected.clear();
@@ -161,27 +168,46 @@ pub fn merge_node_reports(out_dir: &Path, reports: &serde_json::Value) -> std::i
     if let Some(m) = reports.as_object() {
         for (name, r) in m {
             for (key, v) in r["rejected"].as_object().into_iter().flatten() {
-                counts.rejected.insert(format!("{name}/{key}"), v.as_u64().unwrap_or(0));
+                counts
+                    .rejected
+                    .insert(format!("{name}/{key}"), v.as_u64().unwrap_or(0));
             }
             for (port, v) in r["stale"].as_object().into_iter().flatten() {
-                counts.stale_inputs.insert(format!("{name}/{port}"), v.as_u64().unwrap_or(0));
+                counts
+                    .stale_inputs
+                    .insert(format!("{name}/{port}"), v.as_u64().unwrap_or(0));
             }
             let misses = r["deadline_misses"].as_u64().unwrap_or(0);
             if misses > 0 {
                 counts.deadline_misses.insert(name.clone(), misses);
             }
             let mut brief = serde_json::Map::new();
-            for k in ["ok", "error", "ticks", "rejected", "stale", "deadline_misses", "jitter_p50_us", "jitter_p99_us", "jitter_max_us", "wall_s"] {
+            for k in [
+                "ok",
+                "error",
+                "ticks",
+                "rejected",
+                "stale",
+                "deadline_misses",
+                "jitter_p50_us",
+                "jitter_p99_us",
+                "jitter_max_us",
+                "wall_s",
+            ] {
                 brief.insert(k.into(), r[k].clone());
             }
             nodes.insert(name.clone(), serde_json::Value::Object(brief));
         }
     }
     if let Some(o) = doc.as_object_mut() {
-        o.insert("counts".into(), serde_json::to_value(&counts).unwrap_or_default());
+        o.insert(
+            "counts".into(),
+            serde_json::to_value(&counts).unwrap_or_default(),
+        );
         o.insert("nodes".into(), serde_json::Value::Object(nodes));
     }
-    let text = serde_json::to_string_pretty(&doc).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    let text = serde_json::to_string_pretty(&doc)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
     std::fs::write(&path, text)?;
     Ok(counts)
 }
@@ -197,7 +223,9 @@ mod tests {
             c.count_event(&serde_json::json!({"kind": "rejected", "node": "plant", "port": "force", "reason": "too-short", "count": n}));
         }
         c.count_event(&serde_json::json!({"kind": "stale-input", "node": "damper", "port": "state", "count": 8}));
-        c.count_event(&serde_json::json!({"kind": "fail-safe-enter", "node": "damper", "reason": "x"}));
+        c.count_event(
+            &serde_json::json!({"kind": "fail-safe-enter", "node": "damper", "reason": "x"}),
+        );
         assert_eq!(c.rejected["plant/force:too-short"], 4);
         assert_eq!(c.stale_total(), 8);
         assert_eq!(c.events["rejected"], 3);
@@ -208,7 +236,10 @@ mod tests {
     fn merge_uses_the_exact_report_totals() {
         let dir = std::env::temp_dir().join(format!("railcosim-merge-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let s = RunSummary { version: "x".into(), ..Default::default() };
+        let s = RunSummary {
+            version: "x".into(),
+            ..Default::default()
+        };
         std::fs::write(dir.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
         let reports = serde_json::json!({
             "plant": {"ok": true, "rejected": {"force:too-short": 37}, "stale": {}, "deadline_misses": 0},
@@ -216,7 +247,8 @@ mod tests {
         });
         let c = merge_node_reports(&dir, &reports).unwrap();
         assert_eq!(c.rejected_total(), 37);
-        let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
         assert_eq!(doc["counts"]["source"], "node reports");
         assert_eq!(doc["counts"]["stale_inputs"]["damper/state"], 3);
         assert_eq!(doc["counts"]["deadline_misses"]["damper"], 2);

@@ -40,11 +40,31 @@ const INDICES_SCHEMA: &str = r##"{"$schema":"http://json-schema.org/draft-07/sch
 
 /// Every channel, in id order (ids 1..).
 pub const CHANNELS: [ChannelSpec; 5] = [
-    ChannelSpec { topic: "/carbody", schema_name: "railcosim.Carbody", schema: CARBODY_SCHEMA },
-    ChannelSpec { topic: "/suspension", schema_name: "railcosim.Suspension", schema: SUSPENSION_SCHEMA },
-    ChannelSpec { topic: "/track", schema_name: "railcosim.Track", schema: TRACK_SCHEMA },
-    ChannelSpec { topic: "/events", schema_name: "railcosim.Event", schema: EVENTS_SCHEMA },
-    ChannelSpec { topic: "/ride/indices", schema_name: "railcosim.LiveIndices", schema: INDICES_SCHEMA },
+    ChannelSpec {
+        topic: "/carbody",
+        schema_name: "railcosim.Carbody",
+        schema: CARBODY_SCHEMA,
+    },
+    ChannelSpec {
+        topic: "/suspension",
+        schema_name: "railcosim.Suspension",
+        schema: SUSPENSION_SCHEMA,
+    },
+    ChannelSpec {
+        topic: "/track",
+        schema_name: "railcosim.Track",
+        schema: TRACK_SCHEMA,
+    },
+    ChannelSpec {
+        topic: "/events",
+        schema_name: "railcosim.Event",
+        schema: EVENTS_SCHEMA,
+    },
+    ChannelSpec {
+        topic: "/ride/indices",
+        schema_name: "railcosim.LiveIndices",
+        schema: INDICES_SCHEMA,
+    },
 ];
 
 /// `/carbody` message of `r`.
@@ -83,7 +103,11 @@ pub fn suspension(out: &mut String, r: &Row) {
         array(out, v);
     }
     let fs = r.force.status & STATUS_FAILSAFE != 0;
-    let _ = write!(out, ",\"status\":{},\"failsafe\":{fs},\"active\":\"", r.force.status);
+    let _ = write!(
+        out,
+        ",\"status\":{},\"failsafe\":{fs},\"active\":\"",
+        r.force.status
+    );
     push_id(out, &r.force.active.0);
     out.push_str("\"}");
 }
@@ -107,12 +131,17 @@ mod tests {
             let v: serde_json::Value = serde_json::from_str(c.schema).expect(c.topic);
             assert_eq!(v["type"], "object");
         }
-        let mut r = Row::default();
-        r.t = 0.25;
+        let mut r = Row {
+            t: 0.25,
+            ..Default::default()
+        };
         r.state.acc_vertical = [0.5, -1.5e-7, 2.0];
-        r.force.force = [100.0, -200.0, 0.0, 1.0];
-        r.force.status = STATUS_FAILSAFE;
-        r.force.active = railcosim_msgs::SenderId::new("ctl-b").unwrap();
+        r.force = railcosim_msgs::DamperForce {
+            force: [100.0, -200.0, 0.0, 1.0],
+            status: STATUS_FAILSAFE,
+            active: railcosim_msgs::SenderId::new("ctl-b").unwrap(),
+            ..Default::default()
+        };
         let mut s = String::new();
         carbody(&mut s, &r);
         let v: serde_json::Value = serde_json::from_str(&s).unwrap();

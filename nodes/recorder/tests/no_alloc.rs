@@ -2,7 +2,9 @@
 //! during 3000 steps of a run with the live monitors, the MCAP writer and every input wired
 //! (flushes, which may allocate, happen between steps as in the shells).
 
-use railcosim_msgs::{DamperCommand, DamperForce, MsgKind, PlantState, SenderId, TrackIrregularity};
+use railcosim_msgs::{
+    DamperCommand, DamperForce, MsgKind, PlantState, SenderId, TrackIrregularity,
+};
 use railcosim_recorder::{RecorderConfig, RecorderNode};
 use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -38,7 +40,12 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn stamp<T>(tick: u64, name: &str, body: T) -> Option<Stamped<T>> {
-    Some(Stamped { tick, sender: SenderId::new(name).unwrap(), stale: false, body })
+    Some(Stamped {
+        tick,
+        sender: SenderId::new(name).unwrap(),
+        stale: false,
+        body,
+    })
 }
 
 #[test]
@@ -48,30 +55,56 @@ fn step_does_not_allocate() {
     let probe: Vec<u8> = std::hint::black_box(Vec::with_capacity(16));
     COUNTING.with(|c| c.set(false));
     drop(probe);
-    assert!(ALLOCATIONS.swap(0, Ordering::Relaxed) > 0, "the counting allocator counts");
+    assert!(
+        ALLOCATIONS.swap(0, Ordering::Relaxed) > 0,
+        "the counting allocator counts"
+    );
 
     let dir = std::env::temp_dir().join(format!("railcosim-noalloc-{}", std::process::id()));
     let n = 8000;
-    let cfg = RecorderConfig { out_dir: dir.clone(), settle_s: 1.0, end_tick: n, inputs: MsgKind::ALL.to_vec(), ..Default::default() };
+    let cfg = RecorderConfig {
+        out_dir: dir.clone(),
+        settle_s: 1.0,
+        end_tick: n,
+        inputs: MsgKind::ALL.to_vec(),
+        ..Default::default()
+    };
     let mut rec = RecorderNode::new(cfg).unwrap();
     let mut out = Outbox::default();
     rec.init(&TickCtx { tick: 0, dt: 1e-3 }, &mut out).unwrap();
     let mut counted_steps = 0;
     for k in 1..=n {
         let t = (k - 1) as f64 * 1e-3;
-        let mut s = PlantState::default();
-        s.acc_vertical = [(6.0 * t).sin(), (7.0 * t).sin(), (8.0 * t).cos()];
-        s.acc_lateral = [0.1 * (3.0 * t).sin(); 3];
+        let s = PlantState {
+            acc_vertical: [(6.0 * t).sin(), (7.0 * t).sin(), (8.0 * t).cos()],
+            acc_lateral: [0.1 * (3.0 * t).sin(); 3],
+            ..Default::default()
+        };
         let inbox = Inbox {
-            track: stamp(k - 1, "track", TrackIrregularity { dt: 1e-3, ..Default::default() }),
+            track: stamp(
+                k - 1,
+                "track",
+                TrackIrregularity {
+                    dt: 1e-3,
+                    ..Default::default()
+                },
+            ),
             state: stamp(k - 1, "plant", s),
             command: stamp(k - 1, "controller", DamperCommand { command: [0.5; 4] }),
-            force: stamp(k - 1, "damper", DamperForce { force: [1.0; 4], ..Default::default() }),
+            force: stamp(
+                k - 1,
+                "damper",
+                DamperForce {
+                    force: [1.0; 4],
+                    ..Default::default()
+                },
+            ),
         };
         // Count over the steps after the live windows are ready (the heaviest case).
         let count = k > 6000;
         COUNTING.with(|c| c.set(count));
-        rec.step(&TickCtx { tick: k, dt: 1e-3 }, &inbox, &mut out).unwrap();
+        rec.step(&TickCtx { tick: k, dt: 1e-3 }, &inbox, &mut out)
+            .unwrap();
         COUNTING.with(|c| c.set(false));
         counted_steps += count as u32;
         if k % 1000 == 0 {
