@@ -312,11 +312,14 @@ fn free_response_dissipates_energy() {
 
 #[test]
 fn hunting_above_critical_speed_ends_the_run_naming_the_dof() {
+    // Without flange contact, hunting grows until the derailment guard stops the run.
+    let mut params = Box::<VehicleParams>::default();
+    params.wheel_rail.flange_stiffness = 0.0;
     let cfg = PlantModelConfig::Vehicle {
         substeps: 1,
         damper_mode: DamperMode::Internal,
         conicity: None,
-        params: Box::default(),
+        params,
         initial: [("y_w1".to_owned(), 0.0005)].into_iter().collect(),
     };
     let v = 450.0 / 3.6;
@@ -339,7 +342,7 @@ fn hunting_above_critical_speed_ends_the_run_naming_the_dof() {
             node.step(&TickCtx { tick: k, dt: DT }, &inbox, &mut out)
                 .err()
         })
-        .expect("hunting at 450 km/h must leave the flange clearance");
+        .expect("hunting at 450 km/h must leave the derailment guard");
     let NodeError::Model(msg) = err else {
         panic!("not a model error: {err}")
     };
@@ -596,4 +599,13 @@ fn rk4_step_limit_matches_spec_and_guards_the_node() {
         node.step(&TickCtx { tick: k, dt: DT }, &inbox, &mut Outbox::default())
             .unwrap();
     }
+}
+
+#[test]
+fn flange_contact_is_one_sided_beyond_the_gap() {
+    let wr = crate::vehicle::wheel_rail::WheelRail::new(&VehicleParams::default(), 50.0);
+    assert_eq!(wr.flange(0.0085), 0.0);
+    assert_eq!(wr.flange(-0.0085), 0.0);
+    assert!((wr.flange(0.010) + 10.0e6 * 0.001).abs() < 1e-6);
+    assert!((wr.flange(-0.010) - 10.0e6 * 0.001).abs() < 1e-6);
 }

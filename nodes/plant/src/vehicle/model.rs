@@ -57,7 +57,7 @@ pub enum VehicleError {
     /// A wheelset's lateral displacement relative to the track left the flange clearance.
     #[error(
         "vehicle model diverged at t = {t:.4} s: wheelset {wheelset} lateral y_w{wheelset} - y_t{wheelset} = {rel:.5} m \
-         is beyond the flange clearance of {clearance} m (the model has no flange contact; hunting above the critical speed?)"
+         is beyond the derailment guard of {clearance} m (flange climb or hunting above the critical speed?)"
     )]
     FlangeClearance {
         /// Wheelset number, 1 = leading.
@@ -350,7 +350,7 @@ impl VehicleModel {
                 inp.ud[3 * j + 1],
             ];
             let (fy, mz) = self.wr.forces(&terms);
-            gf[w] += fy;
+            gf[w] += fy + self.wr.flange(q[w] - inp.u[3 * j + 2]);
             gf[w + 1] += mz;
         }
         let mut out = [0.0; NSTATE];

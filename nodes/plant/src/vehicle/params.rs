@@ -341,6 +341,12 @@ pub struct WheelRail {
     /// Include the wheelset gyroscopic yaw moment -I_wy (V/r0) dphi_w (optional in spec
     /// §3.5; off by default like the reference model).
     pub gyroscopic: bool,
+    /// Flange contact: lateral play |y_w - y_t| before the flange touches [m] (spec §3.5
+    /// note and §7.4: about 8-10 mm [K]).
+    pub flange_gap: f64,
+    /// Flange contact stiffness beyond the gap [N/m] (spec: 10-15 MN/m [K]; 0 disables the
+    /// contact). Zero at equilibrium, so it does not change the linear modes.
+    pub flange_stiffness: f64,
 }
 
 impl Default for WheelRail {
@@ -354,6 +360,8 @@ impl Default for WheelRail {
             f_spin: 90.9,
             w_axle: None,
             gyroscopic: false,
+            flange_gap: 0.009,
+            flange_stiffness: 10.0e6,
         }
     }
 }
@@ -366,8 +374,9 @@ pub struct Limits {
     /// run at V -> 0). Default 5 m/s = 18 km/h, where RK4 at 1 ms is still stable (§6.3:
     /// h_max = 0.53 ms at 10 km/h, 1.07 ms at 20 km/h; below 25 km/h use 2 sub-steps).
     pub min_speed: f64,
-    /// Flange clearance [m]: |y_w - y_t| beyond it ends the run (the model has no flange
-    /// contact, so past it the results mean nothing) [K: 8-10 mm].
+    /// Derailment guard [m]: |y_w - y_t| beyond it ends the run. The flange contact
+    /// (`wheel_rail.flange_gap`, `flange_stiffness`) acts from 9 mm; 20 mm is well past
+    /// flange climb on real profiles, so results there mean nothing [A].
     pub flange_clearance: f64,
     /// Largest |displacement| of any body DOF [m] or [rad] before the run is declared
     /// diverged [A].
@@ -378,7 +387,7 @@ impl Default for Limits {
     fn default() -> Self {
         Self {
             min_speed: 5.0,
-            flange_clearance: 0.010,
+            flange_clearance: 0.020,
             max_displacement: 0.5,
         }
     }

@@ -28,6 +28,10 @@ pub struct WheelRail {
     pub fy: [f64; 7],
     /// M_z coefficients, in [`TERMS`] order.
     pub mz: [f64; 7],
+    /// Flange gap [m].
+    pub flange_gap: f64,
+    /// Flange contact stiffness [N/m].
+    pub flange_k: f64,
 }
 
 impl WheelRail {
@@ -64,7 +68,24 @@ impl WheelRail {
             0.0,
             2.0 * f_ls * r0 / v - gyro,
         ];
-        Self { fy, mz }
+        Self {
+            fy,
+            mz,
+            flange_gap: wr.flange_gap,
+            flange_k: wr.flange_stiffness,
+        }
+    }
+
+    /// Flange contact force [N] on a wheelset at lateral position `y_r` = y_w - y_t [m]
+    /// relative to the track: a one-sided linear spring beyond the gap on either side.
+    #[inline(always)]
+    pub fn flange(&self, y_r: f64) -> f64 {
+        let over = y_r.abs() - self.flange_gap;
+        if over > 0.0 {
+            -self.flange_k * over * y_r.signum()
+        } else {
+            0.0
+        }
     }
 
     /// (F_y [N], M_z [N m]) for the wheelset state and track inputs, with `x` in
