@@ -1,8 +1,12 @@
 //! Command-line interface (clap derive).
 
+pub mod bench;
+pub mod damper;
 pub mod describe;
 pub mod launch;
 pub mod node;
+pub mod track;
+pub mod vehicle;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -25,6 +29,18 @@ pub enum Command {
     Node(node::NodeArgs),
     /// Print the graph of a launch file.
     Describe(describe::DescribeArgs),
+    /// Modes of the linearised 23-DOF vehicle at a speed (frequency, damping, dominant DOF).
+    Modes(vehicle::ModesArgs),
+    /// Linear critical (hunting) speed of the 23-DOF vehicle.
+    CriticalSpeed(vehicle::CriticalArgs),
+    /// Write a generated track profile to CSV for inspection.
+    Track(track::TrackArgs),
+    /// MR damper characterisation.
+    #[command(subcommand)]
+    Damper(damper::DamperCmd),
+    /// Benchmarks: in-process and five-process tick rates, Zenoh round trip, realtime jitter,
+    /// model step costs.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +49,10 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Launch(a) => launch::run(a),
         Command::Node(a) => node::run(a),
         Command::Describe(a) => describe::run(a),
+        Command::Modes(a) => vehicle::modes(a),
+        Command::CriticalSpeed(a) => vehicle::critical(a),
+        Command::Track(a) => track::run(a),
+        Command::Damper(c) => damper::run(c),
+        Command::Bench(a) => bench::run(a),
     }
 }
