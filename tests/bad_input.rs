@@ -26,7 +26,7 @@ fn malformed_and_wrong_schema_are_rejected_and_counted() {
     let key = format!("railcosim/{run_id}/plant/state");
     let r2 = router.clone();
     let saboteur = std::thread::spawn(move || {
-        let mut good_len_wrong_schema = vec![0u8; 372];
+        let mut good_len_wrong_schema = vec![0u8; 324];
         good_len_wrong_schema[0] = 99; // schema version 99
         good_len_wrong_schema[2] = 2; // kind: plant state
         while !s2.load(Ordering::SeqCst) {

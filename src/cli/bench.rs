@@ -188,7 +188,15 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         println!("  realtime 1 kHz, {} s:", a.realtime);
         println!("    {:<12} {:>8} {:>10} {:>10} {:>10}", "node", "misses", "p50 [us]", "p99 [us]", "max [us]");
         for (n, r) in m {
-            println!("    {:<12} {:>8} {:>10} {:>10} {:>10}", n, r["deadline_misses"], r["jitter_p50_us"], r["jitter_p99_us"], r["jitter_max_us"]);
+            let u = |k: &str| r[k].as_u64().unwrap_or(0);
+            println!(
+                "    {:<12} {:>8} {:>10} {:>10} {:>10}",
+                n,
+                u("deadline_misses"),
+                u("jitter_p50_us"),
+                u("jitter_p99_us"),
+                u("jitter_max_us")
+            );
         }
     }
     Ok(ExitCode::SUCCESS)
