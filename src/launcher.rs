@@ -2,7 +2,7 @@
 //! node, a start barrier on the liveliness tokens, supervision, and a clean stop.
 
 use anyhow::{anyhow, bail, Context};
-use railcosim_launch::LaunchPlan;
+use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_msgs::keys;
 use railcosim_runtime::clock::unix_ns;
 use railcosim_runtime::zenoh_shell::{open_session, DoneReport, StartSignal};
@@ -287,13 +287,27 @@ fn supervise(
     progress_tick: &std::sync::atomic::AtomicU64,
     show_progress: bool,
 ) -> anyhow::Result<f64> {
-    let check_children = |procs: &mut [Proc], reports: &Mutex<BTreeMap<String, DoneReport>>| -> anyhow::Result<usize> {
+    let mut lost_controllers: BTreeSet<String> = BTreeSet::new();
+    let mut check_children = |procs: &mut [Proc], reports: &Mutex<BTreeMap<String, DoneReport>>| -> anyhow::Result<usize> {
         let mut exited = 0;
         for i in 0..procs.len() {
             if let Some(status) = procs[i].child.try_wait()? {
                 exited += 1;
                 let rep = reports.lock().ok().and_then(|m| m.get(&procs[i].name).cloned());
                 if !status.success() || rep.as_ref().is_some_and(|r| !r.ok) {
+                    // A lost controller is survivable: the damper node falls back to its
+                    // fail-safe command and the recorder marks the interval.
+                    let is_controller = plan.node(&procs[i].name).is_some_and(|n| n.kind == NodeKind::Controller);
+                    if is_controller {
+                        if lost_controllers.insert(procs[i].name.clone()) {
+                            eprintln!(
+                                "warning: controller '{}' (pid {}) was lost ({status}); the damper node applies its fail-safe command",
+                                procs[i].name,
+                                procs[i].child.id()
+                            );
+                        }
+                        continue;
+                    }
                     return Err(diagnose(procs, i, status, reports));
                 }
             }

@@ -6,7 +6,7 @@ use std::fmt;
 /// Fixed-size sender id: up to 16 ASCII bytes, zero padded (no `String` on the hot path).
 ///
 /// For a controller it is the controller id the damper node checks against the active one.
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub struct SenderId(pub [u8; 16]);
 
 /// Error for a name that does not fit a [`SenderId`].

@@ -5,7 +5,18 @@
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 /// How long before a deadline the sleep stops and the spin starts.
-pub const SPIN_MARGIN: Duration = Duration::from_micros(300);
+/// With a 1 us timer slack ([`tighten_timer_slack`]) the kernel wakes a sleeper within tens
+/// of microseconds, so a short spin keeps five realtime processes from burning two cores.
+pub const SPIN_MARGIN: Duration = Duration::from_micros(100);
+
+/// Asks the kernel for 1 us timer slack on this thread (default 50 us), so sleeps end close
+/// to their deadline.
+pub fn tighten_timer_slack() {
+    // SAFETY: prctl with PR_SET_TIMERSLACK only changes this thread's timer slack.
+    unsafe {
+        libc::prctl(libc::PR_SET_TIMERSLACK, 1000 as libc::c_ulong, 0, 0, 0);
+    }
+}
 
 /// Waits until `deadline`: sleeps to `deadline - SPIN_MARGIN`, then spins.
 pub fn wait_until(deadline: Instant) {

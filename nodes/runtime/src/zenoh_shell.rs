@@ -485,6 +485,9 @@ fn run_inner(
 
     let mut st = LoopState::new(cfg, report);
     let start = st.wait_start(&rx, node)?;
+    if cfg.mode == ClockMode::Realtime {
+        crate::clock::tighten_timer_slack();
+    }
     if let (ClockMode::Realtime, Some(p)) = (cfg.mode, cfg.rt_priority) {
         if let Err(e) = set_rt_priority(p) {
             tracing::warn!(node = %cfg.node_name, "{e}; running at normal priority");
@@ -597,6 +600,8 @@ struct LoopState<'a> {
     pending_admin: Vec<Query>,
     pending_events: Vec<EventKind>,
     pending_summary: Vec<Query>,
+    /// Nodes whose liveliness token has disappeared (lockstep stops waiting for them).
+    lost: std::collections::BTreeSet<SenderId>,
     paced_to: u64,
     stopped: bool,
     logged: std::collections::HashSet<String>,
@@ -617,6 +622,7 @@ impl<'a> LoopState<'a> {
             pending_admin: Vec::new(),
             pending_events: Vec::new(),
             pending_summary: Vec::new(),
+            lost: Default::default(),
             paced_to: 0,
             stopped: false,
             logged: Default::default(),
@@ -680,6 +686,11 @@ impl<'a> LoopState<'a> {
             Incoming::Live(name, alive) => {
                 if let Ok(id) = SenderId::new(&name) {
                     node.on_liveliness(id, alive);
+                    if alive {
+                        self.lost.remove(&id);
+                    } else {
+                        self.lost.insert(id);
+                    }
                 }
                 if !alive {
                     return Some(EventKind::NodeLost { node: name });
@@ -747,7 +758,9 @@ impl<'a> LoopState<'a> {
                 let from = node.expected_sender(*kind).or(self.wired.get(kind).copied());
                 if let Some(m) = q.take_exact(want, from) {
                     put_into(&mut inbox, m);
-                } else if node.must_wait_for(*kind) {
+                } else if node.must_wait_for(*kind) && !from.is_some_and(|f| self.lost.contains(&f)) {
+                    // A source whose liveliness token is gone is not waited for: its loss
+                    // is the launcher's (or the damper's fail-safe's) business.
                     missing = Some(*kind);
                 }
             }
