@@ -53,8 +53,8 @@ fn last_command_tick(csv: &str, before: u64) -> u64 {
         let f: Vec<&str> = l.split(',').collect();
         let t: u64 = f[tick].parse().unwrap();
         let p: u8 = f[present].parse().unwrap();
-        // present bit 4: controller command; bit 16: a held (stale) value.
-        if t < before && p & 4 != 0 && p & 16 == 0 {
+        // present bit 4: the controller's command stamped for this tick arrived in time.
+        if t < before && p & 4 != 0 {
             last = t;
         }
     }

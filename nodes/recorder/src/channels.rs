@@ -13,6 +13,16 @@ pub const HAS_FORCE: u8 = 8;
 /// At least one input was a held (stale) value.
 pub const ANY_STALE: u8 = 16;
 
+/// The `present` bit of input `kind`.
+pub fn present_bit(kind: railcosim_msgs::MsgKind) -> u8 {
+    match kind {
+        railcosim_msgs::MsgKind::Track => HAS_TRACK,
+        railcosim_msgs::MsgKind::State => HAS_STATE,
+        railcosim_msgs::MsgKind::Command => HAS_COMMAND,
+        railcosim_msgs::MsgKind::Force => HAS_FORCE,
+    }
+}
+
 /// Everything recorded for one tick (all `Copy`, stored in preallocated buffers).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Row {

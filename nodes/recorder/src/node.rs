@@ -167,6 +167,7 @@ impl Node for RecorderNode {
         let tick = ctx.tick - 1;
         let fresh = |t: Option<u64>, stale: bool| t == Some(tick) && !stale;
         let mut any_stale = false;
+        let mut not_fresh = 0u8;
         for i in 0..self.cfg.inputs.len() {
             let kind = self.cfg.inputs[i];
             let stale = match kind {
@@ -177,6 +178,9 @@ impl Node for RecorderNode {
             };
             any_stale |= stale;
             let ok = fresh(inbox.tick_of(kind), stale);
+            if !ok {
+                not_fresh |= crate::channels::present_bit(kind);
+            }
             self.track_gap(kind, tick, !ok);
         }
         let mut row = Row::new(
@@ -187,6 +191,9 @@ impl Node for RecorderNode {
             inbox.command.as_ref().map(|m| &m.body),
             inbox.force.as_ref().map(|m| &m.body),
         );
+        // `present` marks the inputs stamped k-1 that arrived in time; held values stay in
+        // the row (zero-order hold) without their bit.
+        row.present &= !not_fresh;
         if any_stale {
             row.present |= ANY_STALE;
             self.summary.stale_ticks += 1;
