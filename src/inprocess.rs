@@ -12,7 +12,12 @@ use std::path::Path;
 pub type Summaries = Vec<(String, serde_json::Value)>;
 
 /// Runs `plan` in-process, writing the run's files into `out_dir`.
-pub fn run(plan: &LaunchPlan, out_dir: &Path, admin: &[ScheduledAdmin], show_progress: bool) -> anyhow::Result<Summaries> {
+pub fn run(
+    plan: &LaunchPlan,
+    out_dir: &Path,
+    admin: &[ScheduledAdmin],
+    show_progress: bool,
+) -> anyhow::Result<Summaries> {
     let ctx = BuildContext {
         out_dir: out_dir.to_path_buf(),
         meta: run_dir::meta(plan, "in-process"),

@@ -52,7 +52,10 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// Installs the Ctrl-C handler (a tokio signal future on a helper thread).
 pub fn install_ctrl_c() {
     std::thread::spawn(|| {
-        let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
+        let Ok(rt) = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+        else {
             return;
         };
         rt.block_on(async {
@@ -65,7 +68,10 @@ pub fn install_ctrl_c() {
 
 fn random_run_id(name: &str) -> String {
     let x = unix_ns() ^ ((std::process::id() as u64) << 32);
-    format!("{name}-{:08x}", (x ^ (x >> 29)).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32)
+    format!(
+        "{name}-{:08x}",
+        (x ^ (x >> 29)).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32
+    )
 }
 
 /// Opens the embedded router on a free loopback port (asked of the OS, retried if another
@@ -73,14 +79,19 @@ fn random_run_id(name: &str) -> String {
 fn embedded_router(cfg_file: Option<&Path>) -> anyhow::Result<(zenoh::Session, Vec<String>)> {
     let mut last = None;
     for _ in 0..5 {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+        let port = std::net::TcpListener::bind("127.0.0.1:0")?
+            .local_addr()?
+            .port();
         let ep = format!("tcp/127.0.0.1:{port}");
         match open_session(cfg_file, "router", std::slice::from_ref(&ep), &[]) {
             Ok(s) => return Ok((s, vec![ep])),
             Err(e) => last = Some(e),
         }
     }
-    Err(anyhow!("could not open the embedded router: {}", last.map(|e| e.to_string()).unwrap_or_default()))
+    Err(anyhow!(
+        "could not open the embedded router: {}",
+        last.map(|e| e.to_string()).unwrap_or_default()
+    ))
 }
 
 fn tail(path: &Path, lines: usize) -> String {
@@ -90,13 +101,19 @@ fn tail(path: &Path, lines: usize) -> String {
 }
 
 /// Runs `plan` with one process per node. Node logs go to `<out>/logs/<node>.log`.
-pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progress: bool) -> anyhow::Result<Outcome> {
+pub fn run(
+    plan: &LaunchPlan,
+    out_dir: &Path,
+    transport: &Transport,
+    show_progress: bool,
+) -> anyhow::Result<Outcome> {
     let run_id = transport
         .run_id
         .clone()
         .unwrap_or_else(|| random_run_id(&plan.launch.run.name));
     let launch_path = out_dir.join("launch.toml");
-    std::fs::write(&launch_path, &plan.resolved_toml).context("writing the resolved launch file")?;
+    std::fs::write(&launch_path, &plan.resolved_toml)
+        .context("writing the resolved launch file")?;
     let logs = out_dir.join("logs");
     std::fs::create_dir_all(&logs)?;
 
@@ -114,7 +131,12 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         .nodes
         .iter()
         .map(|n| n.name.as_str())
-        .filter(|n| transport.only.as_ref().is_none_or(|o| o.iter().any(|x| x == n)))
+        .filter(|n| {
+            transport
+                .only
+                .as_ref()
+                .is_none_or(|o| o.iter().any(|x| x == n))
+        })
         .collect();
     if mine.is_empty() {
         bail!("--only names no node of {}", plan.file);
@@ -142,7 +164,13 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         .declare_subscriber(keys::alive_all(&run_id))
         .history(true)
         .callback(move |s| {
-            let name = s.key_expr().as_str().rsplit('/').next().unwrap_or("").to_owned();
+            let name = s
+                .key_expr()
+                .as_str()
+                .rsplit('/')
+                .next()
+                .unwrap_or("")
+                .to_owned();
             if let Ok(mut m) = a2.lock() {
                 if s.kind() == SampleKind::Put {
                     m.insert(name);
@@ -193,7 +221,9 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
             .stdout(f.try_clone()?)
             .stderr(f)
             .process_group(0);
-        let child = cmd.spawn().with_context(|| format!("spawning node '{name}'"))?;
+        let child = cmd
+            .spawn()
+            .with_context(|| format!("spawning node '{name}'"))?;
         procs.push(Proc {
             name: (*name).to_owned(),
             child,
@@ -201,9 +231,22 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         });
     }
 
-    let pids: BTreeMap<&str, u32> = procs.iter().map(|p| (p.name.as_str(), p.child.id())).collect();
+    let pids: BTreeMap<&str, u32> = procs
+        .iter()
+        .map(|p| (p.name.as_str(), p.child.id()))
+        .collect();
     std::fs::write(out_dir.join("pids.json"), serde_json::to_vec_pretty(&pids)?)?;
-    let result = supervise(plan, &session, &run_id, &all, &mut procs, &alive, &reports, &progress_tick, show_progress);
+    let result = supervise(
+        plan,
+        &session,
+        &run_id,
+        &all,
+        &mut procs,
+        &alive,
+        &reports,
+        &progress_tick,
+        show_progress,
+    );
     if result.is_err() {
         let _ = session.put(keys::stop(&run_id), "stop").wait();
         let grace = Instant::now() + Duration::from_secs(2);
@@ -288,16 +331,23 @@ fn supervise(
     show_progress: bool,
 ) -> anyhow::Result<f64> {
     let mut lost_controllers: BTreeSet<String> = BTreeSet::new();
-    let mut check_children = |procs: &mut [Proc], reports: &Mutex<BTreeMap<String, DoneReport>>| -> anyhow::Result<usize> {
+    let mut check_children = |procs: &mut [Proc],
+                              reports: &Mutex<BTreeMap<String, DoneReport>>|
+     -> anyhow::Result<usize> {
         let mut exited = 0;
         for i in 0..procs.len() {
             if let Some(status) = procs[i].child.try_wait()? {
                 exited += 1;
-                let rep = reports.lock().ok().and_then(|m| m.get(&procs[i].name).cloned());
+                let rep = reports
+                    .lock()
+                    .ok()
+                    .and_then(|m| m.get(&procs[i].name).cloned());
                 if !status.success() || rep.as_ref().is_some_and(|r| !r.ok) {
                     // A lost controller is survivable: the damper node falls back to its
                     // fail-safe command and the recorder marks the interval.
-                    let is_controller = plan.node(&procs[i].name).is_some_and(|n| n.kind == NodeKind::Controller);
+                    let is_controller = plan
+                        .node(&procs[i].name)
+                        .is_some_and(|n| n.kind == NodeKind::Controller);
                     if is_controller {
                         if lost_controllers.insert(procs[i].name.clone()) {
                             eprintln!(
@@ -352,7 +402,10 @@ fn supervise(
         }
         if show_progress && last_print.elapsed() > Duration::from_millis(500) {
             let k = progress_tick.load(Ordering::Relaxed);
-            eprint!("\r  processes: tick {k}/{end} ({:5.1} %)", 100.0 * k as f64 / end.max(1) as f64);
+            eprint!(
+                "\r  processes: tick {k}/{end} ({:5.1} %)",
+                100.0 * k as f64 / end.max(1) as f64
+            );
             last_print = Instant::now();
         }
         std::thread::sleep(Duration::from_millis(5));
@@ -364,7 +417,10 @@ fn supervise(
     // Reports may trail the exit by a moment.
     let wait_until = Instant::now() + Duration::from_secs(2);
     while Instant::now() < wait_until {
-        let have = reports.lock().map(|m| procs.iter().all(|p| m.contains_key(&p.name))).unwrap_or(false);
+        let have = reports
+            .lock()
+            .map(|m| procs.iter().all(|p| m.contains_key(&p.name)))
+            .unwrap_or(false);
         if have {
             break;
         }

@@ -16,8 +16,10 @@ fn malformed_and_wrong_schema_are_rejected_and_counted() {
     // Our own router: the run joins it with --connect, the saboteur publishes through it.
     let mut c = zenoh::Config::default();
     c.insert_json5("mode", "\"router\"").unwrap();
-    c.insert_json5("listen/endpoints", &format!("[\"{ep}\"]")).unwrap();
-    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    c.insert_json5("listen/endpoints", &format!("[\"{ep}\"]"))
+        .unwrap();
+    c.insert_json5("scouting/multicast/enabled", "false")
+        .unwrap();
     let router = zenoh::open(c).wait().unwrap();
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -63,11 +65,29 @@ fn malformed_and_wrong_schema_are_rejected_and_counted() {
     }
     // The run itself is unaffected: same trace as in-process.
     let ref_dir = dir.join("ref");
-    let r = railcosim(&["launch", shipped("quarter-bump.toml").to_str().unwrap(), "--set", "run.duration=6", "--in-process", "--quiet", "--out", ref_dir.to_str().unwrap()]);
+    let r = railcosim(&[
+        "launch",
+        shipped("quarter-bump.toml").to_str().unwrap(),
+        "--set",
+        "run.duration=6",
+        "--in-process",
+        "--quiet",
+        "--out",
+        ref_dir.to_str().unwrap(),
+    ]);
     assert!(r.status.success());
-    assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), std::fs::read(ref_dir.join("timeseries.csv")).unwrap());
+    assert_eq!(
+        std::fs::read(out.join("timeseries.csv")).unwrap(),
+        std::fs::read(ref_dir.join("timeseries.csv")).unwrap()
+    );
     // And the rejections were published as events that the recorder kept.
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let events = summary["events"].as_array().unwrap();
-    assert!(events.iter().any(|e| e["kind"] == "rejected" && e["reason"] == "schema-version"), "{events:?}");
+    assert!(
+        events
+            .iter()
+            .any(|e| e["kind"] == "rejected" && e["reason"] == "schema-version"),
+        "{events:?}"
+    );
 }

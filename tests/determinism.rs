@@ -9,8 +9,21 @@ fn identical(file: &str, sets: &[&str]) {
     let a = dir.join("inproc");
     let b = dir.join("procs");
     let launch = shipped(file);
-    let mut args_a = vec!["launch", launch.to_str().unwrap(), "--in-process", "--quiet", "--out", a.to_str().unwrap()];
-    let mut args_b = vec!["launch", launch.to_str().unwrap(), "--quiet", "--out", b.to_str().unwrap()];
+    let mut args_a = vec![
+        "launch",
+        launch.to_str().unwrap(),
+        "--in-process",
+        "--quiet",
+        "--out",
+        a.to_str().unwrap(),
+    ];
+    let mut args_b = vec![
+        "launch",
+        launch.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        b.to_str().unwrap(),
+    ];
     for s in sets {
         args_a.extend(["--set", s]);
         args_b.extend(["--set", s]);
@@ -23,7 +36,12 @@ fn identical(file: &str, sets: &[&str]) {
     let cb = std::fs::read(b.join("timeseries.csv")).unwrap();
     let rows = ca.iter().filter(|&&c| c == b'\n').count();
     assert!(rows > 1000, "only {rows} rows recorded");
-    assert!(ca == cb, "time series differ ({} vs {} bytes)", ca.len(), cb.len());
+    assert!(
+        ca == cb,
+        "time series differ ({} vs {} bytes)",
+        ca.len(),
+        cb.len()
+    );
     // Five processes really ran: one log per node.
     let logs = std::fs::read_dir(b.join("logs")).unwrap().count();
     assert_eq!(logs, 5);

@@ -11,7 +11,11 @@ use std::time::{Duration, Instant};
 fn wait_file(path: &std::path::Path, min_len: u64) {
     let deadline = Instant::now() + Duration::from_secs(60);
     while std::fs::metadata(path).map(|m| m.len()).unwrap_or(0) < min_len {
-        assert!(Instant::now() < deadline, "{} never reached {min_len} bytes", path.display());
+        assert!(
+            Instant::now() < deadline,
+            "{} never reached {min_len} bytes",
+            path.display()
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
 }
@@ -22,24 +26,58 @@ fn run_and_kill_controller(mode: &str, duration: f64) -> (serde_json::Value, Str
     let dir = scratch(&format!("failsafe-{mode}"));
     let out = dir.join("run");
     let child = Command::new(bin())
-        .args(["launch", shipped("quarter-bump.toml").to_str().unwrap(), "--quiet", "--json", "--out", out.to_str().unwrap()])
-        .args(["--set", "damper.model=mr", "--set", "controller.command=0.5"])
-        .args(["--set", &format!("run.mode={mode}"), "--set", &format!("run.duration={duration}")])
+        .args([
+            "launch",
+            shipped("quarter-bump.toml").to_str().unwrap(),
+            "--quiet",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args([
+            "--set",
+            "damper.model=mr",
+            "--set",
+            "controller.command=0.5",
+        ])
+        .args([
+            "--set",
+            &format!("run.mode={mode}"),
+            "--set",
+            &format!("run.duration={duration}"),
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     wait_file(&out.join("pids.json"), 10);
-    let pids: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("pids.json")).unwrap()).unwrap();
+    let pids: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("pids.json")).unwrap()).unwrap();
     // Stepping: at least one flushed block (1000 ticks) in the CSV.
     wait_file(&out.join("timeseries.csv"), 200_000);
     let pid = pids["controller"].as_u64().unwrap();
-    assert!(Command::new("kill").args(["-9", &pid.to_string()]).status().unwrap().success());
+    assert!(Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap()
+        .success());
     let o = child.wait_with_output().unwrap();
-    assert!(o.status.success(), "the run must complete without its controller: {}", text(&o));
-    assert!(text(&o).contains("controller 'controller'"), "the loss is reported: {}", text(&o));
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    (summary, std::fs::read_to_string(out.join("timeseries.csv")).unwrap())
+    assert!(
+        o.status.success(),
+        "the run must complete without its controller: {}",
+        text(&o)
+    );
+    assert!(
+        text(&o).contains("controller 'controller'"),
+        "the loss is reported: {}",
+        text(&o)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    (
+        summary,
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap(),
+    )
 }
 
 /// Last tick with a fresh controller command before the first fail-safe tick, from the CSV.
@@ -68,18 +106,38 @@ fn check(summary: &serde_json::Value, csv: &str, max_ticks: u64) {
     let last_iv = fs.last().expect("a fail-safe interval");
     let from = last_iv["from_tick"].as_u64().unwrap();
     let to = last_iv["to_tick"].as_u64().unwrap();
-    assert_eq!(to, summary["ticks_recorded"].as_u64().unwrap(), "fail-safe lasts to the end");
+    assert_eq!(
+        to,
+        summary["ticks_recorded"].as_u64().unwrap(),
+        "fail-safe lasts to the end"
+    );
     let last = last_command_tick(csv, from);
-    eprintln!("last command at tick {last}, fail-safe from tick {from}: {} ticks", from - last);
-    assert!(from > last && from - last <= max_ticks, "fail-safe {} ticks after the last command", from - last);
+    eprintln!(
+        "last command at tick {last}, fail-safe from tick {from}: {} ticks",
+        from - last
+    );
+    assert!(
+        from > last && from - last <= max_ticks,
+        "fail-safe {} ticks after the last command",
+        from - last
+    );
     // The applied command switches from the controller's 0.5 to the fail-safe 0.25 A.
-    let row = csv.lines().find(|l| l.starts_with(&format!("{},", from + 1))).unwrap();
-    assert!(row.contains(",0.08333333333333333,"), "fail-safe command applied: {row}");
+    let row = csv
+        .lines()
+        .find(|l| l.starts_with(&format!("{},", from + 1)))
+        .unwrap();
+    assert!(
+        row.contains(",0.08333333333333333,"),
+        "fail-safe command applied: {row}"
+    );
     // The recorder reports the controller's command gap and the loss event.
     let gaps = summary["gaps"]["command"].as_array().unwrap();
     assert!(!gaps.is_empty(), "command gap recorded");
     let events = summary["events"].as_array().unwrap();
-    assert!(events.iter().any(|e| e["kind"] == "fail-safe-enter"), "{events:?}");
+    assert!(
+        events.iter().any(|e| e["kind"] == "fail-safe-enter"),
+        "{events:?}"
+    );
 }
 
 #[test]

@@ -38,7 +38,11 @@ fn unknown_node_kind() {
     assert_eq!(e.node.as_deref(), Some("damper"));
     assert_eq!(e.key.as_deref(), Some("kind"));
     assert!(e.message.contains("unknown node kind \"dampr\""), "{e}");
-    assert!(e.to_string().starts_with("broken.toml: node 'damper': key 'kind'"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("broken.toml: node 'damper': key 'kind'"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -49,14 +53,20 @@ fn unknown_keys_in_run_node_and_config() {
     let e = err(&GOOD.replace("kind = \"track\"", "kind = \"track\"\ncolour = 1"));
     assert_eq!(e.node.as_deref(), Some("track"));
     assert!(e.message.contains("unknown field `colour`"), "{e}");
-    let e = err(&GOOD.replace("kind = \"track\"", "kind = \"track\"\n[nodes.track.config]\nprofile = \"eq19\"\namplitud = 0.01"));
+    let e = err(&GOOD.replace(
+        "kind = \"track\"",
+        "kind = \"track\"\n[nodes.track.config]\nprofile = \"eq19\"\namplitud = 0.01",
+    ));
     assert_eq!(e.node.as_deref(), Some("track"));
     assert!(e.message.contains("unknown field `amplitud`"), "{e}");
 }
 
 #[test]
 fn missing_input() {
-    let e = err(&GOOD.replace("inputs = { state = \"plant/state\" }\n[nodes.recorder]", "[nodes.recorder]"));
+    let e = err(&GOOD.replace(
+        "inputs = { state = \"plant/state\" }\n[nodes.recorder]",
+        "[nodes.recorder]",
+    ));
     assert_eq!(e.node.as_deref(), Some("damper"));
     assert_eq!(e.key.as_deref(), Some("inputs.state"));
     assert!(e.message.contains("missing input"), "{e}");
@@ -72,7 +82,10 @@ fn dangling_inputs() {
     assert!(e.message.contains("has no output 'forces'"), "{e}");
     let e = err(&GOOD.replace("force = \"damper/force\"", "force = \"damper\""));
     assert!(e.message.contains("not of the form node/port"), "{e}");
-    let e = err(&GOOD.replace("inputs = { state = \"plant/state\" }\n[nodes.recorder]", "inputs = { state = \"plant/state\", torque = \"plant/state\" }\n[nodes.recorder]"));
+    let e = err(&GOOD.replace(
+        "inputs = { state = \"plant/state\" }\n[nodes.recorder]",
+        "inputs = { state = \"plant/state\", torque = \"plant/state\" }\n[nodes.recorder]",
+    ));
     assert!(e.message.contains("no input port 'torque'"), "{e}");
 }
 
@@ -84,7 +97,10 @@ fn type_mismatches() {
     let e = err(&GOOD.replace("duration = 1.0", "duration = \"long\""));
     assert_eq!(e.key.as_deref(), Some("run.duration"), "{e}");
     assert!(e.message.contains("invalid type"), "{e}");
-    let e = err(&GOOD.replace("kind = \"track\"", "kind = \"track\"\n[nodes.track.config]\nprofile = \"eq19\"\namplitude = \"big\""));
+    let e = err(&GOOD.replace(
+        "kind = \"track\"",
+        "kind = \"track\"\n[nodes.track.config]\nprofile = \"eq19\"\namplitude = \"big\"",
+    ));
     assert_eq!(e.node.as_deref(), Some("track"));
     assert_eq!(e.key.as_deref(), Some("config.amplitude"), "{e}");
 }
@@ -101,7 +117,12 @@ fn bad_values_and_syntax() {
 
 #[test]
 fn overrides_reach_the_plan() {
-    let p = LaunchPlan::from_text("f.toml", GOOD, &["speed_kmh=120".into(), "run.duration=2".into()]).unwrap();
+    let p = LaunchPlan::from_text(
+        "f.toml",
+        GOOD,
+        &["speed_kmh=120".into(), "run.duration=2".into()],
+    )
+    .unwrap();
     assert_eq!(p.launch.run.speed_kmh, 120.0);
     assert_eq!(p.clock().end_tick, 2000);
 }
@@ -110,11 +131,23 @@ fn overrides_reach_the_plan() {
 fn the_binary_refuses_before_spawning() {
     let dir = scratch("launch-errors");
     let f = dir.join("broken.toml");
-    std::fs::write(&f, GOOD.replace("force = \"damper/force\"", "force = \"dampers/force\"")).unwrap();
+    std::fs::write(
+        &f,
+        GOOD.replace("force = \"damper/force\"", "force = \"dampers/force\""),
+    )
+    .unwrap();
     let out = dir.join("out");
-    let o = railcosim(&["launch", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = railcosim(&[
+        "launch",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     let t = text(&o);
-    assert!(t.contains("broken.toml: node 'plant': key 'inputs.force'"), "{t}");
+    assert!(
+        t.contains("broken.toml: node 'plant': key 'inputs.force'"),
+        "{t}"
+    );
     assert!(!out.join("logs").exists(), "nothing may be spawned");
 }

@@ -22,7 +22,11 @@ fn pids(out: &std::path::Path) -> serde_json::Value {
 /// Waits until the run has recorded at least one flushed block (the run is stepping).
 fn wait_running(out: &std::path::Path) {
     let deadline = Instant::now() + Duration::from_secs(30);
-    while std::fs::metadata(out.join("timeseries.csv")).map(|m| m.len()).unwrap_or(0) < 10_000 {
+    while std::fs::metadata(out.join("timeseries.csv"))
+        .map(|m| m.len())
+        .unwrap_or(0)
+        < 10_000
+    {
         assert!(Instant::now() < deadline, "run never started stepping");
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -44,19 +48,30 @@ fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, e
         args.push("--set".into());
         args.push((*s).into());
     }
-    let child = Command::new(bin()).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let child = Command::new(bin())
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let p = pids(&out);
     wait_running(&out);
     let pid = p[victim].as_u64().unwrap();
     let t = Instant::now();
-    let st = Command::new("kill").args([signal, &pid.to_string()]).status().unwrap();
+    let st = Command::new("kill")
+        .args([signal, &pid.to_string()])
+        .status()
+        .unwrap();
     assert!(st.success());
     let o = child.wait_with_output().unwrap();
     let took = t.elapsed();
     let msg = text(&o);
     // Stopped processes must not outlive the test.
     let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
-    assert!(!o.status.success(), "the run must fail when {victim} is lost: {msg}");
+    assert!(
+        !o.status.success(),
+        "the run must fail when {victim} is lost: {msg}"
+    );
     for e in expect {
         assert!(msg.contains(e), "error does not name {e:?}: {msg}");
     }
@@ -66,17 +81,35 @@ fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, e
 
 #[test]
 fn killed_plant_is_named() {
-    kill_and_check("plant", "-9", &[], Duration::from_secs(2), &["node 'plant'", "signal 9"]);
+    kill_and_check(
+        "plant",
+        "-9",
+        &[],
+        Duration::from_secs(2),
+        &["node 'plant'", "signal 9"],
+    );
 }
 
 #[test]
 fn killed_track_is_named() {
-    kill_and_check("track", "-9", &[], Duration::from_secs(2), &["node 'track'", "signal 9"]);
+    kill_and_check(
+        "track",
+        "-9",
+        &[],
+        Duration::from_secs(2),
+        &["node 'track'", "signal 9"],
+    );
 }
 
 #[test]
 fn killed_damper_is_named() {
-    kill_and_check("damper", "-9", &[], Duration::from_secs(2), &["node 'damper'", "signal 9"]);
+    kill_and_check(
+        "damper",
+        "-9",
+        &[],
+        Duration::from_secs(2),
+        &["node 'damper'", "signal 9"],
+    );
 }
 
 #[test]

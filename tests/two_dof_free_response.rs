@@ -36,21 +36,50 @@ impl Node for Probe {
 
 fn free_response(z0: f64, internal: bool) -> Vec<f64> {
     let trace = Arc::new(Mutex::new(Vec::new()));
-    let plant = PlantNode::new(&PlantModelConfig::TwoDof {
-        nonlinear: true,
-        substeps: 1,
-        z_c0: z0,
-        z_b0: 0.0,
-        internal_damper: internal,
-    }, 1.0)
+    let plant = PlantNode::new(
+        &PlantModelConfig::TwoDof {
+            nonlinear: true,
+            substeps: 1,
+            z_c0: z0,
+            z_b0: 0.0,
+            internal_damper: internal,
+        },
+        1.0,
+    )
     .unwrap();
-    let damper = DamperNode::new(&DamperConfig { model: DamperModelConfig::default(), ..Default::default() }).unwrap();
+    let damper = DamperNode::new(&DamperConfig {
+        model: DamperModelConfig::default(),
+        ..Default::default()
+    })
+    .unwrap();
     let mut nodes = vec![
-        InprocNode { name: "plant".into(), sender: SenderId::new("plant").unwrap(), node: Box::new(plant), sources: vec![(MsgKind::Force, vec![1])] },
-        InprocNode { name: "damper".into(), sender: SenderId::new("damper").unwrap(), node: Box::new(damper), sources: vec![(MsgKind::State, vec![0])] },
-        InprocNode { name: "probe".into(), sender: SenderId::new("probe").unwrap(), node: Box::new(Probe(trace.clone())), sources: vec![(MsgKind::State, vec![0])] },
+        InprocNode {
+            name: "plant".into(),
+            sender: SenderId::new("plant").unwrap(),
+            node: Box::new(plant),
+            sources: vec![(MsgKind::Force, vec![1])],
+        },
+        InprocNode {
+            name: "damper".into(),
+            sender: SenderId::new("damper").unwrap(),
+            node: Box::new(damper),
+            sources: vec![(MsgKind::State, vec![0])],
+        },
+        InprocNode {
+            name: "probe".into(),
+            sender: SenderId::new("probe").unwrap(),
+            node: Box::new(Probe(trace.clone())),
+            sources: vec![(MsgKind::State, vec![0])],
+        },
     ];
-    inproc::run(&mut nodes, RunClock::new(1e-3, 8.0), &[], &mut |_| {}, &mut |_| {}).unwrap();
+    inproc::run(
+        &mut nodes,
+        RunClock::new(1e-3, 8.0),
+        &[],
+        &mut |_| {},
+        &mut |_| {},
+    )
+    .unwrap();
     let v = trace.lock().unwrap().clone();
     v
 }
@@ -79,7 +108,9 @@ fn identify(z: &[f64], dt: f64, skip: usize) -> (f64, f64) {
 fn bounce_frequency_and_damping_match_the_spec() {
     let z = free_response(0.5e-3, false);
     // It decays: the last second is far below the release amplitude.
-    let tail = z[z.len() - 1000..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let tail = z[z.len() - 1000..]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(tail < 0.05 * 0.5e-3, "no decay: {tail}");
     let (f, zeta) = identify(&z, 1e-3, 1000);
     eprintln!("co-simulated 2-DOF: f_n = {f:.4} Hz, zeta = {zeta:.4}");
@@ -94,7 +125,9 @@ fn coupling_delay_is_small_against_the_monolithic_reference() {
     let b = free_response(0.5e-3, false);
     let (fa, za) = identify(&a, 1e-3, 1000);
     let (fb, zb) = identify(&b, 1e-3, 1000);
-    eprintln!("monolithic f_n = {fa:.5} Hz zeta = {za:.5}; co-simulated f_n = {fb:.5} Hz zeta = {zb:.5}");
+    eprintln!(
+        "monolithic f_n = {fa:.5} Hz zeta = {za:.5}; co-simulated f_n = {fb:.5} Hz zeta = {zb:.5}"
+    );
     assert!((fa / fb - 1.0).abs() < 2e-3);
     assert!((za / zb - 1.0).abs() < 2e-2);
 }

@@ -23,9 +23,14 @@ pub struct BuildContext {
 }
 
 /// Builds the model of `node`.
-pub fn build_node(plan: &LaunchPlan, node: &PlannedNode, ctx: &BuildContext) -> Result<Box<dyn Node>, LaunchError> {
+pub fn build_node(
+    plan: &LaunchPlan,
+    node: &PlannedNode,
+    ctx: &BuildContext,
+) -> Result<Box<dyn Node>, LaunchError> {
     let run = &plan.launch.run;
-    let err = |e: NodeError| LaunchError::node(&plan.file, &node.name, Some("config"), e.to_string());
+    let err =
+        |e: NodeError| LaunchError::node(&plan.file, &node.name, Some("config"), e.to_string());
     Ok(match &node.config {
         NodeConfig::Track(p) => {
             let cfg = TrackConfig::for_run(run.speed_mps(), run.duration, run.seed);
@@ -38,15 +43,28 @@ pub fn build_node(plan: &LaunchPlan, node: &PlannedNode, ctx: &BuildContext) -> 
                 .iter()
                 .find(|(k, _)| *k == MsgKind::Command)
                 .map(|(_, s)| s.clone());
-            let active = d.options.active.clone().or(wired).unwrap_or_else(|| "controller".into());
-            let active = SenderId::new(&active).map_err(|e| LaunchError::node(&plan.file, &node.name, Some("config.active"), e.to_string()))?;
+            let active = d
+                .options
+                .active
+                .clone()
+                .or(wired)
+                .unwrap_or_else(|| "controller".into());
+            let active = SenderId::new(&active).map_err(|e| {
+                LaunchError::node(&plan.file, &node.name, Some("config.active"), e.to_string())
+            })?;
             let defaults = DamperConfig::default();
             Box::new(
                 DamperNode::new(&DamperConfig {
                     model: d.model.clone(),
                     active,
-                    failsafe_after_ticks: d.options.failsafe_after_ticks.unwrap_or(defaults.failsafe_after_ticks),
-                    failsafe_command: d.options.failsafe_command.unwrap_or(defaults.failsafe_command),
+                    failsafe_after_ticks: d
+                        .options
+                        .failsafe_after_ticks
+                        .unwrap_or(defaults.failsafe_after_ticks),
+                    failsafe_command: d
+                        .options
+                        .failsafe_command
+                        .unwrap_or(defaults.failsafe_command),
                 })
                 .map_err(err)?,
             )

@@ -21,10 +21,32 @@ pub fn describe(plan: &LaunchPlan) -> String {
         plan.settle_s()
     );
     for n in &plan.nodes {
-        let outs: Vec<String> = n.kind.outputs().iter().map(|k| format!("{}/{}", n.name, k.port())).collect();
-        let _ = writeln!(s, "  {} [{}] -> {}", n.name, n.kind.name(), if outs.is_empty() { "(sink)".into() } else { outs.join(", ") });
+        let outs: Vec<String> = n
+            .kind
+            .outputs()
+            .iter()
+            .map(|k| format!("{}/{}", n.name, k.port()))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  {} [{}] -> {}",
+            n.name,
+            n.kind.name(),
+            if outs.is_empty() {
+                "(sink)".into()
+            } else {
+                outs.join(", ")
+            }
+        );
         for (k, src) in &n.inputs {
-            let _ = writeln!(s, "      {:<13} <- {}/{}  ({})", k.port(), src, k.port(), k.name());
+            let _ = writeln!(
+                s,
+                "      {:<13} <- {}/{}  ({})",
+                k.port(),
+                src,
+                k.port(),
+                k.name()
+            );
         }
         let _ = writeln!(s, "      config: {:?}", n.config);
     }

@@ -107,8 +107,18 @@ fn typed<T: DeserializeOwned>(
     serde_path_to_error::deserialize::<_, T>(toml::Value::Table(table.clone())).map_err(|e| {
         let inner = e.inner().to_string();
         let path = e.path().to_string();
-        let key = if path == "." { locate_bad_key(table, &inner) } else { Some(path) };
-        let key = key.map(|k| if prefix.is_empty() { k } else { format!("{prefix}.{k}") });
+        let key = if path == "." {
+            locate_bad_key(table, &inner)
+        } else {
+            Some(path)
+        };
+        let key = key.map(|k| {
+            if prefix.is_empty() {
+                k
+            } else {
+                format!("{prefix}.{k}")
+            }
+        });
         LaunchError::node(file, node, key.as_deref(), inner)
     })
 }
@@ -148,7 +158,10 @@ impl LaunchPlan {
             })?;
         check_run(file, &launch.run)?;
         if launch.nodes.is_empty() {
-            return Err(LaunchError::file(file, "no [nodes.*] table: a run needs at least one node"));
+            return Err(LaunchError::file(
+                file,
+                "no [nodes.*] table: a run needs at least one node",
+            ));
         }
         let mut nodes = Vec::new();
         for (name, sec) in &launch.nodes {
@@ -168,18 +181,33 @@ impl LaunchPlan {
                             file,
                             name,
                             Some(&key),
-                            format!("a {} node has no input port '{port}' (it accepts: {})", kind.name(), ok.join(", ")),
+                            format!(
+                                "a {} node has no input port '{port}' (it accepts: {})",
+                                kind.name(),
+                                ok.join(", ")
+                            ),
                         )
                     })?;
                 let (src_node, src_port) = src.split_once('/').ok_or_else(|| {
-                    LaunchError::node(file, name, Some(&key), format!("{src:?} is not of the form node/port"))
+                    LaunchError::node(
+                        file,
+                        name,
+                        Some(&key),
+                        format!("{src:?} is not of the form node/port"),
+                    )
                 })?;
                 let src_sec = launch.nodes.get(src_node).ok_or_else(|| {
-                    LaunchError::node(file, name, Some(&key), format!("dangling input: there is no node '{src_node}'"))
+                    LaunchError::node(
+                        file,
+                        name,
+                        Some(&key),
+                        format!("dangling input: there is no node '{src_node}'"),
+                    )
                 })?;
-                let src_kind: NodeKind = src_sec.kind.parse().map_err(|m: String| {
-                    LaunchError::node(file, src_node, Some("kind"), m)
-                })?;
+                let src_kind: NodeKind = src_sec
+                    .kind
+                    .parse()
+                    .map_err(|m: String| LaunchError::node(file, src_node, Some("kind"), m))?;
                 let out_kind = MsgKind::from_port(src_port)
                     .filter(|k| src_kind.outputs().contains(k))
                     .ok_or_else(|| {
@@ -228,10 +256,16 @@ impl LaunchPlan {
                     typed(file, name, "config", cfg)?
                 }),
                 NodeKind::Damper => {
-                    let (opts, model): (toml::Table, toml::Table) =
-                        cfg.clone().into_iter().partition(|(k, _)| DAMPER_OPTION_KEYS.contains(&k.as_str()));
+                    let (opts, model): (toml::Table, toml::Table) = cfg
+                        .clone()
+                        .into_iter()
+                        .partition(|(k, _)| DAMPER_OPTION_KEYS.contains(&k.as_str()));
                     let options = typed(file, name, "config", &opts)?;
-                    let model = if model.is_empty() { DamperModelConfig::default() } else { typed(file, name, "config", &model)? };
+                    let model = if model.is_empty() {
+                        DamperModelConfig::default()
+                    } else {
+                        typed(file, name, "config", &model)?
+                    };
                     NodeConfig::Damper(DamperOptions { model, options })
                 }
                 NodeKind::Controller => NodeConfig::Controller(if cfg.is_empty() {
@@ -241,15 +275,27 @@ impl LaunchPlan {
                 }),
                 NodeKind::Recorder => NodeConfig::Recorder(typed(file, name, "config", cfg)?),
             };
-            nodes.push(PlannedNode { name: name.clone(), kind, inputs, config });
+            nodes.push(PlannedNode {
+                name: name.clone(),
+                kind,
+                inputs,
+                config,
+            });
         }
         // The damper's active controller must be a controller node.
         for n in &nodes {
             if let NodeConfig::Damper(d) = &n.config {
                 if let Some(a) = &d.options.active {
-                    let ok = nodes.iter().any(|m| &m.name == a && m.kind == NodeKind::Controller);
+                    let ok = nodes
+                        .iter()
+                        .any(|m| &m.name == a && m.kind == NodeKind::Controller);
                     if !ok {
-                        return Err(LaunchError::node(file, &n.name, Some("config.active"), format!("'{a}' is not a controller node of this file")));
+                        return Err(LaunchError::node(
+                            file,
+                            &n.name,
+                            Some("config.active"),
+                            format!("'{a}' is not a controller node of this file"),
+                        ));
                     }
                 }
             }
@@ -323,19 +369,34 @@ fn check_run(file: &str, r: &RunSection) -> Result<(), LaunchError> {
         message: msg,
     };
     if !(r.dt > 0.0 && r.dt <= 0.1) {
-        return Err(bad("dt", format!("tick must be in (0, 0.1] s, got {}", r.dt)));
+        return Err(bad(
+            "dt",
+            format!("tick must be in (0, 0.1] s, got {}", r.dt),
+        ));
     }
     if !(r.duration > 0.0 && r.duration.is_finite()) {
-        return Err(bad("duration", format!("must be > 0 s, got {}", r.duration)));
+        return Err(bad(
+            "duration",
+            format!("must be > 0 s, got {}", r.duration),
+        ));
     }
     if !(r.speed_kmh >= 0.0 && r.speed_kmh < 1000.0) {
-        return Err(bad("speed_kmh", format!("must be in [0, 1000) km/h, got {}", r.speed_kmh)));
+        return Err(bad(
+            "speed_kmh",
+            format!("must be in [0, 1000) km/h, got {}", r.speed_kmh),
+        ));
     }
-    if !(r.watchdog_s > 0.0) {
-        return Err(bad("watchdog_s", format!("must be > 0 s, got {}", r.watchdog_s)));
+    if r.watchdog_s.is_nan() || r.watchdog_s <= 0.0 {
+        return Err(bad(
+            "watchdog_s",
+            format!("must be > 0 s, got {}", r.watchdog_s),
+        ));
     }
     if !railcosim_msgs::keys::valid_run_id(&r.name) {
-        return Err(bad("name", format!("{:?} may only hold [A-Za-z0-9_.-]", r.name)));
+        return Err(bad(
+            "name",
+            format!("{:?} may only hold [A-Za-z0-9_.-]", r.name),
+        ));
     }
     Ok(())
 }

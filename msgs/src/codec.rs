@@ -186,15 +186,25 @@ mod tests {
     #[test]
     fn sizes_are_fixed_and_documented() {
         // These figures are the ones in docs/byte-layout.md.
-        assert_eq!(encoded_len::<TrackIrregularity>(), HEADER_LEN + 24 + 4 * 3 * 6 * 8);
-        assert_eq!(encoded_len::<PlantState>(), HEADER_LEN + 8 + 12 * 8 + 6 * 4 * 8);
+        assert_eq!(
+            encoded_len::<TrackIrregularity>(),
+            HEADER_LEN + 24 + 4 * 3 * 6 * 8
+        );
+        assert_eq!(
+            encoded_len::<PlantState>(),
+            HEADER_LEN + 8 + 12 * 8 + 6 * 4 * 8
+        );
         assert_eq!(encoded_len::<DamperCommand>(), HEADER_LEN + 32);
         assert_eq!(encoded_len::<DamperForce>(), HEADER_LEN + 64 + 16 + 4);
     }
 
     #[test]
     fn header_layout_is_little_endian_fixed() {
-        let env = Envelope::new(0x0102030405060708, sender(), DamperCommand { command: [0.5; 4] });
+        let env = Envelope::new(
+            0x0102030405060708,
+            sender(),
+            DamperCommand { command: [0.5; 4] },
+        );
         let b = encode_to_vec(&env);
         assert_eq!(&b[0..2], &SCHEMA_VERSION.to_le_bytes());
         assert_eq!(&b[2..4], &3u16.to_le_bytes());
@@ -205,9 +215,11 @@ mod tests {
 
     #[test]
     fn roundtrip_is_exact() {
-        let mut st = PlantState::default();
-        st.t = 1.25;
-        st.acc_vertical = [0.1, -0.2, std::f64::consts::PI];
+        let mut st = PlantState {
+            t: 1.25,
+            acc_vertical: [0.1, -0.2, std::f64::consts::PI],
+            ..Default::default()
+        };
         st.bogie_velocity[3] = -1e-300;
         let env = Envelope::new(42, sender(), st);
         let back: Envelope<PlantState> = decode(&encode_to_vec(&env)).unwrap();
@@ -218,14 +230,26 @@ mod tests {
     fn rejections_are_typed() {
         let env = Envelope::new(7, sender(), DamperCommand { command: [0.5; 4] });
         let good = encode_to_vec(&env);
-        assert!(matches!(decode::<DamperCommand>(&good[..10]), Err(DecodeError::TooShort { len: 10 })));
+        assert!(matches!(
+            decode::<DamperCommand>(&good[..10]),
+            Err(DecodeError::TooShort { len: 10 })
+        ));
         let mut v = good.clone();
         v[0] = 9;
-        assert!(matches!(decode::<DamperCommand>(&v), Err(DecodeError::SchemaVersion { got: 9, .. })));
-        assert!(matches!(decode::<DamperForce>(&good), Err(DecodeError::WrongKind { got: 3, .. })));
+        assert!(matches!(
+            decode::<DamperCommand>(&v),
+            Err(DecodeError::SchemaVersion { got: 9, .. })
+        ));
+        assert!(matches!(
+            decode::<DamperForce>(&good),
+            Err(DecodeError::WrongKind { got: 3, .. })
+        ));
         let mut long = good.clone();
         long.push(0);
-        assert!(matches!(decode::<DamperCommand>(&long), Err(DecodeError::WrongLength { .. })));
+        assert!(matches!(
+            decode::<DamperCommand>(&long),
+            Err(DecodeError::WrongLength { .. })
+        ));
         let mut nan = good.clone();
         nan[36..44].copy_from_slice(&f64::NAN.to_le_bytes());
         let err = decode::<DamperCommand>(&nan).unwrap_err();

@@ -109,7 +109,9 @@ mod tests {
             tick: 5,
             t: 0.005,
             node: "damper".into(),
-            kind: EventKind::FailSafeEnter { reason: "controller lost".into() },
+            kind: EventKind::FailSafeEnter {
+                reason: "controller lost".into(),
+            },
         };
         let v: serde_json::Value = serde_json::from_slice(&e.to_json()).unwrap();
         assert_eq!(v["kind"], "fail-safe-enter");

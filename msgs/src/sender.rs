@@ -26,7 +26,9 @@ impl SenderId {
                 .bytes()
                 .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
         if !ok {
-            return Err(BadSenderId { name: name.to_owned() });
+            return Err(BadSenderId {
+                name: name.to_owned(),
+            });
         }
         let mut id = [0u8; 16];
         id[..name.len()].copy_from_slice(name.as_bytes());

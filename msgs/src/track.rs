@@ -52,7 +52,9 @@ impl Message for TrackIrregularity {
         }
         for (j, stages) in self.wheelset.iter().enumerate() {
             for (s, r) in stages.iter().enumerate() {
-                let v = [r.z_left, r.z_right, r.y_align, r.dz_left, r.dz_right, r.dy_align];
+                let v = [
+                    r.z_left, r.z_right, r.y_align, r.dz_left, r.dz_right, r.dy_align,
+                ];
                 check_finite(&format!("wheelset[{j}].stage[{s}]"), &v)?;
             }
         }

@@ -64,12 +64,18 @@ fn plan(a: &BenchArgs, sets: &[String]) -> anyhow::Result<LaunchPlan> {
 /// Zenoh ping-pong between two client sessions through an embedded router: round trips per
 /// second and the median round-trip time [us].
 fn zenoh_round_trip(pings: usize) -> anyhow::Result<(f64, f64)> {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?
+        .local_addr()?
+        .port();
     let ep = vec![format!("tcp/127.0.0.1:{port}")];
     let _router = open_session(None, "router", &ep, &[])?;
     let a = open_session(None, "client", &[], &ep)?;
     let b = open_session(None, "client", &[], &ep)?;
-    let pong = b.declare_publisher("railcosim/bench/pong").express(true).wait().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let pong = b
+        .declare_publisher("railcosim/bench/pong")
+        .express(true)
+        .wait()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let _echo = b
         .declare_subscriber("railcosim/bench/ping")
         .callback(move |s| {
@@ -85,12 +91,18 @@ fn zenoh_round_trip(pings: usize) -> anyhow::Result<(f64, f64)> {
         })
         .wait()
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let ping = a.declare_publisher("railcosim/bench/ping").express(true).wait().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let ping = a
+        .declare_publisher("railcosim/bench/ping")
+        .express(true)
+        .wait()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let payload = vec![0u8; 400];
     // Warm up until the route exists.
     let deadline = Instant::now() + Duration::from_secs(10);
     loop {
-        ping.put(payload.clone()).wait().map_err(|e| anyhow::anyhow!("{e}"))?;
+        ping.put(payload.clone())
+            .wait()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
         if rx.recv_timeout(Duration::from_millis(50)).is_ok() {
             break;
         }
@@ -101,8 +113,11 @@ fn zenoh_round_trip(pings: usize) -> anyhow::Result<(f64, f64)> {
     let t0 = Instant::now();
     for _ in 0..pings {
         let t = Instant::now();
-        ping.put(payload.clone()).wait().map_err(|e| anyhow::anyhow!("{e}"))?;
-        rx.recv_timeout(Duration::from_secs(5)).map_err(|_| anyhow::anyhow!("ping lost"))?;
+        ping.put(payload.clone())
+            .wait()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        rx.recv_timeout(Duration::from_secs(5))
+            .map_err(|_| anyhow::anyhow!("ping lost"))?;
         rtts.push(t.elapsed().as_secs_f64() * 1e6);
     }
     let rate = pings as f64 / t0.elapsed().as_secs_f64();
@@ -115,12 +130,19 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         Some(o) => o.clone(),
         None => std::env::temp_dir().join(format!("railcosim-bench-{}", std::process::id())),
     };
-    let sets = vec![format!("run.duration={}", a.duration), "run.mode=lockstep".to_string()];
+    let sets = vec![
+        format!("run.duration={}", a.duration),
+        "run.mode=lockstep".to_string(),
+    ];
     let p = plan(&a, &sets)?;
     let ticks = p.clock().end_tick as f64;
     let (mut inproc, mut procs) = (Vec::new(), Vec::new());
     for i in 0..a.runs.max(1) {
-        eprintln!("  bench: run {}/{} (in-process, then processes)", i + 1, a.runs.max(1));
+        eprintln!(
+            "  bench: run {}/{} (in-process, then processes)",
+            i + 1,
+            a.runs.max(1)
+        );
         let d = run_dir::choose(Some(&tmp.join(format!("inproc-{i}"))), "bench")?;
         let t = Instant::now();
         inprocess::run(&p, &d, &[], false)?;
@@ -135,7 +157,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let mut realtime = serde_json::Value::Null;
     if a.realtime > 0.0 {
         eprintln!("  bench: realtime at 1 kHz for {} s", a.realtime);
-        let rt_sets = vec![format!("run.duration={}", a.realtime), "run.mode=realtime".to_string()];
+        let rt_sets = vec![
+            format!("run.duration={}", a.realtime),
+            "run.mode=realtime".to_string(),
+        ];
         let rp = plan(&a, &rt_sets)?;
         let d = run_dir::choose(Some(&tmp.join("realtime")), "bench")?;
         let o = launcher::run(&rp, &d, &launcher::Transport::default(), false)?;
@@ -178,15 +203,34 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&doc)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("railcosim bench: {} ({} s simulated per run, {} runs per mode, medians)", doc["file"].as_str().unwrap_or(""), a.duration, a.runs);
-    println!("  in-process lockstep        {:>12.0} ticks/s  ({:.0}x real time at 1 ms)", median(doc_vec(&doc, "in_process_ticks_per_s")), median(doc_vec(&doc, "in_process_ticks_per_s")) / 1000.0);
-    println!("  five processes, lockstep   {:>12.0} ticks/s  ({:.2}x real time)", median(doc_vec(&doc, "processes_ticks_per_s")), median(doc_vec(&doc, "processes_ticks_per_s")) / 1000.0);
+    println!(
+        "railcosim bench: {} ({} s simulated per run, {} runs per mode, medians)",
+        doc["file"].as_str().unwrap_or(""),
+        a.duration,
+        a.runs
+    );
+    println!(
+        "  in-process lockstep        {:>12.0} ticks/s  ({:.0}x real time at 1 ms)",
+        median(doc_vec(&doc, "in_process_ticks_per_s")),
+        median(doc_vec(&doc, "in_process_ticks_per_s")) / 1000.0
+    );
+    println!(
+        "  five processes, lockstep   {:>12.0} ticks/s  ({:.2}x real time)",
+        median(doc_vec(&doc, "processes_ticks_per_s")),
+        median(doc_vec(&doc, "processes_ticks_per_s")) / 1000.0
+    );
     println!("  zenoh round trips (router) {rtt_rate:>12.0} /s      (median RTT {rtt_us:.0} us)");
-    println!("  23-DOF plant step          {:>12.0} ns/tick", plant.ns_per_tick);
+    println!(
+        "  23-DOF plant step          {:>12.0} ns/tick",
+        plant.ns_per_tick
+    );
     println!("  four MR dampers step       {dampers_ns:>12.0} ns/tick");
     if let Some(m) = doc["realtime_1khz"].as_object() {
         println!("  realtime 1 kHz, {} s:", a.realtime);
-        println!("    {:<12} {:>8} {:>10} {:>10} {:>10}", "node", "misses", "p50 [us]", "p99 [us]", "max [us]");
+        println!(
+            "    {:<12} {:>8} {:>10} {:>10} {:>10}",
+            "node", "misses", "p50 [us]", "p99 [us]", "max [us]"
+        );
         for (n, r) in m {
             let u = |k: &str| r[k].as_u64().unwrap_or(0);
             println!(
@@ -203,5 +247,8 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn doc_vec(doc: &serde_json::Value, key: &str) -> Vec<f64> {
-    doc[key].as_array().map(|v| v.iter().filter_map(|x| x.as_f64()).collect()).unwrap_or_default()
+    doc[key]
+        .as_array()
+        .map(|v| v.iter().filter_map(|x| x.as_f64()).collect())
+        .unwrap_or_default()
 }

@@ -1,7 +1,9 @@
 //! `railcosim damper hysteresis`: the MR damper alone under a sinusoidal stroke.
 
 use clap::{Args, Subcommand};
-use railcosim_damper::{hysteresis, parse_command_list, plot_hysteresis_svg, write_hysteresis_csv, HysteresisOptions};
+use railcosim_damper::{
+    hysteresis, parse_command_list, plot_hysteresis_svg, write_hysteresis_csv, HysteresisOptions,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

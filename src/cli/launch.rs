@@ -45,7 +45,8 @@ pub struct LaunchArgs {
 /// Runs a launch file.
 pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
     let plan = LaunchPlan::load(&a.file, &a.set)?;
-    let out = run_dir::choose(a.out.as_deref(), &plan.launch.run.name).context("creating the run folder")?;
+    let out = run_dir::choose(a.out.as_deref(), &plan.launch.run.name)
+        .context("creating the run folder")?;
     let started = std::time::Instant::now();
     let (transport, summaries, extra) = if a.in_process {
         let s = inprocess::run(&plan, &out, &[], !a.quiet)?;
@@ -59,9 +60,17 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             run_id: a.run_id.clone(),
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
-        let s = o.reports.iter().map(|(n, r)| (n.clone(), r.summary.clone())).collect();
+        let s = o
+            .reports
+            .iter()
+            .map(|(n, r)| (n.clone(), r.summary.clone()))
+            .collect();
         let nodes = serde_json::to_value(&o.reports)?;
-        ("processes", s, serde_json::json!({ "run_id": o.run_id, "nodes": nodes }))
+        (
+            "processes",
+            s,
+            serde_json::json!({ "run_id": o.run_id, "nodes": nodes }),
+        )
     };
     let wall = started.elapsed().as_secs_f64();
     let clock = plan.clock();
@@ -100,8 +109,14 @@ fn print_summary(doc: &serde_json::Value) {
     );
     let r = &doc["recorder"];
     if let Some(points) = r["points"].as_array() {
-        println!("  settle {:.3} s; carbody rms after settling:", r["settle_s"].as_f64().unwrap_or(0.0));
-        println!("  {:<7} {:>14} {:>14} {:>13} {:>13}", "point", "acc_z [m/s^2]", "acc_y [m/s^2]", "disp_z [mm]", "disp_y [mm]");
+        println!(
+            "  settle {:.3} s; carbody rms after settling:",
+            r["settle_s"].as_f64().unwrap_or(0.0)
+        );
+        println!(
+            "  {:<7} {:>14} {:>14} {:>13} {:>13}",
+            "point", "acc_z [m/s^2]", "acc_y [m/s^2]", "disp_z [mm]", "disp_y [mm]"
+        );
         for (name, p) in ["cg", "front", "rear"].iter().zip(points) {
             println!(
                 "  {:<7} {:>14.5} {:>14.5} {:>13.4} {:>13.4}",
@@ -112,10 +127,20 @@ fn print_summary(doc: &serde_json::Value) {
                 1e3 * p["rms_disp_lateral"].as_f64().unwrap_or(f64::NAN),
             );
         }
-        let gaps: u64 = r["gaps"].as_object().map(|m| m.values().filter_map(|v| v.as_array()).map(|a| a.len() as u64).sum()).unwrap_or(0);
+        let gaps: u64 = r["gaps"]
+            .as_object()
+            .map(|m| {
+                m.values()
+                    .filter_map(|v| v.as_array())
+                    .map(|a| a.len() as u64)
+                    .sum()
+            })
+            .unwrap_or(0);
         println!(
             "  gaps {gaps}, stale ticks {}, fail-safe ticks {}, events {}",
-            r["stale_ticks"], r["failsafe_ticks"], r["events"].as_array().map_or(0, |e| e.len())
+            r["stale_ticks"],
+            r["failsafe_ticks"],
+            r["events"].as_array().map_or(0, |e| e.len())
         );
     }
 }

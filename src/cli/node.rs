@@ -50,7 +50,12 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         .node(&a.name)
         .with_context(|| format!("{} has no node '{}'", plan.file, a.name))?;
     if node.kind.name() != a.kind {
-        bail!("node '{}' is a {} node, not {}", a.name, node.kind.name(), a.kind);
+        bail!(
+            "node '{}' is a {} node, not {}",
+            a.name,
+            node.kind.name(),
+            a.kind
+        );
     }
     let ctx = BuildContext {
         out_dir: a.out.clone(),
@@ -72,7 +77,12 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         serves_summary: node.kind == NodeKind::Recorder,
         rt_priority: run.rt_priority,
     };
-    let session = open_session(a.zenoh_config.as_deref(), &a.zenoh_mode, &a.listen, &a.connect)?;
+    let session = open_session(
+        a.zenoh_config.as_deref(),
+        &a.zenoh_mode,
+        &a.listen,
+        &a.connect,
+    )?;
     let report = run_node(&session, model, &cfg);
     let _ = session.close().wait_compat();
     if report.ok {

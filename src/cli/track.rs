@@ -26,10 +26,19 @@ pub struct TrackArgs {
 
 /// Writes the profile.
 pub fn run(a: TrackArgs) -> anyhow::Result<ExitCode> {
-    anyhow::ensure!(a.length > 0.0 && a.length.is_finite(), "--length must be > 0 m");
+    anyhow::ensure!(
+        a.length > 0.0 && a.length.is_finite(),
+        "--length must be > 0 m"
+    );
     anyhow::ensure!(a.dx > 0.0 && a.dx.is_finite(), "--dx must be > 0 m");
     let p = profile_from_spec(&a.spec, a.seed, a.length)?;
     write_profile_csv(p.as_ref(), a.length, a.dx, &a.out)?;
-    println!("{}: {} ({} m at {} m)", a.out.display(), p.describe(), a.length, a.dx);
+    println!(
+        "{}: {} ({} m at {} m)",
+        a.out.display(),
+        p.describe(),
+        a.length,
+        a.dx
+    );
     Ok(ExitCode::SUCCESS)
 }

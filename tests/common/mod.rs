@@ -19,17 +19,26 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// A launch file shipped in `launch/`.
 pub fn shipped(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("launch").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("launch")
+        .join(name)
 }
 
 /// Runs `railcosim` with `args`, returning its output.
 pub fn railcosim(args: &[&str]) -> Output {
-    Command::new(bin()).args(args).output().expect("running railcosim")
+    Command::new(bin())
+        .args(args)
+        .output()
+        .expect("running railcosim")
 }
 
 /// Stdout+stderr as text.
 pub fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
 }
 
 /// A free loopback TCP port.

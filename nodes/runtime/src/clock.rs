@@ -53,7 +53,9 @@ pub fn instant_of_unix_ns(t_unix_ns: u64) -> Instant {
 /// Gives the calling thread real-time FIFO priority `prio` (1..=99). Needs root or
 /// `CAP_SYS_NICE`; the error says why it failed.
 pub fn set_rt_priority(prio: i32) -> Result<(), String> {
-    let param = libc::sched_param { sched_priority: prio };
+    let param = libc::sched_param {
+        sched_priority: prio,
+    };
     // SAFETY: plain syscall on the calling thread with a valid parameter struct.
     let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
     if rc == 0 {

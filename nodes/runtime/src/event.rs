@@ -43,7 +43,10 @@ impl NodeEvent {
     /// JSON event kind.
     pub fn to_kind(self) -> EventKind {
         match self {
-            NodeEvent::FailSafeEnter { token_lost, missing_ticks } => EventKind::FailSafeEnter {
+            NodeEvent::FailSafeEnter {
+                token_lost,
+                missing_ticks,
+            } => EventKind::FailSafeEnter {
                 reason: if token_lost {
                     "active controller's liveliness token disappeared".into()
                 } else {

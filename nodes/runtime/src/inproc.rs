@@ -71,7 +71,10 @@ pub fn run(
     };
 
     for (i, nd) in nodes.iter_mut().enumerate() {
-        let ctx = TickCtx { tick: 0, dt: clock.dt };
+        let ctx = TickCtx {
+            tick: 0,
+            dt: clock.dt,
+        };
         nd.node
             .init(&ctx, &mut prev[i])
             .map_err(|e| fail(nd, 0, e))?;
@@ -80,7 +83,10 @@ pub fn run(
     deliver(nodes, &mut events, on_event);
 
     for k in 1..=clock.end_tick {
-        let ctx = TickCtx { tick: k, dt: clock.dt };
+        let ctx = TickCtx {
+            tick: k,
+            dt: clock.dt,
+        };
         for a in admin.iter().filter(|a| a.tick == k) {
             let nd = &mut nodes[a.node];
             nd.node
@@ -92,7 +98,9 @@ pub fn run(
             let out = &mut cur[i];
             out.clear();
             let nd = &mut nodes[i];
-            nd.node.step(&ctx, &inbox, out).map_err(|e| fail(nd, k, e))?;
+            nd.node
+                .step(&ctx, &inbox, out)
+                .map_err(|e| fail(nd, k, e))?;
         }
         std::mem::swap(&mut prev, &mut cur);
         collect_events(nodes, &prev, k, clock.dt, &mut events);
@@ -145,7 +153,13 @@ fn stamp<T>(tick: u64, sender: SenderId, body: T) -> Stamped<T> {
     }
 }
 
-fn collect_events(nodes: &[InprocNode], outs: &[Outbox], tick: u64, dt: f64, into: &mut Vec<Event>) {
+fn collect_events(
+    nodes: &[InprocNode],
+    outs: &[Outbox],
+    tick: u64,
+    dt: f64,
+    into: &mut Vec<Event>,
+) {
     for (nd, o) in nodes.iter().zip(outs) {
         for e in o.events.iter() {
             into.push(Event {

@@ -19,7 +19,6 @@ pub mod clock;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_shell;
 
-
 pub use event::{EventBuf, NodeEvent};
 pub use inbox::{Inbox, Outbox, Stamped};
 pub use node::{AdminReply, Node, NodeError, TickCtx};

@@ -144,6 +144,8 @@ fn zerr(e: impl std::fmt::Display) -> ShellError {
     ShellError::Zenoh(e.to_string())
 }
 
+// Messages stay inline (no Box): the channel moves them without an allocation each.
+#[allow(clippy::large_enum_variant)]
 enum Incoming {
     Track(Envelope<TrackIrregularity>),
     State(Envelope<PlantState>),
@@ -166,6 +168,8 @@ struct InputQueue {
     last_used: Option<Stamped<Payload>>,
 }
 
+// Inline `Copy` payloads, for the same reason.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy)]
 enum Payload {
     Track(TrackIrregularity),
@@ -230,10 +234,38 @@ impl InputQueue {
 fn put_into(inbox: &mut Inbox, m: Stamped<Payload>) {
     let (tick, sender, stale) = (m.tick, m.sender, m.stale);
     match m.body {
-        Payload::Track(body) => inbox.track = Some(Stamped { tick, sender, stale, body }),
-        Payload::State(body) => inbox.state = Some(Stamped { tick, sender, stale, body }),
-        Payload::Command(body) => inbox.command = Some(Stamped { tick, sender, stale, body }),
-        Payload::Force(body) => inbox.force = Some(Stamped { tick, sender, stale, body }),
+        Payload::Track(body) => {
+            inbox.track = Some(Stamped {
+                tick,
+                sender,
+                stale,
+                body,
+            })
+        }
+        Payload::State(body) => {
+            inbox.state = Some(Stamped {
+                tick,
+                sender,
+                stale,
+                body,
+            })
+        }
+        Payload::Command(body) => {
+            inbox.command = Some(Stamped {
+                tick,
+                sender,
+                stale,
+                body,
+            })
+        }
+        Payload::Force(body) => {
+            inbox.force = Some(Stamped {
+                tick,
+                sender,
+                stale,
+                body,
+            })
+        }
     }
 }
 
@@ -256,10 +288,18 @@ impl Outputs {
     fn publish(&mut self, out: &Outbox, tick: u64, sender: SenderId) -> Result<(), ShellError> {
         for (kind, p) in &self.pubs {
             let n = match kind {
-                MsgKind::Track => out.track.map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-                MsgKind::State => out.state.map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-                MsgKind::Command => out.command.map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-                MsgKind::Force => out.force.map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::Track => out
+                    .track
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::State => out
+                    .state
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::Command => out
+                    .command
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::Force => out
+                    .force
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
             };
             if let Some(n) = n {
                 let n = n.map_err(zerr)?;
@@ -411,7 +451,13 @@ fn run_inner(
         .declare_subscriber(keys::alive_all(run))
         .history(true)
         .callback(move |s| {
-            let name = s.key_expr().as_str().rsplit('/').next().unwrap_or("").to_owned();
+            let name = s
+                .key_expr()
+                .as_str()
+                .rsplit('/')
+                .next()
+                .unwrap_or("")
+                .to_owned();
             let _ = tx_live.send(Incoming::Live(name, s.kind() == SampleKind::Put));
         })
         .wait()
@@ -498,11 +544,12 @@ fn run_inner(
     let dt = cfg.clock.dt;
     let mut out = Outbox::default();
     let ctx0 = TickCtx { tick: 0, dt };
-    node.init(&ctx0, &mut out).map_err(|error| ShellError::Node {
-        node: cfg.node_name.clone(),
-        tick: 0,
-        error,
-    })?;
+    node.init(&ctx0, &mut out)
+        .map_err(|error| ShellError::Node {
+            node: cfg.node_name.clone(),
+            tick: 0,
+            error,
+        })?;
     if cfg.mode == ClockMode::Realtime {
         wait_until(t0);
     }
@@ -524,11 +571,12 @@ fn run_inner(
         };
         st.apply_admin(node, &ctx);
         out.clear();
-        node.step(&ctx, &inbox, &mut out).map_err(|error| ShellError::Node {
-            node: cfg.node_name.clone(),
-            tick: k,
-            error,
-        })?;
+        node.step(&ctx, &inbox, &mut out)
+            .map_err(|error| ShellError::Node {
+                node: cfg.node_name.clone(),
+                tick: k,
+                error,
+            })?;
         outputs.publish(&out, k, cfg.sender)?;
         st.publish_events(&events_pub, &out, k, dt);
         if cfg.mode == ClockMode::Realtime {
@@ -537,10 +585,15 @@ fn run_inner(
                 st.report.deadline_misses += 1;
                 if st.report.deadline_misses.is_power_of_two() {
                     let late_us = Instant::now().saturating_duration_since(next).as_micros() as u64;
-                    st.emit(&events_pub, k, dt, EventKind::DeadlineMiss {
-                        late_us,
-                        count: st.report.deadline_misses,
-                    });
+                    st.emit(
+                        &events_pub,
+                        k,
+                        dt,
+                        EventKind::DeadlineMiss {
+                            late_us,
+                            count: st.report.deadline_misses,
+                        },
+                    );
                 }
             }
         }
@@ -612,7 +665,11 @@ impl<'a> LoopState<'a> {
         Self {
             cfg,
             report,
-            queues: cfg.inputs.iter().map(|(k, _)| (*k, InputQueue::default())).collect(),
+            queues: cfg
+                .inputs
+                .iter()
+                .map(|(k, _)| (*k, InputQueue::default()))
+                .collect(),
             sources: cfg.inputs.iter().map(|(k, s)| (*k, s.clone())).collect(),
             wired: cfg
                 .inputs
@@ -712,7 +769,11 @@ impl<'a> LoopState<'a> {
         }
     }
 
-    fn wait_start(&mut self, rx: &flume::Receiver<Incoming>, node: &mut dyn Node) -> Result<StartSignal, ShellError> {
+    fn wait_start(
+        &mut self,
+        rx: &flume::Receiver<Incoming>,
+        node: &mut dyn Node,
+    ) -> Result<StartSignal, ShellError> {
         let deadline = Instant::now() + self.cfg.start_timeout;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
@@ -755,10 +816,13 @@ impl<'a> LoopState<'a> {
                 if have {
                     continue;
                 }
-                let from = node.expected_sender(*kind).or(self.wired.get(kind).copied());
+                let from = node
+                    .expected_sender(*kind)
+                    .or(self.wired.get(kind).copied());
                 if let Some(m) = q.take_exact(want, from) {
                     put_into(&mut inbox, m);
-                } else if node.must_wait_for(*kind) && !from.is_some_and(|f| self.lost.contains(&f)) {
+                } else if node.must_wait_for(*kind) && !from.is_some_and(|f| self.lost.contains(&f))
+                {
                     // A source whose liveliness token is gone is not waited for: its loss
                     // is the launcher's (or the damper's fail-safe's) business.
                     missing = Some(*kind);
@@ -769,7 +833,9 @@ impl<'a> LoopState<'a> {
                     missing = Some(MsgKind::State);
                 }
             }
-            let Some(kind) = missing else { return Ok(inbox) };
+            let Some(kind) = missing else {
+                return Ok(inbox);
+            };
             match rx.recv_timeout(Duration::from_millis(50)) {
                 Ok(m) => {
                     self.handle(m, node);
@@ -815,7 +881,9 @@ impl<'a> LoopState<'a> {
         let mut stale_events = Vec::new();
 
         for (kind, q) in self.queues.iter_mut() {
-            let from = node.expected_sender(*kind).or(self.wired.get(kind).copied());
+            let from = node
+                .expected_sender(*kind)
+                .or(self.wired.get(kind).copied());
             if let Some(m) = q.take_latest(k - 1, from) {
                 if m.tick + 1 < k {
                     let c = self.report.stale.entry(kind.port().to_owned()).or_insert(0);
@@ -844,7 +912,11 @@ impl<'a> LoopState<'a> {
         let snap = node.snapshot().to_string();
         for q in self.pending_summary.drain(..) {
             let key = q.key_expr().clone();
-            if let Err(e) = q.reply(key, snap.clone()).encoding(Encoding::APPLICATION_JSON).wait() {
+            if let Err(e) = q
+                .reply(key, snap.clone())
+                .encoding(Encoding::APPLICATION_JSON)
+                .wait()
+            {
                 tracing::warn!("summary reply failed: {e}");
             }
         }
@@ -857,12 +929,21 @@ impl<'a> LoopState<'a> {
         }
         let mut keep = Vec::new();
         for q in self.pending_admin.drain(..) {
-            let what = q.key_expr().as_str().rsplit('/').next().unwrap_or("").to_owned();
+            let what = q
+                .key_expr()
+                .as_str()
+                .rsplit('/')
+                .next()
+                .unwrap_or("")
+                .to_owned();
             let body: serde_json::Value = q
                 .payload()
                 .and_then(|p| serde_json::from_slice(&p.to_bytes()).ok())
                 .unwrap_or(serde_json::Value::Null);
-            let at = body.get("at_tick").and_then(|v| v.as_u64()).unwrap_or(ctx.tick);
+            let at = body
+                .get("at_tick")
+                .and_then(|v| v.as_u64())
+                .unwrap_or(ctx.tick);
             if at > ctx.tick {
                 keep.push(q);
                 continue;
@@ -900,9 +981,8 @@ pub fn open_session(
     connect: &[String],
 ) -> Result<Session, ShellError> {
     let mut c = match config_file {
-        Some(p) => zenoh::Config::from_file(p).map_err(|e| {
-            ShellError::Zenoh(format!("zenoh config file {}: {e}", p.display()))
-        })?,
+        Some(p) => zenoh::Config::from_file(p)
+            .map_err(|e| ShellError::Zenoh(format!("zenoh config file {}: {e}", p.display())))?,
         None => zenoh::Config::default(),
     };
     let set = |c: &mut zenoh::Config, key: &str, v: String| {
@@ -914,10 +994,18 @@ pub fn open_session(
         set(&mut c, "scouting/multicast/enabled", "false".into())?;
     }
     if !listen.is_empty() {
-        set(&mut c, "listen/endpoints", serde_json::to_string(listen).unwrap_or_default())?;
+        set(
+            &mut c,
+            "listen/endpoints",
+            serde_json::to_string(listen).unwrap_or_default(),
+        )?;
     }
     if !connect.is_empty() {
-        set(&mut c, "connect/endpoints", serde_json::to_string(connect).unwrap_or_default())?;
+        set(
+            &mut c,
+            "connect/endpoints",
+            serde_json::to_string(connect).unwrap_or_default(),
+        )?;
     }
     zenoh::open(c).wait().map_err(zerr)
 }
