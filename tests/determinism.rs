@@ -5,7 +5,12 @@ mod common;
 use common::*;
 
 fn identical(file: &str, sets: &[&str]) {
-    let dir = scratch(&format!("det-{file}"));
+    let tag: String = sets
+        .join("-")
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    let dir = scratch(&format!("det-{file}-{tag}"));
     let a = dir.join("inproc");
     let b = dir.join("procs");
     let launch = shipped(file);
@@ -36,6 +41,11 @@ fn identical(file: &str, sets: &[&str]) {
     let cb = std::fs::read(b.join("timeseries.csv")).unwrap();
     let rows = ca.iter().filter(|&&c| c == b'\n').count();
     assert!(rows > 1000, "only {rows} rows recorded");
+    // The run moved: a non-zero carbody response after the settling time.
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("summary.json")).unwrap()).unwrap();
+    let rms = summary["points"][0]["rms_acc_vertical"].as_f64().unwrap();
+    assert!(rms > 1e-4, "no response: rms {rms}");
     assert!(
         ca == cb,
         "time series differ ({} vs {} bytes)",
@@ -55,4 +65,30 @@ fn quarter_bump_in_process_equals_processes() {
 #[test]
 fn harmonic_in_process_equals_processes() {
     identical("harmonic.toml", &["run.duration=3"]);
+}
+
+#[test]
+fn full_vehicle_eq19_in_process_equals_processes() {
+    identical("vehicle-eq19.toml", &["run.duration=2", "speed_kmh=300"]);
+}
+
+#[test]
+fn full_vehicle_german_high_in_process_equals_processes() {
+    identical(
+        "vehicle-german-high.toml",
+        &["run.duration=3", "speed_kmh=120"],
+    );
+}
+
+#[test]
+fn full_vehicle_with_mr_dampers_in_process_equals_processes() {
+    identical(
+        "vehicle-german-high.toml",
+        &[
+            "run.duration=2",
+            "speed_kmh=180",
+            "damper.model=mr",
+            "controller.command=0.3",
+        ],
+    );
 }
