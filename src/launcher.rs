@@ -164,13 +164,7 @@ pub fn run(
         .declare_subscriber(keys::alive_all(&run_id))
         .history(true)
         .callback(move |s| {
-            let name = s
-                .key_expr()
-                .as_str()
-                .rsplit('/')
-                .next()
-                .unwrap_or("")
-                .to_owned();
+            let name = keys::last_segment(s.key_expr().as_str()).to_owned();
             if let Ok(mut m) = a2.lock() {
                 if s.kind() == SampleKind::Put {
                     m.insert(name);

@@ -79,3 +79,9 @@ pub fn valid_run_id(run: &str) -> bool {
             .bytes()
             .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-' || b == b'.')
 }
+
+/// Last segment of a key expression: the node name of a liveliness token, the request of
+/// an admin key.
+pub fn last_segment(key: &str) -> &str {
+    key.rsplit('/').next().unwrap_or("")
+}

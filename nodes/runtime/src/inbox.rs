@@ -19,6 +19,28 @@ pub struct Stamped<T> {
     pub body: T,
 }
 
+impl<T> Stamped<T> {
+    /// A fresh (not stale) message.
+    pub fn fresh(tick: u64, sender: SenderId, body: T) -> Self {
+        Self {
+            tick,
+            sender,
+            stale: false,
+            body,
+        }
+    }
+
+    /// The same stamp around another body.
+    pub fn with<U>(&self, body: U) -> Stamped<U> {
+        Stamped {
+            tick: self.tick,
+            sender: self.sender,
+            stale: self.stale,
+            body,
+        }
+    }
+}
+
 /// Inputs of one step (stamped k-1, or held in realtime mode).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Inbox {

@@ -135,22 +135,15 @@ fn gather(nodes: &[InprocNode], i: usize, outs: &[Outbox], tick: u64) -> Inbox {
         let sender = nodes[s].sender;
         let o = &outs[s];
         match kind {
-            MsgKind::Track => inbox.track = o.track.map(|body| stamp(tick, sender, body)),
-            MsgKind::State => inbox.state = o.state.map(|body| stamp(tick, sender, body)),
-            MsgKind::Command => inbox.command = o.command.map(|body| stamp(tick, sender, body)),
-            MsgKind::Force => inbox.force = o.force.map(|body| stamp(tick, sender, body)),
+            MsgKind::Track => inbox.track = o.track.map(|body| Stamped::fresh(tick, sender, body)),
+            MsgKind::State => inbox.state = o.state.map(|body| Stamped::fresh(tick, sender, body)),
+            MsgKind::Command => {
+                inbox.command = o.command.map(|body| Stamped::fresh(tick, sender, body))
+            }
+            MsgKind::Force => inbox.force = o.force.map(|body| Stamped::fresh(tick, sender, body)),
         }
     }
     inbox
-}
-
-fn stamp<T>(tick: u64, sender: SenderId, body: T) -> Stamped<T> {
-    Stamped {
-        tick,
-        sender,
-        stale: false,
-        body,
-    }
 }
 
 fn collect_events(

@@ -232,40 +232,11 @@ impl InputQueue {
 }
 
 fn put_into(inbox: &mut Inbox, m: Stamped<Payload>) {
-    let (tick, sender, stale) = (m.tick, m.sender, m.stale);
     match m.body {
-        Payload::Track(body) => {
-            inbox.track = Some(Stamped {
-                tick,
-                sender,
-                stale,
-                body,
-            })
-        }
-        Payload::State(body) => {
-            inbox.state = Some(Stamped {
-                tick,
-                sender,
-                stale,
-                body,
-            })
-        }
-        Payload::Command(body) => {
-            inbox.command = Some(Stamped {
-                tick,
-                sender,
-                stale,
-                body,
-            })
-        }
-        Payload::Force(body) => {
-            inbox.force = Some(Stamped {
-                tick,
-                sender,
-                stale,
-                body,
-            })
-        }
+        Payload::Track(b) => inbox.track = Some(m.with(b)),
+        Payload::State(b) => inbox.state = Some(m.with(b)),
+        Payload::Command(b) => inbox.command = Some(m.with(b)),
+        Payload::Force(b) => inbox.force = Some(m.with(b)),
     }
 }
 
@@ -451,13 +422,7 @@ fn run_inner(
         .declare_subscriber(keys::alive_all(run))
         .history(true)
         .callback(move |s| {
-            let name = s
-                .key_expr()
-                .as_str()
-                .rsplit('/')
-                .next()
-                .unwrap_or("")
-                .to_owned();
+            let name = keys::last_segment(s.key_expr().as_str()).to_owned();
             let _ = tx_live.send(Incoming::Live(name, s.kind() == SampleKind::Put));
         })
         .wait()
@@ -929,13 +894,7 @@ impl<'a> LoopState<'a> {
         }
         let mut keep = Vec::new();
         for q in self.pending_admin.drain(..) {
-            let what = q
-                .key_expr()
-                .as_str()
-                .rsplit('/')
-                .next()
-                .unwrap_or("")
-                .to_owned();
+            let what = keys::last_segment(q.key_expr().as_str()).to_owned();
             let body: serde_json::Value = q
                 .payload()
                 .and_then(|p| serde_json::from_slice(&p.to_bytes()).ok())
