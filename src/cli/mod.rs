@@ -1,10 +1,14 @@
 //! Command-line interface (clap derive).
 
+pub mod bench;
+pub mod damper;
 pub mod describe;
 pub mod launch;
 pub mod node;
 pub mod ride_index;
 pub mod study;
+pub mod track;
+pub mod vehicle;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -27,6 +31,18 @@ pub enum Command {
     Node(node::NodeArgs),
     /// Print the graph of a launch file.
     Describe(describe::DescribeArgs),
+    /// Modes of the linearised 23-DOF vehicle at a speed (frequency, damping, dominant DOF).
+    Modes(vehicle::ModesArgs),
+    /// Linear critical (hunting) speed of the 23-DOF vehicle.
+    CriticalSpeed(vehicle::CriticalArgs),
+    /// Write a generated track profile to CSV for inspection.
+    Track(track::TrackArgs),
+    /// MR damper characterisation.
+    #[command(subcommand)]
+    Damper(damper::DamperCmd),
+    /// Benchmarks: in-process and five-process tick rates, Zenoh round trip, realtime jitter,
+    /// model step costs.
+    Bench(bench::BenchArgs),
     /// Every ride index (Sperling, ISO 2631, EN 12299) of an acceleration CSV.
     RideIndex(ride_index::RideIndexArgs),
     /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables.
@@ -39,6 +55,11 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Launch(a) => launch::run(a),
         Command::Node(a) => node::run(a),
         Command::Describe(a) => describe::run(a),
+        Command::Modes(a) => vehicle::modes(a),
+        Command::CriticalSpeed(a) => vehicle::critical(a),
+        Command::Track(a) => track::run(a),
+        Command::Damper(c) => damper::run(c),
+        Command::Bench(a) => bench::run(a),
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
     }
