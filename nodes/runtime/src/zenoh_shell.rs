@@ -640,6 +640,9 @@ fn run_inner(
     })
 }
 
+/// How long lockstep still waits for a source after its liveliness token disappeared.
+pub const LOST_GRACE: Duration = Duration::from_secs(1);
+
 /// Everything the tick loop keeps between ticks.
 struct LoopState<'a> {
     cfg: &'a ShellConfig,
@@ -652,8 +655,9 @@ struct LoopState<'a> {
     pending_admin: Vec<Query>,
     pending_events: Vec<EventKind>,
     pending_summary: Vec<Query>,
-    /// Nodes whose liveliness token has disappeared (lockstep stops waiting for them).
-    lost: std::collections::BTreeSet<SenderId>,
+    /// Nodes whose liveliness token has disappeared, and when (lockstep stops waiting for
+    /// them [`LOST_GRACE`] later).
+    lost: BTreeMap<SenderId, Instant>,
     paced_to: u64,
     stopped: bool,
     logged: std::collections::HashSet<String>,
@@ -745,7 +749,7 @@ impl<'a> LoopState<'a> {
                     if alive {
                         self.lost.remove(&id);
                     } else {
-                        self.lost.insert(id);
+                        self.lost.entry(id).or_insert_with(Instant::now);
                     }
                 }
                 if !alive {
@@ -820,10 +824,15 @@ impl<'a> LoopState<'a> {
                     .or(self.wired.get(kind).copied());
                 if let Some(m) = q.take_exact(want, from) {
                     put_into(&mut inbox, m);
-                } else if node.must_wait_for(*kind) && !from.is_some_and(|f| self.lost.contains(&f))
+                } else if node.must_wait_for(*kind)
+                    && !from.is_some_and(|f| {
+                        self.lost.get(&f).is_some_and(|t| t.elapsed() >= LOST_GRACE)
+                    })
                 {
                     // A source whose liveliness token is gone is not waited for: its loss
-                    // is the launcher's (or the damper's fail-safe's) business.
+                    // is the launcher's (or the damper's fail-safe's) business. Not at once:
+                    // the token's undeclaration travels at control priority and can overtake
+                    // the source's last messages (a node that just finished its run).
                     missing = Some(*kind);
                 }
             }
