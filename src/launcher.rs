@@ -1,11 +1,30 @@
 //! The distributed run: an embedded Zenoh router (or an external one), one OS process per
 //! node, a start barrier on the liveliness tokens, supervision, and a clean stop.
+//!
+//! **Several hosts.** Each host runs its own launcher on the same launch file and run id,
+//! joined to the host's router (`--connect`), starting only its nodes (`--only`). Every
+//! launcher waits until the liveliness tokens of *all* the file's nodes are up (the start
+//! barrier spans the hosts); one launcher, the leader, then publishes the start signal,
+//! the others are `--follower`s and publish none. A leader that sees a start signal
+//! before its own barrier completes uses it instead of publishing its own (the first
+//! start wins), so two leaders by mistake still give one t0. Every launcher answers
+//! start queries (`control/start`) once the run has started, which is how a respawned
+//! realtime controller learns t0. A launcher whose node fails publishes the stop with the
+//! reason, and the other hosts' launchers report that reason.
+//!
+//! **Respawn** (`--respawn controller`, realtime only, controller nodes only): a lost
+//! controller process is started again and joins at the current tick
+//! ([`railcosim_runtime::zenoh_shell::Entry::Join`]); meanwhile the damper is in
+//! fail-safe. Any other lost node, or a controller without `--respawn`, ends the run with
+//! an error naming it.
 
 use anyhow::{anyhow, bail, Context};
-use railcosim_launch::LaunchPlan;
+use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_msgs::keys;
 use railcosim_runtime::clock::unix_ns;
-use railcosim_runtime::zenoh_shell::{open_session, DoneReport, StartSignal};
+use railcosim_runtime::session::{Credentials, SessionOptions};
+use railcosim_runtime::zenoh_shell::{DoneReport, StartSignal};
+use railcosim_runtime::ClockMode;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::File;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -29,6 +48,30 @@ pub struct Transport {
     pub only: Option<Vec<String>>,
     /// Run id to use (default: generated). Hosts sharing a run must use the same one.
     pub run_id: Option<String>,
+    /// Do not publish the start signal: another host's launcher (the leader) does.
+    pub follower: bool,
+    /// `user:password` file: the launcher's and its nodes' Zenoh identities.
+    pub credentials: Option<PathBuf>,
+    /// The launcher's own Zenoh user (default `launcher`); each node uses its node name.
+    pub zenoh_user: Option<String>,
+    /// Realtime controller nodes to start again if their process is lost.
+    pub respawn: Vec<String>,
+}
+
+/// Most respawns of one node in one run.
+pub const MAX_RESPAWNS: u32 = 5;
+
+/// A lost node that was started again.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Respawn {
+    /// Node name.
+    pub node: String,
+    /// How the lost process ended.
+    pub reason: String,
+    /// Seconds since the start signal when the loss was seen [s].
+    pub lost_after_s: f64,
+    /// Pid of the new process.
+    pub pid: u32,
 }
 
 /// Outcome of a distributed run.
@@ -38,12 +81,81 @@ pub struct Outcome {
     pub reports: BTreeMap<String, DoneReport>,
     /// The run id.
     pub run_id: String,
+    /// Nodes that were lost and started again.
+    pub respawns: Vec<Respawn>,
 }
 
 struct Proc {
     name: String,
     child: Child,
     log: PathBuf,
+    respawns: u32,
+}
+
+/// How node processes are started (the same for the first start and a respawn).
+struct Spawner<'a> {
+    exe: PathBuf,
+    plan: &'a LaunchPlan,
+    launch_path: PathBuf,
+    run_id: &'a str,
+    out_dir: &'a Path,
+    logs: PathBuf,
+    endpoint: &'a [String],
+    transport: &'a Transport,
+}
+
+impl Spawner<'_> {
+    /// Starts node `name`; `join` makes it join the running run (respawn). A respawned
+    /// node's log goes to `<node>.respawn-<n>.log`.
+    fn spawn(&self, name: &str, join: Option<u32>) -> anyhow::Result<Proc> {
+        let node = self.plan.node(name).context("planned node vanished")?;
+        let log = match join {
+            None => self.logs.join(format!("{name}.log")),
+            Some(n) => self.logs.join(format!("{name}.respawn-{n}.log")),
+        };
+        let f = File::create(&log)?;
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg("node")
+            .arg(node.kind.name())
+            .args(["--name", name])
+            .arg("--launch")
+            .arg(&self.launch_path)
+            .args(["--run-id", self.run_id])
+            .arg("--out")
+            .arg(self.out_dir);
+        for ep in self.endpoint {
+            cmd.args(["--connect", ep]);
+        }
+        if let Some(c) = &self.transport.zenoh_config {
+            cmd.arg("--zenoh-config").arg(c);
+        }
+        if let Some(c) = &self.transport.credentials {
+            cmd.arg("--credentials").arg(c);
+        }
+        if join.is_some() {
+            cmd.arg("--join");
+        }
+        cmd.stdin(Stdio::null())
+            .stdout(f.try_clone()?)
+            .stderr(f)
+            .process_group(0);
+        let child = cmd.spawn().with_context(|| format!("spawning node '{name}'"))?;
+        Ok(Proc {
+            name: name.to_owned(),
+            child,
+            log,
+            respawns: join.unwrap_or(0),
+        })
+    }
+}
+
+/// What the launcher learns from the other launchers of the run.
+#[derive(Default)]
+struct RunControl {
+    /// The first start signal seen (own or another host's).
+    start: Option<StartSignal>,
+    /// Why another launcher stopped the run.
+    stop_reason: Option<String>,
 }
 
 /// Set by Ctrl-C.
@@ -70,12 +182,17 @@ fn random_run_id(name: &str) -> String {
 
 /// Opens the embedded router on a free loopback port (asked of the OS, retried if another
 /// process takes it first).
-fn embedded_router(cfg_file: Option<&Path>) -> anyhow::Result<(zenoh::Session, Vec<String>)> {
+fn embedded_router(base: &SessionOptions) -> anyhow::Result<(zenoh::Session, Vec<String>)> {
     let mut last = None;
     for _ in 0..5 {
         let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
         let ep = format!("tcp/127.0.0.1:{port}");
-        match open_session(cfg_file, "router", std::slice::from_ref(&ep), &[]) {
+        let opts = SessionOptions {
+            mode: "router".into(),
+            listen: vec![ep.clone()],
+            ..base.clone()
+        };
+        match opts.open() {
             Ok(s) => return Ok((s, vec![ep])),
             Err(e) => last = Some(e),
         }
@@ -101,14 +218,27 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
     std::fs::create_dir_all(&logs)?;
 
     // Zenoh: an embedded router on a free loopback port, or a client of an external router.
-    let cfg_file = transport.zenoh_config.as_deref();
+    let auth = match &transport.credentials {
+        Some(f) => Some(Credentials::from_file(f, transport.zenoh_user.as_deref().unwrap_or("launcher"))?),
+        None => None,
+    };
+    let base = SessionOptions {
+        config_file: transport.zenoh_config.clone(),
+        auth,
+        ..Default::default()
+    };
     let (session, endpoint) = if transport.connect.is_empty() {
-        embedded_router(cfg_file)?
+        embedded_router(&base)?
     } else {
-        let s = open_session(cfg_file, "client", &[], &transport.connect)?;
-        (s, transport.connect.clone())
+        let opts = SessionOptions {
+            mode: "client".into(),
+            connect: transport.connect.clone(),
+            ..base.clone()
+        };
+        (opts.open()?, transport.connect.clone())
     };
     tracing::info!(run = %run_id, endpoint = ?endpoint, "zenoh ready");
+    check_respawn(plan, transport)?;
 
     let mine: Vec<&str> = plan
         .nodes
@@ -120,6 +250,50 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         bail!("--only names no node of {}", plan.file);
     }
     let all: BTreeSet<String> = plan.nodes.iter().map(|n| n.name.clone()).collect();
+    if let Some(bad) = transport.respawn.iter().find(|r| !mine.contains(&r.as_str())) {
+        bail!("--respawn {bad}: that node is not started by this launcher (--only)");
+    }
+
+    // Start and stop signals of every launcher of the run; start queries from joiners.
+    let control: Arc<Mutex<RunControl>> = Arc::default();
+    let c2 = control.clone();
+    let _start_sub = session
+        .declare_subscriber(keys::start(&run_id))
+        .callback(move |s| {
+            if let Ok(sig) = serde_json::from_slice::<StartSignal>(&s.payload().to_bytes()) {
+                if let Ok(mut c) = c2.lock() {
+                    c.start.get_or_insert(sig);
+                }
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("zenoh: {e}"))?;
+    let c3 = control.clone();
+    let _stop_sub = session
+        .declare_subscriber(keys::stop(&run_id))
+        .callback(move |s| {
+            let why = String::from_utf8_lossy(&s.payload().to_bytes()).into_owned();
+            if let Ok(mut c) = c3.lock() {
+                c.stop_reason.get_or_insert(why);
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("zenoh: {e}"))?;
+    let c4 = control.clone();
+    let _start_q = session
+        .declare_queryable(keys::start(&run_id))
+        .callback(move |q| {
+            let sig = c4.lock().ok().and_then(|c| c.start);
+            if let Some(sig) = sig {
+                let body = serde_json::to_vec(&sig).unwrap_or_default();
+                let key = q.key_expr().clone();
+                if let Err(e) = q.reply(key, body).encoding(Encoding::APPLICATION_JSON).wait() {
+                    tracing::warn!("start query reply failed: {e}");
+                }
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("zenoh: {e}"))?;
 
     // Done reports and liveliness.
     let reports: Arc<Mutex<BTreeMap<String, DoneReport>>> = Arc::default();
@@ -168,44 +342,40 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         .map_err(|e| anyhow!("zenoh: {e}"))?;
 
     // Spawn.
-    let exe = std::env::current_exe().context("locating the railcosim executable")?;
+    let spawner = Spawner {
+        exe: std::env::current_exe().context("locating the railcosim executable")?,
+        plan,
+        launch_path: launch_path.clone(),
+        run_id: &run_id,
+        out_dir,
+        logs: logs.clone(),
+        endpoint: &endpoint,
+        transport,
+    };
     let mut procs: Vec<Proc> = Vec::new();
     for name in &mine {
-        let node = plan.node(name).context("planned node vanished")?;
-        let log = logs.join(format!("{name}.log"));
-        let f = File::create(&log)?;
-        let mut cmd = Command::new(&exe);
-        cmd.arg("node")
-            .arg(node.kind.name())
-            .args(["--name", name])
-            .arg("--launch")
-            .arg(&launch_path)
-            .args(["--run-id", &run_id])
-            .arg("--out")
-            .arg(out_dir);
-        for ep in &endpoint {
-            cmd.args(["--connect", ep]);
-        }
-        if let Some(c) = cfg_file {
-            cmd.arg("--zenoh-config").arg(c);
-        }
-        cmd.stdin(Stdio::null())
-            .stdout(f.try_clone()?)
-            .stderr(f)
-            .process_group(0);
-        let child = cmd.spawn().with_context(|| format!("spawning node '{name}'"))?;
-        procs.push(Proc {
-            name: (*name).to_owned(),
-            child,
-            log,
-        });
+        procs.push(spawner.spawn(name, None)?);
     }
-
-    let pids: BTreeMap<&str, u32> = procs.iter().map(|p| (p.name.as_str(), p.child.id())).collect();
-    std::fs::write(out_dir.join("pids.json"), serde_json::to_vec_pretty(&pids)?)?;
-    let result = supervise(plan, &session, &run_id, &all, &mut procs, &alive, &reports, &progress_tick, show_progress);
-    if result.is_err() {
-        let _ = session.put(keys::stop(&run_id), "stop").wait();
+    write_pids(out_dir, &procs)?;
+    let mut respawns = Vec::new();
+    let sup = Supervision {
+        plan,
+        session: &session,
+        run_id: &run_id,
+        all: &all,
+        alive: &alive,
+        reports: &reports,
+        progress_tick: &progress_tick,
+        control: &control,
+        follower: transport.follower,
+        spawner: &spawner,
+        respawn: &transport.respawn,
+        out_dir,
+    };
+    let result = sup.supervise(&mut procs, &mut respawns, show_progress);
+    if let Err(e) = &result {
+        let first = e.to_string().lines().next().unwrap_or("").to_owned();
+        let _ = session.put(keys::stop(&run_id), format!("stop from the launcher of {mine:?}: {first}")).wait();
         let grace = Instant::now() + Duration::from_secs(2);
         for p in procs.iter_mut() {
             while Instant::now() < grace && matches!(p.child.try_wait(), Ok(None)) {
@@ -217,7 +387,40 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
     }
     result?;
     let reports = reports.lock().map(|m| m.clone()).unwrap_or_default();
-    Ok(Outcome { reports, run_id })
+    Ok(Outcome {
+        reports,
+        run_id,
+        respawns,
+    })
+}
+
+fn write_pids(out_dir: &Path, procs: &[Proc]) -> anyhow::Result<()> {
+    let pids: BTreeMap<&str, u32> = procs.iter().map(|p| (p.name.as_str(), p.child.id())).collect();
+    std::fs::write(out_dir.join("pids.json"), serde_json::to_vec_pretty(&pids)?)?;
+    Ok(())
+}
+
+/// `--respawn` is for controllers in realtime runs only: a lockstep run cannot resume a
+/// node mid-run without a replay, and the plant, track, damper and recorder carry state
+/// (or files) the run cannot lose.
+fn check_respawn(plan: &LaunchPlan, transport: &Transport) -> anyhow::Result<()> {
+    for name in &transport.respawn {
+        let node = plan
+            .node(name)
+            .with_context(|| format!("--respawn {name}: {} has no node '{name}'", plan.file))?;
+        if node.kind != NodeKind::Controller {
+            bail!(
+                "--respawn {name}: only controller nodes can be respawned ('{name}' is a {} node, whose state the run cannot lose)",
+                node.kind.name()
+            );
+        }
+        if plan.launch.run.mode != ClockMode::Realtime {
+            bail!(
+                "--respawn {name}: needs run.mode = \"realtime\"; in lockstep every node steps every tick from 0 and a restarted node could only catch up by replaying every input"
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Why the run failed, starting from the first failed process `first`: a lockstep watchdog
@@ -228,6 +431,7 @@ fn diagnose(
     first: usize,
     status: std::process::ExitStatus,
     reports: &Mutex<BTreeMap<String, DoneReport>>,
+    control: &Mutex<RunControl>,
 ) -> anyhow::Error {
     let get = |n: &str| reports.lock().ok().and_then(|m| m.get(n).cloned());
     let p = &procs[first];
@@ -272,89 +476,146 @@ fn diagnose(
             chain.join(" -> ")
         );
     }
+    // Stopped by another host's launcher: say why.
+    let stop_reason = control.lock().ok().and_then(|c| c.stop_reason.clone());
+    if let Some(why) = stop_reason {
+        text = format!("{why}\n{text}");
+    }
     anyhow!(text)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn supervise(
-    plan: &LaunchPlan,
-    session: &zenoh::Session,
-    run_id: &str,
-    all: &BTreeSet<String>,
-    procs: &mut [Proc],
-    alive: &Mutex<BTreeSet<String>>,
-    reports: &Mutex<BTreeMap<String, DoneReport>>,
-    progress_tick: &std::sync::atomic::AtomicU64,
-    show_progress: bool,
-) -> anyhow::Result<f64> {
-    let check_children = |procs: &mut [Proc], reports: &Mutex<BTreeMap<String, DoneReport>>| -> anyhow::Result<usize> {
+/// Everything supervision needs besides the processes.
+struct Supervision<'a> {
+    plan: &'a LaunchPlan,
+    session: &'a zenoh::Session,
+    run_id: &'a str,
+    all: &'a BTreeSet<String>,
+    alive: &'a Mutex<BTreeSet<String>>,
+    reports: &'a Mutex<BTreeMap<String, DoneReport>>,
+    progress_tick: &'a std::sync::atomic::AtomicU64,
+    control: &'a Mutex<RunControl>,
+    follower: bool,
+    spawner: &'a Spawner<'a>,
+    respawn: &'a [String],
+    out_dir: &'a Path,
+}
+
+impl Supervision<'_> {
+    /// Counts the exited children; a failed one ends the run (with its diagnosis) unless it
+    /// may be respawned, in which case it is started again (`started`: the run is going).
+    fn check_children(
+        &self,
+        procs: &mut [Proc],
+        started: Option<Instant>,
+        respawns: &mut Vec<Respawn>,
+    ) -> anyhow::Result<usize> {
         let mut exited = 0;
         for i in 0..procs.len() {
-            if let Some(status) = procs[i].child.try_wait()? {
+            let Some(status) = procs[i].child.try_wait()? else { continue };
+            let rep = self.reports.lock().ok().and_then(|m| m.get(&procs[i].name).cloned());
+            let failed = !status.success() || rep.as_ref().is_some_and(|r| !r.ok);
+            if !failed {
                 exited += 1;
-                let rep = reports.lock().ok().and_then(|m| m.get(&procs[i].name).cloned());
-                if !status.success() || rep.as_ref().is_some_and(|r| !r.ok) {
-                    return Err(diagnose(procs, i, status, reports));
-                }
+                continue;
             }
+            let name = procs[i].name.clone();
+            let may = self.respawn.contains(&name) && procs[i].respawns < MAX_RESPAWNS;
+            let Some(t_start) = started.filter(|_| may) else {
+                return Err(diagnose(procs, i, status, self.reports, self.control));
+            };
+            let reason = match (rep.and_then(|r| r.error), status.signal()) {
+                (Some(e), _) => e,
+                (None, Some(sig)) => format!("killed by signal {sig}"),
+                (None, None) => format!("exited with {status}"),
+            };
+            let n = procs[i].respawns + 1;
+            tracing::warn!("node '{name}' lost ({reason}): respawning it (respawn {n} of at most {MAX_RESPAWNS})");
+            eprintln!("node '{name}' lost ({reason}); respawning it to join the running run");
+            let p = self.spawner.spawn(&name, Some(n))?;
+            respawns.push(Respawn {
+                node: name,
+                reason,
+                lost_after_s: t_start.elapsed().as_secs_f64(),
+                pid: p.child.id(),
+            });
+            procs[i] = p;
+            write_pids(self.out_dir, procs)?;
         }
         Ok(exited)
-    };
+    }
 
-    // Start barrier: every node of the run (on every host) has declared its token.
-    let deadline = Instant::now() + Duration::from_secs(60);
-    loop {
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            bail!("interrupted before the start");
+    /// Start barrier, start signal (leader), supervision to the end. Returns the wall time
+    /// of the run [s].
+    fn supervise(&self, procs: &mut [Proc], respawns: &mut Vec<Respawn>, show_progress: bool) -> anyhow::Result<f64> {
+        // Start barrier: every node of the run (on every host) has declared its token.
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                bail!("interrupted before the start");
+            }
+            self.check_children(procs, None, respawns)?;
+            let up = self.alive.lock().map(|s| s.clone()).unwrap_or_default();
+            if self.all.iter().all(|n| up.contains(n)) {
+                break;
+            }
+            if Instant::now() > deadline {
+                let missing: Vec<_> = self.all.iter().filter(|n| !up.contains(*n)).collect();
+                bail!("nodes {missing:?} did not declare their liveliness token within 60 s");
+            }
+            std::thread::sleep(Duration::from_millis(5));
         }
-        check_children(procs, reports)?;
-        let up = alive.lock().map(|s| s.clone()).unwrap_or_default();
-        if all.iter().all(|n| up.contains(n)) {
-            break;
+        // The first start wins: a leader publishes one only if no other launcher has.
+        let seen = self.control.lock().ok().and_then(|c| c.start);
+        if !self.follower && seen.is_none() {
+            let sig = StartSignal {
+                t0_unix_ns: unix_ns() + 300_000_000,
+            };
+            if let Ok(mut c) = self.control.lock() {
+                c.start.get_or_insert(sig);
+            }
+            self.session
+                .put(keys::start(self.run_id), serde_json::to_vec(&sig)?)
+                .encoding(Encoding::APPLICATION_JSON)
+                .wait()
+                .map_err(|e| anyhow!("zenoh: {e}"))?;
+        } else if !self.follower {
+            tracing::info!("another launcher already started run {}: not publishing a start", self.run_id);
         }
-        if Instant::now() > deadline {
-            let missing: Vec<_> = all.iter().filter(|n| !up.contains(*n)).collect();
-            bail!("nodes {missing:?} did not declare their liveliness token within 60 s");
+        let started = Instant::now();
+        let end = self.plan.clock().end_tick;
+        let mut last_print = Instant::now();
+        loop {
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                bail!("interrupted (Ctrl-C): stopping every node");
+            }
+            let exited = self.check_children(procs, Some(started), respawns)?;
+            if exited == procs.len() {
+                break;
+            }
+            if show_progress && last_print.elapsed() > Duration::from_millis(500) {
+                let k = self.progress_tick.load(Ordering::Relaxed);
+                eprint!("\r  processes: tick {k}/{end} ({:5.1} %)", 100.0 * k as f64 / end.max(1) as f64);
+                last_print = Instant::now();
+            }
+            std::thread::sleep(Duration::from_millis(5));
         }
-        std::thread::sleep(Duration::from_millis(5));
+        if show_progress {
+            eprintln!();
+        }
+        let wall = started.elapsed().as_secs_f64();
+        // Reports may trail the exit by a moment.
+        let wait_until = Instant::now() + Duration::from_secs(2);
+        while Instant::now() < wait_until {
+            let have = self
+                .reports
+                .lock()
+                .map(|m| procs.iter().all(|p| m.contains_key(&p.name)))
+                .unwrap_or(false);
+            if have {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Ok(wall)
     }
-    let t0 = unix_ns() + 300_000_000;
-    let sig = serde_json::to_vec(&StartSignal { t0_unix_ns: t0 })?;
-    session
-        .put(keys::start(run_id), sig)
-        .encoding(Encoding::APPLICATION_JSON)
-        .wait()
-        .map_err(|e| anyhow!("zenoh: {e}"))?;
-    let started = Instant::now();
-    let end = plan.clock().end_tick;
-    let mut last_print = Instant::now();
-    loop {
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            bail!("interrupted (Ctrl-C): stopping every node");
-        }
-        let exited = check_children(procs, reports)?;
-        if exited == procs.len() {
-            break;
-        }
-        if show_progress && last_print.elapsed() > Duration::from_millis(500) {
-            let k = progress_tick.load(Ordering::Relaxed);
-            eprint!("\r  processes: tick {k}/{end} ({:5.1} %)", 100.0 * k as f64 / end.max(1) as f64);
-            last_print = Instant::now();
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    if show_progress {
-        eprintln!();
-    }
-    let wall = started.elapsed().as_secs_f64();
-    // Reports may trail the exit by a moment.
-    let wait_until = Instant::now() + Duration::from_secs(2);
-    while Instant::now() < wait_until {
-        let have = reports.lock().map(|m| procs.iter().all(|p| m.contains_key(&p.name))).unwrap_or(false);
-        if have {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    Ok(wall)
 }

@@ -66,10 +66,11 @@ pub enum EventKind {
         /// Number of missing ticks.
         ticks: u64,
     },
-    /// A node's liveliness token disappeared.
+    /// A node's liveliness token disappeared (a killed process at once; a cut link after
+    /// the transport lease).
     NodeLost {
-        /// The node.
-        node: String,
+        /// The node whose token disappeared (`node` is the reporting node).
+        lost: String,
     },
     /// Free-form note from a node.
     Note {
@@ -117,5 +118,29 @@ mod tests {
         assert_eq!(v["reason"], "controller lost");
         let back: Event = serde_json::from_value(v).unwrap();
         assert_eq!(back, e);
+    }
+
+    #[test]
+    fn every_kind_roundtrips() {
+        // A field of a kind named like a field of `Event` would write a duplicate JSON key
+        // that no subscriber can read back.
+        let kinds = vec![
+            EventKind::Rejected { port: "state".into(), reason: "too-short".into(), detail: "d".into(), count: 1 },
+            EventKind::DeadlineMiss { late_us: 5, count: 2 },
+            EventKind::StaleInput { port: "force".into(), count: 3 },
+            EventKind::FailSafeEnter { reason: "r".into() },
+            EventKind::FailSafeExit,
+            EventKind::CommandClamped { count: 4 },
+            EventKind::ControllerSwap { from: "a".into(), to: "b".into() },
+            EventKind::StrategySwap { from: "a".into(), to: "b".into() },
+            EventKind::Gap { port: "state".into(), from_tick: 1, ticks: 2 },
+            EventKind::NodeLost { lost: "controller".into() },
+            EventKind::Note { text: "n".into() },
+        ];
+        for kind in kinds {
+            let e = Event { tick: 9, t: 0.009, node: "damper".into(), kind };
+            let back: Event = serde_json::from_slice(&e.to_json()).unwrap_or_else(|err| panic!("{e:?}: {err}"));
+            assert_eq!(back, e);
+        }
     }
 }

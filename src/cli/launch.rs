@@ -34,6 +34,22 @@ pub struct LaunchArgs {
     /// Run id shared by the launchers of a multi-host run (default: generated).
     #[arg(long)]
     pub run_id: Option<String>,
+    /// Multi-host: do not publish the start signal; the leader launcher on another host
+    /// does once every node of the file, on every host, is up.
+    #[arg(long)]
+    pub follower: bool,
+    /// `user:password` file with the Zenoh identities of this launcher (user `launcher`,
+    /// or --zenoh-user) and of its nodes (user = node name), for routers that require
+    /// authentication (see launch/acl/).
+    #[arg(long)]
+    pub credentials: Option<PathBuf>,
+    /// Zenoh user of this launcher (default `launcher`).
+    #[arg(long, requires = "credentials")]
+    pub zenoh_user: Option<String>,
+    /// Realtime only: start these controller nodes again if their process is lost; the new
+    /// process joins at the current tick (the damper is in fail-safe meanwhile).
+    #[arg(long, value_delimiter = ',')]
+    pub respawn: Vec<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -57,11 +73,16 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             zenoh_config: a.zenoh_config.clone(),
             only: a.only.clone(),
             run_id: a.run_id.clone(),
+            follower: a.follower,
+            credentials: a.credentials.clone(),
+            zenoh_user: a.zenoh_user.clone(),
+            respawn: a.respawn.clone(),
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o.reports.iter().map(|(n, r)| (n.clone(), r.summary.clone())).collect();
         let nodes = serde_json::to_value(&o.reports)?;
-        ("processes", s, serde_json::json!({ "run_id": o.run_id, "nodes": nodes }))
+        let respawns = serde_json::to_value(&o.respawns)?;
+        ("processes", s, serde_json::json!({ "run_id": o.run_id, "nodes": nodes, "respawns": respawns }))
     };
     let wall = started.elapsed().as_secs_f64();
     let clock = plan.clock();

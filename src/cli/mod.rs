@@ -3,6 +3,7 @@
 pub mod describe;
 pub mod launch;
 pub mod node;
+pub mod router;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -25,6 +26,8 @@ pub enum Command {
     Node(node::NodeArgs),
     /// Print the graph of a launch file.
     Describe(describe::DescribeArgs),
+    /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
+    Router(router::RouterArgs),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +36,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Launch(a) => launch::run(a),
         Command::Node(a) => node::run(a),
         Command::Describe(a) => describe::run(a),
+        Command::Router(a) => router::run(a),
     }
 }

@@ -4,7 +4,8 @@ use crate::run_dir;
 use anyhow::{bail, Context};
 use clap::Args;
 use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
-use railcosim_runtime::zenoh_shell::{open_session, run_node, ShellConfig};
+use railcosim_runtime::session::{Credentials, SessionOptions};
+use railcosim_runtime::zenoh_shell::{run_node_with, Entry, ShellConfig};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -41,6 +42,17 @@ pub struct NodeArgs {
     /// Override a launch-file value.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// `user:password` file holding this node's Zenoh identity (user: --zenoh-user, default
+    /// the node name).
+    #[arg(long)]
+    pub credentials: Option<PathBuf>,
+    /// Zenoh user (default: the node name).
+    #[arg(long, requires = "credentials")]
+    pub zenoh_user: Option<String>,
+    /// Realtime only: join a run that is already going (a respawned controller), at the
+    /// current tick, instead of waiting for the start signal.
+    #[arg(long)]
+    pub join: bool,
 }
 
 /// Runs the node to the end of the run.
@@ -72,8 +84,28 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         serves_summary: node.kind == NodeKind::Recorder,
         rt_priority: run.rt_priority,
     };
-    let session = open_session(a.zenoh_config.as_deref(), &a.zenoh_mode, &a.listen, &a.connect)?;
-    let report = run_node(&session, model, &cfg);
+    if a.join && node.kind != NodeKind::Controller {
+        bail!(
+            "--join: only a controller can join a running run ('{}' is a {} node, whose state the run cannot lose)",
+            a.name,
+            node.kind.name()
+        );
+    }
+    let auth = match &a.credentials {
+        Some(f) => Some(Credentials::from_file(f, a.zenoh_user.as_deref().unwrap_or(&a.name))?),
+        None => None,
+    };
+    let session = SessionOptions {
+        config_file: a.zenoh_config.clone(),
+        mode: a.zenoh_mode.clone(),
+        listen: a.listen.clone(),
+        connect: a.connect.clone(),
+        auth,
+        ..Default::default()
+    }
+    .open()?;
+    let entry = if a.join { Entry::Join } else { Entry::FromStart };
+    let report = run_node_with(&session, model, &cfg, entry);
     let _ = session.close().wait_compat();
     if report.ok {
         Ok(ExitCode::SUCCESS)

@@ -46,8 +46,10 @@ impl CsvWriter {
         {
             let _ = write!(l, ",{v}");
         }
-        let _ = write!(l, ",{},{},{}", r.force.status, r.force.active, r.rail_z);
-        writeln!(self.out, "{l}")
+        let _ = writeln!(l, ",{},{},{}", r.force.status, r.force.active, r.rail_z);
+        // One write per whole line: when the buffer fills, only whole rows reach the file,
+        // so a recorder killed mid-run leaves a file that ends on a complete row.
+        self.out.write_all(l.as_bytes())
     }
 
     /// Flushes buffered rows to the file.

@@ -17,6 +17,8 @@ pub mod schedule;
 #[cfg(feature = "zenoh")]
 pub mod clock;
 #[cfg(feature = "zenoh")]
+pub mod session;
+#[cfg(feature = "zenoh")]
 pub mod zenoh_shell;
 
 

@@ -89,10 +89,16 @@ pub struct DoneReport {
     pub jitter_p50_us: u32,
     /// Realtime: 99th-percentile release jitter [us].
     pub jitter_p99_us: u32,
-    /// Realtime: largest release jitter [us].
+    /// Realtime: largest release jitter [us]: the worst stall of the tick loop.
     pub jitter_max_us: u32,
+    /// Realtime: tick whose release was the latest (where `jitter_max_us` happened).
+    #[serde(default)]
+    pub jitter_max_tick: u64,
     /// Wall time of the tick loop [s].
     pub wall_s: f64,
+    /// Realtime join ([`Entry::Join`]): the first tick this process stepped.
+    #[serde(default)]
+    pub joined_at: Option<u64>,
     /// The node's own summary ([`Node::finish`]).
     pub summary: serde_json::Value,
 }
@@ -130,6 +136,14 @@ pub enum ShellError {
     /// No start signal.
     #[error("node {0:?}: no start signal from the launcher within the start timeout")]
     NoStart(String),
+    /// A mid-run join was impossible.
+    #[error("node {node:?} cannot join the running run: {reason}")]
+    Join {
+        /// Node name.
+        node: String,
+        /// Why.
+        reason: String,
+    },
     /// Stopped from outside before the end tick.
     #[error("node {node:?} stopped by the launcher at tick {tick}")]
     Stopped {
@@ -283,15 +297,49 @@ fn decode_into<T: Message>(
     }
 }
 
+/// How a node process enters the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Entry {
+    /// Waits for the launcher's start signal and steps from tick 1 (every normal run).
+    #[default]
+    FromStart,
+    /// Realtime only: joins a run that is already going (a respawned controller). It asks
+    /// the launchers for the start signal (a query on `control/start`), publishes its
+    /// initial outputs stamped `k0 - 1` and steps from `k0`, the first tick at least
+    /// [`JOIN_MARGIN_TICKS`] ahead of the wall clock ([`join_tick`]). Lockstep refuses: a
+    /// node cannot resume mid-run there without a replay of every input since tick 0.
+    Join,
+}
+
+/// Ticks of slack a joining node leaves itself between the query answer and its first
+/// deadline (initialisation and the first publication happen in between).
+pub const JOIN_MARGIN_TICKS: u64 = 5;
+
+/// First tick a node joining at wall time `now_unix_ns` steps, for a run whose tick 0 was
+/// at `t0_unix_ns` with ticks of `dt` [s]: the tick in progress plus
+/// [`JOIN_MARGIN_TICKS`]; 1 if the run has not started yet.
+pub fn join_tick(t0_unix_ns: u64, now_unix_ns: u64, dt: f64) -> u64 {
+    if now_unix_ns <= t0_unix_ns || !(dt > 0.0) {
+        return 1;
+    }
+    let elapsed = (now_unix_ns - t0_unix_ns) as f64 * 1e-9;
+    (elapsed / dt).floor() as u64 + 1 + JOIN_MARGIN_TICKS
+}
+
 /// Runs `node` to the end tick (or until stopped or failed) and returns its report. The
 /// caller publishes nothing else; the report is also published on `control/done/<node>`.
-pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -> DoneReport {
+pub fn run_node(session: &Session, node: Box<dyn Node>, cfg: &ShellConfig) -> DoneReport {
+    run_node_with(session, node, cfg, Entry::FromStart)
+}
+
+/// [`run_node`] with a choice of [`Entry`].
+pub fn run_node_with(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig, entry: Entry) -> DoneReport {
     let started = Instant::now();
     let mut report = DoneReport {
         node: cfg.node_name.clone(),
         ..Default::default()
     };
-    let result = run_inner(session, node.as_mut(), cfg, &mut report);
+    let result = run_inner(session, node.as_mut(), cfg, &mut report, entry);
     report.wall_s = started.elapsed().as_secs_f64();
     match result {
         Ok(summary) => {
@@ -337,6 +385,7 @@ fn run_inner(
     node: &mut dyn Node,
     cfg: &ShellConfig,
     report: &mut DoneReport,
+    entry: Entry,
 ) -> Result<serde_json::Value, ShellError> {
     let run = cfg.run_id.as_str();
     let (tx, rx) = flume::unbounded::<Incoming>();
@@ -470,9 +519,13 @@ fn run_inner(
             .map_err(zerr)?;
         outputs.pubs.push((*kind, p));
     }
+    // Events travel in their own priority queue: when a slow subscriber's link is
+    // congested, Zenoh drops the hot-path samples queued there (`Drop` in realtime), not
+    // the few events the recorder builds its summary from.
     let events_pub = session
         .declare_publisher(keys::events(run))
         .encoding(Encoding::APPLICATION_JSON)
+        .priority(zenoh::qos::Priority::DataHigh)
         .wait()
         .map_err(zerr)?;
 
@@ -483,8 +536,24 @@ fn run_inner(
         .wait()
         .map_err(zerr)?;
 
+    let dt = cfg.clock.dt;
     let mut st = LoopState::new(cfg, report);
-    let start = st.wait_start(&rx, node)?;
+    let (start, first) = match entry {
+        Entry::FromStart => (st.wait_start(&rx, node)?, 1),
+        Entry::Join => {
+            let s = query_start(session, cfg)?;
+            let k0 = join_tick(s.t0_unix_ns, crate::clock::unix_ns(), dt);
+            if k0 > cfg.clock.end_tick {
+                return Err(ShellError::Join {
+                    node: cfg.node_name.clone(),
+                    reason: format!("tick {k0} is past the end tick {}", cfg.clock.end_tick),
+                });
+            }
+            st.report.joined_at = Some(k0);
+            tracing::info!(node = %cfg.node_name, "joining the running run at tick {k0}");
+            (s, k0)
+        }
+    };
     if let (ClockMode::Realtime, Some(p)) = (cfg.mode, cfg.rt_priority) {
         if let Err(e) = set_rt_priority(p) {
             tracing::warn!(node = %cfg.node_name, "{e}; running at normal priority");
@@ -492,22 +561,21 @@ fn run_inner(
     }
     let t0 = instant_of_unix_ns(start.t0_unix_ns);
 
-    let dt = cfg.clock.dt;
     let mut out = Outbox::default();
-    let ctx0 = TickCtx { tick: 0, dt };
+    let ctx0 = TickCtx { tick: first - 1, dt };
     node.init(&ctx0, &mut out).map_err(|error| ShellError::Node {
         node: cfg.node_name.clone(),
         tick: 0,
         error,
     })?;
     if cfg.mode == ClockMode::Realtime {
-        wait_until(t0);
+        wait_until(t0 + Duration::from_secs_f64((first - 1) as f64 * dt));
     }
-    outputs.publish(&out, 0, cfg.sender)?;
-    st.publish_events(&events_pub, &out, 0, dt);
+    outputs.publish(&out, first - 1, cfg.sender)?;
+    st.publish_events(&events_pub, &out, first - 1, dt);
 
-    let mut jitter: Vec<u32> = Vec::with_capacity(cfg.clock.end_tick as usize);
-    for k in 1..=cfg.clock.end_tick {
+    let mut jitter: Vec<u32> = Vec::with_capacity((cfg.clock.end_tick + 1 - first) as usize);
+    for k in first..=cfg.clock.end_tick {
         let ctx = TickCtx { tick: k, dt };
         let inbox = match cfg.mode {
             ClockMode::Lockstep => st.gather_lockstep(&rx, node, k)?,
@@ -570,7 +638,10 @@ fn run_inner(
             });
         }
     }
-    st.report.jitter_max_us = jitter.iter().copied().max().unwrap_or(0);
+    if let Some((i, j)) = jitter.iter().enumerate().max_by_key(|(_, j)| **j) {
+        st.report.jitter_max_us = *j;
+        st.report.jitter_max_tick = first + i as u64;
+    }
     st.report.jitter_p50_us = percentile(&mut jitter, 50.0);
     st.report.jitter_p99_us = percentile(&mut jitter, 99.0);
     node.flush().map_err(|error| ShellError::Node {
@@ -583,6 +654,43 @@ fn run_inner(
         tick: cfg.clock.end_tick,
         error,
     })
+}
+
+/// [`Entry::Join`]: asks the launchers for the run's start signal (they answer on
+/// `control/start` once the run has started), retrying until the start timeout.
+fn query_start(session: &Session, cfg: &ShellConfig) -> Result<StartSignal, ShellError> {
+    let join_err = |reason: String| ShellError::Join {
+        node: cfg.node_name.clone(),
+        reason,
+    };
+    if cfg.mode != ClockMode::Realtime {
+        return Err(join_err(
+            "joining mid-run needs realtime mode: in lockstep every node must step every tick from 0, \
+             and a restarted node could only catch up by replaying every input"
+                .into(),
+        ));
+    }
+    let deadline = Instant::now() + cfg.start_timeout;
+    while Instant::now() < deadline {
+        let replies = session
+            .get(keys::start(&cfg.run_id))
+            .timeout(Duration::from_millis(500))
+            .wait()
+            .map_err(zerr)?;
+        while let Ok(reply) = replies.recv() {
+            if let Ok(sample) = reply.result() {
+                if let Ok(s) = serde_json::from_slice::<StartSignal>(&sample.payload().to_bytes()) {
+                    return Ok(s);
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    Err(join_err(format!(
+        "no launcher answered the start query on {} within {:?}",
+        keys::start(&cfg.run_id),
+        cfg.start_timeout
+    )))
 }
 
 /// Everything the tick loop keeps between ticks.
@@ -682,7 +790,7 @@ impl<'a> LoopState<'a> {
                     node.on_liveliness(id, alive);
                 }
                 if !alive {
-                    return Some(EventKind::NodeLost { node: name });
+                    return Some(EventKind::NodeLost { lost: name });
                 }
             }
             Incoming::Start(_) => {}
@@ -878,33 +986,40 @@ impl<'a> LoopState<'a> {
 }
 
 /// Opens a Zenoh session from an optional JSON5 file plus overrides: `mode`
-/// (`router`, `peer`, `client`), listen and connect endpoints. Multicast scouting is off:
-/// processes find each other through the endpoints given.
+/// (`router`, `peer`, `client`), listen and connect endpoints. Without a file, multicast
+/// scouting is off (processes find each other through the endpoints given) and the
+/// transport lease is the project's 1 s ([`crate::session::LinkTuning::PROJECT`]). For
+/// credentials and link tuning use [`crate::session::SessionOptions`].
 pub fn open_session(
     config_file: Option<&std::path::Path>,
     mode: &str,
     listen: &[String],
     connect: &[String],
 ) -> Result<Session, ShellError> {
-    let mut c = match config_file {
-        Some(p) => zenoh::Config::from_file(p).map_err(|e| {
-            ShellError::Zenoh(format!("zenoh config file {}: {e}", p.display()))
-        })?,
-        None => zenoh::Config::default(),
-    };
-    let set = |c: &mut zenoh::Config, key: &str, v: String| {
-        c.insert_json5(key, &v)
-            .map_err(|e| ShellError::Zenoh(format!("zenoh config {key} = {v}: {e}")))
-    };
-    set(&mut c, "mode", format!("{mode:?}"))?;
-    if config_file.is_none() {
-        set(&mut c, "scouting/multicast/enabled", "false".into())?;
+    crate::session::SessionOptions {
+        config_file: config_file.map(std::path::Path::to_path_buf),
+        mode: mode.to_owned(),
+        listen: listen.to_vec(),
+        connect: connect.to_vec(),
+        ..Default::default()
     }
-    if !listen.is_empty() {
-        set(&mut c, "listen/endpoints", serde_json::to_string(listen).unwrap_or_default())?;
+    .open()
+    .map_err(zerr)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn join_tick_is_ahead_of_the_clock() {
+        let t0 = 1_000_000_000_000u64;
+        // Before the start: from tick 1.
+        assert_eq!(join_tick(t0, t0 - 5, 1e-3), 1);
+        // 2.5 ticks into the run: tick 3 is in progress, join JOIN_MARGIN_TICKS later.
+        assert_eq!(join_tick(t0, t0 + 2_500_000, 1e-3), 3 + JOIN_MARGIN_TICKS);
+        // 7.2 s into a 1 ms run.
+        assert_eq!(join_tick(t0, t0 + 7_200_000_000, 1e-3), 7201 + JOIN_MARGIN_TICKS);
+        assert_eq!(join_tick(t0, t0 + 10, 0.0), 1);
     }
-    if !connect.is_empty() {
-        set(&mut c, "connect/endpoints", serde_json::to_string(connect).unwrap_or_default())?;
-    }
-    zenoh::open(c).wait().map_err(zerr)
 }

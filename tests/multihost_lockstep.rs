@@ -1,0 +1,90 @@
+//! Several hosts: plant, track and damper on host A, the controller on host B, the recorder
+//! on host C, each host a network namespace with its own `railcosim router`, one launcher
+//! per host on the same launch file (`--only`, the same `--run-id`, B and C `--follower`).
+//! A lockstep run across them records the same time series, byte for byte, as the
+//! in-process run.
+
+mod common;
+mod netns;
+
+use common::*;
+use netns::{launch_args, Hosts};
+use std::time::Duration;
+
+#[test]
+fn three_hosts_lockstep_equals_in_process() {
+    let dir = scratch("multihost-lockstep");
+    let Some(mut hosts) = Hosts::create("m", &dir) else {
+        return;
+    };
+    let file = shipped("quarter-bump.toml");
+    let sets = ["run.duration=6"];
+    let run_id = format!("mh-{}", std::process::id());
+    let out: Vec<_> = ["a", "b", "c"].iter().map(|h| dir.join(h)).collect();
+    // Followers first: the start barrier of every launcher waits for all five tokens, so
+    // the order of the hosts does not matter; the leader (A) publishes the start.
+    let c = hosts.spawn(
+        2,
+        "launch-C",
+        &launch_args(&file, "recorder", &run_id, &out[2], true, &sets),
+    );
+    let b = hosts.spawn(
+        1,
+        "launch-B",
+        &launch_args(&file, "controller", &run_id, &out[1], true, &sets),
+    );
+    let a = hosts.spawn(
+        0,
+        "launch-A",
+        &launch_args(&file, "plant,track,damper", &run_id, &out[0], false, &sets),
+    );
+    for (i, h) in [(a, "A"), (b, "B"), (c, "C")] {
+        let (ok, stdout, stderr) = hosts.wait(i, Duration::from_secs(120));
+        assert!(ok, "launcher of host {h} failed:\n{stdout}\n{stderr}");
+    }
+    // Each host ran only its nodes.
+    let logs = |o: &std::path::Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(o.join("logs"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(logs(&out[0]), ["damper.log", "plant.log", "track.log"]);
+    assert_eq!(logs(&out[1]), ["controller.log"]);
+    assert_eq!(logs(&out[2]), ["recorder.log"]);
+    // The recorder's launcher sees every node's report, from every host.
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("launch-C.out")).unwrap()).unwrap();
+    let nodes = v["distributed"]["nodes"].as_object().unwrap();
+    for n in ["track", "plant", "damper", "controller", "recorder"] {
+        assert_eq!(nodes[n]["ok"], true, "{n}: {}", nodes[n]);
+        assert_eq!(nodes[n]["ticks"], 6000, "{n}");
+    }
+
+    // The in-process twin.
+    let reference = dir.join("in-process");
+    let o = railcosim(&[
+        "launch",
+        file.to_str().unwrap(),
+        "--in-process",
+        "--quiet",
+        "--set",
+        sets[0],
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let want = std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let got = std::fs::read(out[2].join("timeseries.csv")).unwrap();
+    let rows = want.iter().filter(|&&b| b == b'\n').count();
+    assert_eq!(rows, 6001, "header and ticks 0..5999");
+    assert!(
+        got == want,
+        "time series differ ({} vs {} bytes)",
+        got.len(),
+        want.len()
+    );
+    eprintln!("multihost: three namespaces, three routers, {rows} rows byte-identical to the in-process run");
+}

@@ -1,0 +1,260 @@
+//! Three "hosts" on one machine: Linux network namespaces joined by veth pairs, each with
+//! its own `railcosim router`, made and removed by the test (removal in `Drop`, so also
+//! after a failed assertion). Traffic stays inside the namespaces: the veth ends live only
+//! there (10.77.1.0/24 between A and B, 10.77.2.0/24 between A and C) and each namespace
+//! has its own loopback. A is the hub: B's and C's routers connect to A's.
+//!
+//! Where namespaces cannot be made (not root, no iproute2) [`Hosts::create`] prints why
+//! the test is skipped and returns `None`.
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// Router endpoint every node and launcher of a host joins (inside its namespace).
+pub const LOCAL_ROUTER: &str = "tcp/127.0.0.1:7447";
+
+/// Host names used in messages, by index.
+pub const HOST: [&str; 3] = ["A", "B", "C"];
+
+/// Runs `ip` with `args`.
+fn ip(args: &[&str]) -> Result<(), String> {
+    let o = Command::new("ip")
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run ip: {e}"))?;
+    if o.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "ip {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr).trim()
+        ))
+    }
+}
+
+/// Three namespaces, their links and routers, and every process started in them.
+pub struct Hosts {
+    /// Namespace names, A, B, C.
+    pub ns: [String; 3],
+    /// Veth end inside each of B and C (the link to A), by host index (A has none).
+    link: [String; 3],
+    children: Vec<(String, Child)>,
+    /// Folder for router logs.
+    pub dir: PathBuf,
+}
+
+impl Hosts {
+    /// Makes the namespaces and links and starts a router in each; `None` (after printing
+    /// why) where namespaces cannot be made.
+    pub fn create(tag: &str, dir: &Path) -> Option<Hosts> {
+        let p = format!("r{}{}", std::process::id() % 1_000_000, tag);
+        let ns = [format!("{p}a"), format!("{p}b"), format!("{p}c")];
+        let mut h = Hosts {
+            ns: ns.clone(),
+            link: [String::new(), format!("{p}ba"), format!("{p}ca")],
+            children: Vec::new(),
+            dir: dir.to_path_buf(),
+        };
+        if let Err(e) = ip(&["netns", "add", &ns[0]]) {
+            eprintln!(
+                "SKIPPED: this test needs network namespaces (root and iproute2) to model three hosts, \
+                 and they cannot be created here: {e}"
+            );
+            return None;
+        }
+        if let Err(e) = h.build(&p) {
+            panic!("setting up the namespaces failed: {e}");
+        }
+        for i in 0..3 {
+            h.start_router(i);
+        }
+        Some(h)
+    }
+
+    fn build(&self, p: &str) -> Result<(), String> {
+        let [a, b, c] = &self.ns;
+        ip(&["netns", "add", b])?;
+        ip(&["netns", "add", c])?;
+        for n in &self.ns {
+            ip(&["-n", n, "link", "set", "lo", "up"])?;
+        }
+        // Both ends are created directly inside the namespaces: nothing appears in the
+        // machine's own namespace.
+        let (ab, ba, ac, ca) = (
+            format!("{p}ab"),
+            format!("{p}ba"),
+            format!("{p}ac"),
+            format!("{p}ca"),
+        );
+        ip(&[
+            "-n", a, "link", "add", &ab, "type", "veth", "peer", "name", &ba, "netns", b,
+        ])?;
+        ip(&[
+            "-n", a, "link", "add", &ac, "type", "veth", "peer", "name", &ca, "netns", c,
+        ])?;
+        ip(&["-n", a, "addr", "add", "10.77.1.1/24", "dev", &ab])?;
+        ip(&["-n", b, "addr", "add", "10.77.1.2/24", "dev", &ba])?;
+        ip(&["-n", a, "addr", "add", "10.77.2.1/24", "dev", &ac])?;
+        ip(&["-n", c, "addr", "add", "10.77.2.2/24", "dev", &ca])?;
+        for (n, l) in [(a, &ab), (a, &ac), (b, &ba), (c, &ca)] {
+            ip(&["-n", n, "link", "set", l, "up"])?;
+        }
+        Ok(())
+    }
+
+    /// The shipped router configuration.
+    pub fn router_config() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/hosts/router.json5")
+    }
+
+    fn start_router(&mut self, i: usize) {
+        let mut args: Vec<String> = vec![
+            "router".into(),
+            "--config".into(),
+            Self::router_config().display().to_string(),
+        ];
+        args.extend(["--listen".into(), LOCAL_ROUTER.into()]);
+        match i {
+            0 => args.extend([
+                "--listen".into(),
+                "tcp/10.77.1.1:7447".into(),
+                "--listen".into(),
+                "tcp/10.77.2.1:7447".into(),
+            ]),
+            1 => args.extend(["--connect".into(), "tcp/10.77.1.1:7447".into()]),
+            _ => args.extend(["--connect".into(), "tcp/10.77.2.1:7447".into()]),
+        }
+        let log = self.dir.join(format!("router-{}.log", HOST[i]));
+        let mut child = Command::new("ip")
+            .args(["netns", "exec", &self.ns[i], crate::common::bin()])
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(std::fs::File::create(&log).expect("router log"))
+            .spawn()
+            .expect("starting a router");
+        // Wait for its "ready" line.
+        let out = child.stdout.take().expect("router stdout");
+        let mut line = String::new();
+        let n = BufReader::new(out).read_line(&mut line).unwrap_or(0);
+        assert!(
+            n > 0 && line.contains("ready"),
+            "router of host {} did not start: {line} {}",
+            HOST[i],
+            std::fs::read_to_string(&log).unwrap_or_default()
+        );
+        self.children.push((format!("router-{}", HOST[i]), child));
+    }
+
+    /// `railcosim <args>` inside host `i`, stdout to `<dir>/<name>.out`, stderr to
+    /// `<dir>/<name>.err`; returns its index for [`Hosts::wait`].
+    pub fn spawn(&mut self, i: usize, name: &str, args: &[String]) -> usize {
+        let child = Command::new("ip")
+            .args(["netns", "exec", &self.ns[i], crate::common::bin()])
+            .args(args)
+            .stdout(std::fs::File::create(self.dir.join(format!("{name}.out"))).expect("out file"))
+            .stderr(std::fs::File::create(self.dir.join(format!("{name}.err"))).expect("err file"))
+            .spawn()
+            .expect("spawning in a namespace");
+        self.children.push((name.to_owned(), child));
+        self.children.len() - 1
+    }
+
+    /// Waits for process `idx` (at most `limit`) and returns its exit status, stdout, stderr.
+    pub fn wait(&mut self, idx: usize, limit: Duration) -> (bool, String, String) {
+        let deadline = Instant::now() + limit;
+        let (name, child) = &mut self.children[idx];
+        let status = loop {
+            if let Some(s) = child.try_wait().expect("waiting") {
+                break s;
+            }
+            if Instant::now() > deadline {
+                let _ = child.kill();
+                panic!("{name} did not finish within {limit:?}");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let read = |ext: &str| {
+            std::fs::read_to_string(self.dir.join(format!("{name}.{ext}"))).unwrap_or_default()
+        };
+        (status.success(), read("out"), read("err"))
+    }
+
+    /// Cuts host `i`'s link to A (B or C): its veth end goes down.
+    pub fn cut(&self, i: usize) {
+        ip(&["-n", &self.ns[i], "link", "set", &self.link[i], "down"]).expect("cutting the link");
+    }
+
+    /// Restores host `i`'s link to A.
+    pub fn restore(&self, i: usize) {
+        ip(&["-n", &self.ns[i], "link", "set", &self.link[i], "up"]).expect("restoring the link");
+    }
+
+    /// Runs a command to completion inside host `i`.
+    pub fn exec(&self, i: usize, cmd: &[&str]) -> Output {
+        Command::new("ip")
+            .args(["netns", "exec", &self.ns[i]])
+            .args(cmd)
+            .output()
+            .expect("ip netns exec")
+    }
+}
+
+impl Drop for Hosts {
+    fn drop(&mut self) {
+        // Launchers first (they stop their nodes), then the routers; every process by pid.
+        for (_, c) in self.children.iter_mut().rev() {
+            if matches!(c.try_wait(), Ok(None)) {
+                let _ = c.kill();
+            }
+            let _ = c.wait();
+        }
+        // Nodes of a killed launcher may outlive it: end whatever still runs inside.
+        for n in &self.ns {
+            if let Ok(o) = Command::new("ip").args(["netns", "pids", n]).output() {
+                for pid in String::from_utf8_lossy(&o.stdout).split_whitespace() {
+                    let _ = Command::new("kill").args(["-9", pid]).status();
+                }
+            }
+        }
+        for n in &self.ns {
+            let _ = ip(&["netns", "del", n]);
+        }
+    }
+}
+
+/// `launch <file> --only <nodes> ...` arguments for one host of a run.
+pub fn launch_args(
+    file: &Path,
+    only: &str,
+    run_id: &str,
+    out: &Path,
+    follower: bool,
+    sets: &[&str],
+) -> Vec<String> {
+    let mut v: Vec<String> = vec![
+        "launch".into(),
+        file.display().to_string(),
+        "--only".into(),
+        only.into(),
+        "--connect".into(),
+        LOCAL_ROUTER.into(),
+        "--run-id".into(),
+        run_id.into(),
+        "--out".into(),
+        out.display().to_string(),
+        "--json".into(),
+        "--quiet".into(),
+    ];
+    if follower {
+        v.push("--follower".into());
+    }
+    for s in sets {
+        v.push("--set".into());
+        v.push((*s).into());
+    }
+    v
+}
