@@ -1,0 +1,198 @@
+//! Network cut: the controller's host loses its link for 2 s in a realtime run across three
+//! hosts (network namespaces with their own routers, `launch/hosts/router.json5`: 1 s
+//! lease, bounded congestion waits, fast reconnection).
+//!
+//! What must happen: the damper falls back to fail-safe within its staleness
+//! (`failsafe_after_ticks`, 5) rather than after the lease; the controller's liveliness
+//! token is seen lost about one lease (1 s) after the cut; the run goes on to its end on
+//! every host; the recorder reports the command gap and the fail-safe interval; the
+//! controller's commands are accepted again once the link is back; and no tick loop
+//! stalls for anything near the lease or Zenoh's 5 s `wait_before_close` (worst release
+//! jitter of every node under 0.5 s). The measured figures are printed.
+
+mod common;
+mod netns;
+
+use common::*;
+use netns::{launch_args, Hosts};
+use std::time::{Duration, Instant};
+
+const CUT: Duration = Duration::from_secs(2);
+/// Damper staleness (launch-file default `failsafe_after_ticks`).
+const FAILSAFE_AFTER_TICKS: i64 = 5;
+
+fn lines(p: &std::path::Path) -> usize {
+    std::fs::read(p)
+        .map(|b| b.iter().filter(|&&c| c == b'\n').count())
+        .unwrap_or(0)
+}
+
+#[test]
+fn cut_controller_link_failsafe_and_resume() {
+    let dir = scratch("fault-cut");
+    let Some(mut hosts) = Hosts::create("f", &dir) else {
+        return;
+    };
+    let file = shipped("harmonic.toml");
+    let sets = ["run.duration=12", "run.mode=realtime"];
+    let run_id = format!("cut-{}", std::process::id());
+    let out: Vec<_> = ["a", "b", "c"].iter().map(|h| dir.join(h)).collect();
+    let c = hosts.spawn(
+        2,
+        "launch-C",
+        &launch_args(&file, "recorder", &run_id, &out[2], true, &sets),
+    );
+    let b = hosts.spawn(
+        1,
+        "launch-B",
+        &launch_args(&file, "controller", &run_id, &out[1], true, &sets),
+    );
+    let a = hosts.spawn(
+        0,
+        "launch-A",
+        &launch_args(&file, "plant,track,damper", &run_id, &out[0], false, &sets),
+    );
+
+    // Cut once the run has recorded about 4 s.
+    let csv = out[2].join("timeseries.csv");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while lines(&csv) < 4000 {
+        assert!(Instant::now() < deadline, "the run never reached 4 s");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let t_cut = Instant::now();
+    hosts.cut(1);
+    std::thread::sleep(CUT);
+    hosts.restore(1);
+    let cut_s = t_cut.elapsed().as_secs_f64();
+
+    for (i, h) in [(a, "A"), (b, "B"), (c, "C")] {
+        let (ok, stdout, stderr) = hosts.wait(i, Duration::from_secs(120));
+        assert!(ok, "the run must go on through the cut, but host {h}'s launcher failed:\n{stdout}\n{stderr}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out[2].join("summary.json")).unwrap()).unwrap();
+    let dt = summary["dt"].as_f64().unwrap();
+    let tick = |v: &serde_json::Value, k: &str| v[k].as_i64().unwrap();
+
+    // The command gap of the cut: the longest one.
+    let gaps = summary["gaps"]["command"].as_array().unwrap();
+    let gap = gaps
+        .iter()
+        .max_by_key(|g| tick(g, "ticks"))
+        .expect("no command gap at all");
+    let (g0, gn) = (tick(gap, "from_tick"), tick(gap, "ticks"));
+    assert!(
+        gn as f64 * dt >= 0.75 * CUT.as_secs_f64(),
+        "command gap of only {gn} ticks for a {CUT:?} cut"
+    );
+
+    // Fail-safe: entered within the staleness of the gap's start, left when commands return.
+    let fs = summary["failsafe"].as_array().unwrap();
+    let f = fs
+        .iter()
+        .filter(|f| tick(f, "to_tick") > g0 && tick(f, "from_tick") < g0 + gn)
+        .max_by_key(|f| tick(f, "to_tick") - tick(f, "from_tick"))
+        .unwrap_or_else(|| panic!("no fail-safe interval over the command gap {gap}: {fs:?}"));
+    let (f0, f1) = (tick(f, "from_tick"), tick(f, "to_tick"));
+    let enter_ticks = f0 - g0;
+    assert!(
+        (0..=FAILSAFE_AFTER_TICKS + 1 + 50).contains(&enter_ticks),
+        "fail-safe entered {enter_ticks} ticks after the commands stopped (staleness {FAILSAFE_AFTER_TICKS})"
+    );
+    let exit_ticks = f1 - (g0 + gn);
+    assert!(
+        (-250..=300).contains(&exit_ticks),
+        "fail-safe left {exit_ticks} ticks after the commands returned"
+    );
+
+    // The lease: the controller's token is seen lost about 1 s after the cut.
+    let events = summary["events"].as_array().unwrap();
+    let lost = events
+        .iter()
+        .find(|e| e["kind"] == "node-lost" && e["lost"] == "controller" && e["node"] == "damper")
+        .unwrap_or_else(|| panic!("the damper never reported the controller lost: {events:?}"));
+    let detect_s = (tick(lost, "tick") - g0) as f64 * dt;
+    assert!(
+        (0.8..=3.0).contains(&detect_s),
+        "token loss seen {detect_s:.3} s after the cut (lease 1 s)"
+    );
+    let resume_s = (g0 + gn) as f64 * dt - (g0 as f64 * dt + cut_s);
+
+    // The controller is back: after the fail-safe interval its commands reach the
+    // recorder as often as the plant's states, which never crossed the cut link (on a
+    // loaded machine a realtime run has stale spells on every input, so the measure is
+    // relative to an input the cut did not touch).
+    let end = summary["ticks_recorded"].as_i64().unwrap();
+    let missing = |port: &str, from: i64, to: i64| -> f64 {
+        let n: i64 = summary["gaps"][port]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| {
+                (
+                    tick(g, "from_tick").max(from),
+                    (tick(g, "from_tick") + tick(g, "ticks")).min(to),
+                )
+            })
+            .filter(|(a, b)| b > a)
+            .map(|(a, b)| b - a)
+            .sum();
+        n as f64 / (to - from) as f64
+    };
+    assert!(
+        end - f1 > 1000,
+        "only {} ticks after the fail-safe interval",
+        end - f1
+    );
+    let (cmd_after, state_after) = (missing("command", f1, end), missing("state", f1, end));
+    let (cmd_before, state_before) = (missing("command", 0, g0), missing("state", 0, g0));
+    assert!(
+        cmd_after <= state_after + 0.25,
+        "after the cut commands are missing in {:.0} % of the ticks, states in {:.0} % (before: {:.0} %, {:.0} %)",
+        100.0 * cmd_after,
+        100.0 * state_after,
+        100.0 * cmd_before,
+        100.0 * state_before
+    );
+
+    // No tick loop stalled: worst release jitter of every node, on every host.
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("launch-C.out")).unwrap()).unwrap();
+    let nodes = v["distributed"]["nodes"].as_object().unwrap();
+    assert_eq!(nodes.len(), 5, "{nodes:?}");
+    let (worst_node, worst) = nodes
+        .iter()
+        .map(|(n, r)| {
+            (
+                n.clone(),
+                (
+                    r["jitter_max_us"].as_u64().unwrap(),
+                    r["jitter_max_tick"].as_i64().unwrap_or(-1),
+                ),
+            )
+        })
+        .max_by_key(|(_, (j, _))| *j)
+        .unwrap();
+    for (n, r) in nodes {
+        assert_eq!(r["ok"], true, "{n}");
+        assert_eq!(r["ticks"], 12000, "{n} did not run to the end");
+    }
+    assert!(
+        worst.0 < 500_000,
+        "node {worst_node} stalled {} us at tick {}",
+        worst.0,
+        worst.1
+    );
+    let in_cut = (g0..=g0 + gn).contains(&worst.1);
+    eprintln!(
+        "network cut of {cut_s:.2} s at tick {g0}: fail-safe after {enter_ticks} ticks ({:.1} ms), \
+         controller token lost after {detect_s:.3} s (lease 1000 ms), commands back {resume_s:.3} s after the link, \
+         fail-safe for {:.3} s; worst tick-loop stall {} us ({worst_node}, tick {}, {} the cut window)",
+        enter_ticks as f64 * dt * 1e3,
+        (f1 - f0) as f64 * dt,
+        worst.0,
+        worst.1,
+        if in_cut { "inside" } else { "outside" }
+    );
+}
