@@ -116,7 +116,9 @@ pub enum SessionError {
 impl Credentials {
     /// Reads `user`'s password from `file`, one `user:password` entry per line (the format
     /// of Zenoh's `usrpwd` dictionary file; blank lines and lines starting with `#` are
-    /// skipped). A host keeps only the identities of its own processes in its file.
+    /// skipped here, but Zenoh's own dictionary reader refuses `#` lines, so a file that
+    /// also serves a router must have none). A host keeps only the identities of its own
+    /// processes in its file.
     pub fn from_file(file: &Path, user: &str) -> Result<Self, SessionError> {
         let err = |reason: String| SessionError::Credentials {
             file: file.display().to_string(),

@@ -169,6 +169,7 @@ enum Incoming {
     Stop,
     Event(Box<Event>),
     Pace(u64),
+    Done(String),
     Admin(Query),
     SummaryQuery(Query),
 }
@@ -194,15 +195,18 @@ impl InputQueue {
     }
 
     /// Lockstep: the message stamped exactly `tick` from `sender` (or any sender), dropping
-    /// older ones.
+    /// older ones. The first one that arrived wins; it is looked for in the whole queue, so
+    /// messages stamped ahead (a duplicate, a foreign publisher's) cannot hide it.
     fn take_exact(&mut self, tick: u64, sender: Option<SenderId>) -> Option<Stamped<Payload>> {
         let mut found = None;
         for (id, q) in self.by_sender.iter_mut() {
             while q.front().is_some_and(|m| m.tick < tick) {
                 q.pop_front();
             }
-            if sender.is_none_or(|s| s == *id) && q.front().is_some_and(|m| m.tick == tick) {
-                found = q.pop_front();
+            if sender.is_none_or(|s| s == *id) {
+                if let Some(i) = q.iter().position(|m| m.tick == tick) {
+                    found = q.remove(i);
+                }
             }
         }
         if found.is_some() {
@@ -339,7 +343,8 @@ pub fn run_node_with(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConf
         node: cfg.node_name.clone(),
         ..Default::default()
     };
-    let result = run_inner(session, node.as_mut(), cfg, &mut report, entry);
+    let mut token = None;
+    let result = run_inner(session, node.as_mut(), cfg, &mut report, entry, &mut token);
     report.wall_s = started.elapsed().as_secs_f64();
     match result {
         Ok(summary) => {
@@ -377,6 +382,12 @@ pub fn run_node_with(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConf
     {
         tracing::error!("could not publish the done report: {e}");
     }
+    // The token goes last, a moment after the report, so that the other nodes know this
+    // one finished rather than was lost (no `node-lost` event for a node that is done).
+    if token.is_some() {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    drop(token);
     report
 }
 
@@ -386,6 +397,7 @@ fn run_inner(
     cfg: &ShellConfig,
     report: &mut DoneReport,
     entry: Entry,
+    token: &mut Option<zenoh::liveliness::LivelinessToken>,
 ) -> Result<serde_json::Value, ShellError> {
     let run = cfg.run_id.as_str();
     let (tx, rx) = flume::unbounded::<Incoming>();
@@ -499,6 +511,7 @@ fn run_inner(
         })
         .wait()
         .map_err(zerr)?;
+    let tx_stop_done = tx.clone();
     drop(tx);
 
     // Outputs.
@@ -529,12 +542,26 @@ fn run_inner(
         .wait()
         .map_err(zerr)?;
 
-    // Ready: the token tells the launcher every subscriber above is declared.
-    let _token = session
-        .liveliness()
-        .declare_token(keys::alive(run, &cfg.node_name))
+    // Completion reports of the other nodes: a finished node's token loss is no loss.
+    let tx_done = tx_stop_done.clone();
+    let _done_sub = session
+        .declare_subscriber(keys::done_all(run))
+        .callback(move |s| {
+            let name = s.key_expr().as_str().rsplit('/').next().unwrap_or("").to_owned();
+            let _ = tx_done.send(Incoming::Done(name));
+        })
         .wait()
         .map_err(zerr)?;
+    drop(tx_stop_done);
+
+    // Ready: the token tells the launcher every subscriber above is declared.
+    *token = Some(
+        session
+            .liveliness()
+            .declare_token(keys::alive(run, &cfg.node_name))
+            .wait()
+            .map_err(zerr)?,
+    );
 
     let dt = cfg.clock.dt;
     let mut st = LoopState::new(cfg, report);
@@ -708,6 +735,8 @@ struct LoopState<'a> {
     paced_to: u64,
     stopped: bool,
     logged: std::collections::HashSet<String>,
+    /// Nodes whose completion report arrived.
+    finished: std::collections::HashSet<String>,
 }
 
 impl<'a> LoopState<'a> {
@@ -728,6 +757,7 @@ impl<'a> LoopState<'a> {
             paced_to: 0,
             stopped: false,
             logged: Default::default(),
+            finished: Default::default(),
         }
     }
 
@@ -789,7 +819,7 @@ impl<'a> LoopState<'a> {
                 if let Ok(id) = SenderId::new(&name) {
                     node.on_liveliness(id, alive);
                 }
-                if !alive {
+                if !alive && !self.finished.contains(&name) {
                     return Some(EventKind::NodeLost { lost: name });
                 }
             }
@@ -797,6 +827,9 @@ impl<'a> LoopState<'a> {
             Incoming::Stop => self.stopped = true,
             Incoming::Event(e) => node.on_event(&e),
             Incoming::Pace(t) => self.paced_to = self.paced_to.max(t),
+            Incoming::Done(name) => {
+                self.finished.insert(name);
+            }
             Incoming::Admin(q) => self.pending_admin.push(q),
             Incoming::SummaryQuery(q) => self.pending_summary.push(q),
         }
