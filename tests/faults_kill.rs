@@ -1,0 +1,281 @@
+//! kill -9 of the controller, the recorder and the track generator in a realtime run (the
+//! lockstep cases of the plant, track and damper are in node_loss.rs). What happens is
+//! defined (docs/several-hosts.md, "Faults"):
+//!
+//! - controller, `--respawn controller`: the damper sees the token vanish at once and goes
+//!   fail-safe; the launcher starts a new controller process, which asks for t0 and joins
+//!   at the current tick; its commands are accepted and the fail-safe ends; the run
+//!   completes;
+//! - controller without `--respawn`: the run ends with an error naming it;
+//! - recorder: the run ends with an error naming it; `timeseries.csv` holds whole rows up
+//!   to the last one written, ticks consecutive from 0;
+//! - track: the run ends with an error naming it.
+//!
+//! `--respawn` is refused for lockstep runs and for nodes other than controllers.
+
+mod common;
+
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Realtime runs share two cores: one at a time.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn lines(p: &Path) -> usize {
+    std::fs::read(p)
+        .map(|b| b.iter().filter(|&&c| c == b'\n').count())
+        .unwrap_or(0)
+}
+
+fn pid_of(out: &Path, node: &str) -> u64 {
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("pids.json")).unwrap()).unwrap();
+    v[node].as_u64().unwrap()
+}
+
+/// Starts a realtime harmonic run of `secs` with `extra` launcher arguments.
+fn start(name: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
+    let dir = scratch(name);
+    let out = dir.join("run");
+    let mut args = vec![
+        "launch".to_string(),
+        shipped("harmonic.toml").display().to_string(),
+        "--set".into(),
+        format!("run.duration={secs}"),
+        "--set".into(),
+        "run.mode=realtime".into(),
+        "--json".into(),
+        "--quiet".into(),
+        "--out".into(),
+        out.display().to_string(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let child = Command::new(bin())
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    (out, child)
+}
+
+/// Waits until the recorder has written `rows` rows.
+fn wait_rows(out: &Path, rows: usize) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while lines(&out.join("timeseries.csv")) < rows {
+        assert!(
+            Instant::now() < deadline,
+            "the run never reached {rows} rows"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn kill9(pid: u64) {
+    assert!(Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap()
+        .success());
+}
+
+#[test]
+fn killed_controller_is_respawned_and_resumes() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (out, child) = start("kill-controller-respawn", 8, &["--respawn", "controller"]);
+    wait_rows(&out, 3000);
+    let old = pid_of(&out, "controller");
+    kill9(old);
+    let o = child.wait_with_output().unwrap();
+    assert!(
+        o.status.success(),
+        "the run must survive a respawned controller: {}",
+        text(&o)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let respawns = v["distributed"]["respawns"].as_array().unwrap();
+    assert_eq!(respawns.len(), 1, "{respawns:?}");
+    assert_eq!(respawns[0]["node"], "controller");
+    assert_eq!(respawns[0]["reason"], "killed by signal 9");
+    assert_ne!(respawns[0]["pid"].as_u64().unwrap(), old);
+    let ctrl = &v["distributed"]["nodes"]["controller"];
+    assert_eq!(ctrl["ok"], true);
+    assert_eq!(ctrl["ticks"], 8000, "the new controller ran to the end");
+    let joined = ctrl["joined_at"]
+        .as_i64()
+        .expect("the new controller joined mid-run");
+
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let events = s["events"].as_array().unwrap();
+    let tick = |e: &serde_json::Value| e["tick"].as_i64().unwrap();
+    let lost = events
+        .iter()
+        .find(|e| e["kind"] == "node-lost" && e["lost"] == "controller" && e["node"] == "damper")
+        .unwrap_or_else(|| panic!("the damper did not see the controller go: {events:?}"));
+    let lost_at = tick(lost);
+    assert!(joined > lost_at, "joined at {joined}, lost at {lost_at}");
+    // The command gap of the kill ends where the new process's commands arrive.
+    let gaps = s["gaps"]["command"].as_array().unwrap();
+    let gap = gaps
+        .iter()
+        .find(|g| {
+            let a = g["from_tick"].as_i64().unwrap();
+            a <= lost_at + 1 && a + g["ticks"].as_i64().unwrap() >= lost_at
+        })
+        .unwrap_or_else(|| panic!("no command gap around tick {lost_at}: {gaps:?}"));
+    let g0 = gap["from_tick"].as_i64().unwrap();
+    let g1 = g0 + gap["ticks"].as_i64().unwrap();
+    // Fail-safe during the gap, and not for long after the new controller's commands.
+    let fs = s["failsafe"].as_array().unwrap();
+    let f = fs
+        .iter()
+        .find(|f| {
+            f["from_tick"].as_i64().unwrap() <= g1 && f["to_tick"].as_i64().unwrap() >= lost_at
+        })
+        .unwrap_or_else(|| panic!("no fail-safe interval over the loss at {lost_at}: {fs:?}"));
+    let (f0, f1) = (
+        f["from_tick"].as_i64().unwrap(),
+        f["to_tick"].as_i64().unwrap(),
+    );
+    assert!(
+        f0 <= lost_at + 10,
+        "fail-safe from {f0}, the token was lost at {lost_at}"
+    );
+    assert!(
+        f1 >= joined - 10 && f1 <= g1 + 300,
+        "fail-safe until {f1}: joined {joined}, commands back at {g1}"
+    );
+    let exit_after_join = events
+        .iter()
+        .any(|e| e["kind"] == "fail-safe-exit" && e["node"] == "damper" && tick(e) >= joined);
+    assert!(
+        exit_after_join,
+        "the damper never left fail-safe for the new controller"
+    );
+    assert_eq!(
+        v["distributed"]["nodes"]["damper"]["summary"]["active_controller"],
+        "controller"
+    );
+    eprintln!(
+        "kill -9 controller: commands stopped at tick {g0}, token loss seen at {lost_at} ({} ms), fail-safe {f0}..{f1}, \
+         new process joined at tick {joined} ({} ms after the loss), commands back at {g1}",
+        lost_at - g0,
+        joined - lost_at
+    );
+}
+
+fn killed_is_named(name: &str, victim: &str, extra: &[&str]) -> (PathBuf, String, Duration) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (out, child) = start(name, 30, extra);
+    wait_rows(&out, 3000);
+    let t = Instant::now();
+    kill9(pid_of(&out, victim));
+    let o = child.wait_with_output().unwrap();
+    let took = t.elapsed();
+    let msg = text(&o);
+    assert!(
+        !o.status.success(),
+        "the run must fail when the {victim} is lost: {msg}"
+    );
+    assert!(
+        msg.contains(&format!("node '{victim}'")) && msg.contains("signal 9"),
+        "error does not name {victim}: {msg}"
+    );
+    assert!(
+        took < Duration::from_secs(3),
+        "{victim}: the run took {took:?} to end"
+    );
+    eprintln!("kill -9 {victim} (realtime): run ended {took:?} after the signal, naming it");
+    (out, msg, took)
+}
+
+#[test]
+fn killed_controller_without_respawn_is_named() {
+    killed_is_named("kill-controller", "controller", &[]);
+}
+
+#[test]
+fn killed_track_is_named_in_realtime() {
+    killed_is_named("kill-track-rt", "track", &[]);
+}
+
+#[test]
+fn killed_recorder_is_named_and_its_file_is_whole() {
+    let (out, _, _) = killed_is_named("kill-recorder", "recorder", &[]);
+    let text = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert!(text.ends_with('\n'), "the file ends in the middle of a row");
+    let mut rows = text.lines();
+    let cols = rows.next().unwrap().split(',').count();
+    let mut n = 0u64;
+    for (i, r) in rows.enumerate() {
+        let f: Vec<&str> = r.split(',').collect();
+        assert_eq!(
+            f.len(),
+            cols,
+            "row {i} has {} of {cols} columns: {r}",
+            f.len()
+        );
+        assert_eq!(
+            f[0].parse::<u64>().ok(),
+            Some(i as u64),
+            "row {i} is tick {}",
+            f[0]
+        );
+        for v in &f[1..] {
+            assert!(
+                v.parse::<f64>().is_ok()
+                    || v.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'),
+                "row {i}: {v:?}"
+            );
+        }
+        n += 1;
+    }
+    assert!(
+        n >= 3000,
+        "only {n} rows readable, 3000 were there before the kill"
+    );
+    eprintln!(
+        "kill -9 recorder: timeseries.csv readable to tick {}, {cols} columns per row",
+        n - 1
+    );
+}
+
+#[test]
+fn respawn_needs_realtime_and_a_controller() {
+    let out = scratch("respawn-refused");
+    let lock = railcosim(&[
+        "launch",
+        shipped("harmonic.toml").to_str().unwrap(),
+        "--respawn",
+        "controller",
+        "--quiet",
+        "--out",
+        out.join("a").to_str().unwrap(),
+    ]);
+    assert!(!lock.status.success());
+    assert!(text(&lock).contains("realtime"), "{}", text(&lock));
+    let plant = railcosim(&[
+        "launch",
+        shipped("harmonic.toml").to_str().unwrap(),
+        "--set",
+        "run.mode=realtime",
+        "--respawn",
+        "plant",
+        "--quiet",
+        "--out",
+        out.join("b").to_str().unwrap(),
+    ]);
+    assert!(!plant.status.success());
+    assert!(
+        text(&plant).contains("only controller nodes"),
+        "{}",
+        text(&plant)
+    );
+    // Nothing was started.
+    assert!(!out.join("a/pids.json").exists() && !out.join("b/pids.json").exists());
+}
