@@ -9,6 +9,7 @@ pub mod ride_index;
 pub mod study;
 pub mod track;
 pub mod vehicle;
+pub mod router;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -47,6 +48,8 @@ pub enum Command {
     RideIndex(ride_index::RideIndexArgs),
     /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables.
     Study(study::StudyArgs),
+    /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
+    Router(router::RouterArgs),
 }
 
 /// Runs the parsed command line.
@@ -62,5 +65,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(a) => bench::run(a),
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
+        Command::Router(a) => router::run(a),
     }
 }
