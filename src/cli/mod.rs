@@ -1,5 +1,6 @@
 //! Command-line interface (clap derive).
 
+pub mod anfis;
 pub mod describe;
 pub mod launch;
 pub mod node;
@@ -25,6 +26,8 @@ pub enum Command {
     Node(node::NodeArgs),
     /// Print the graph of a launch file.
     Describe(describe::DescribeArgs),
+    /// ANFIS benchmarks and the MR-damper identification.
+    Anfis(anfis::AnfisArgs),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +36,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Launch(a) => launch::run(a),
         Command::Node(a) => node::run(a),
         Command::Describe(a) => describe::run(a),
+        Command::Anfis(a) => anfis::run(a),
     }
 }

@@ -1,0 +1,84 @@
+//! `clipped-optimal`: Dyke et al. (1996) clipped-optimal control (target paper Eq. 26-27,
+//! spec §2.1): full command while the measured damper force has the sign of the desired
+//! force f_c and is smaller, zero otherwise: `c = H((f_c − f) f)`.
+//!
+//! The desired force comes from the skyhook law (`desired = "skyhook"`, f_c = c_sky z'_c;
+//! infeasible demands are rejected by the switch itself) or from the quarter-car LQR of
+//! [`crate::lqr`] (`desired = "lqr"`, f_c = −(k_xs x_s + k_vc z'_c + k_vb z'_b)).
+
+use crate::corner::Corner;
+use crate::realise::dyke;
+use crate::strategy::{Strategy, StrategyInput};
+use railcosim_msgs::CORNERS;
+use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
+
+/// Which nominal controller gives the desired force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesiredForce {
+    /// f_c = c_sky z'_c.
+    #[default]
+    Skyhook,
+    /// f_c = −K s from the LQR.
+    Lqr,
+}
+
+/// The nominal law, built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Nominal {
+    /// Skyhook with c_sky [N s/m].
+    Skyhook(f64),
+    /// LQR gains on [x_s, z'_c, z'_b].
+    Lqr([f64; 3]),
+}
+
+impl Nominal {
+    /// Desired damper force at one corner [N].
+    #[inline]
+    pub fn force(&self, c: &Corner) -> f64 {
+        match *self {
+            Nominal::Skyhook(c_sky) => c_sky * c.zc_dot,
+            Nominal::Lqr(k) => -(k[0] * c.x + k[1] * c.zc_dot + k[2] * c.zb_dot),
+        }
+    }
+}
+
+/// Dyke's clipped-optimal law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClippedOptimal {
+    nominal: Nominal,
+}
+
+impl ClippedOptimal {
+    /// Law with the given nominal controller.
+    pub fn new(nominal: Nominal) -> Result<Self, NodeError> {
+        let ok = match nominal {
+            Nominal::Skyhook(c) => c.is_finite() && c >= 0.0,
+            Nominal::Lqr(k) => k.iter().all(|g| g.is_finite()),
+        };
+        if !ok {
+            return Err(NodeError::Config(format!(
+                "clipped-optimal gains must be finite (and c_sky >= 0): {nominal:?}"
+            )));
+        }
+        Ok(Self { nominal })
+    }
+
+    /// The nominal controller.
+    pub fn nominal(&self) -> Nominal {
+        self.nominal
+    }
+}
+
+impl Strategy for ClippedOptimal {
+    fn name(&self) -> &'static str {
+        "clipped-optimal"
+    }
+    fn command(&mut self, input: &StrategyInput<'_>) -> [f64; CORNERS] {
+        std::array::from_fn(|i| {
+            let c = Corner::of(input, i);
+            dyke(self.nominal.force(&c), c.force)
+        })
+    }
+}

@@ -1,0 +1,50 @@
+//! `groundhook`: the groundhook desired force F_d = −c_gnd z'_b where it is feasible
+//! (−z'_b · x' > 0), 0 elsewhere (spec §2.2): damps the bogie (wheel-load variation)
+//! rather than the carbody; realised by a [`Realiser`].
+
+use crate::corner::Corner;
+use crate::realise::Realiser;
+use crate::skyhook_continuous::check_gain;
+use crate::strategy::{Strategy, StrategyInput};
+use railcosim_msgs::CORNERS;
+use railcosim_runtime::NodeError;
+
+/// Default groundhook gain per corner [N s/m].
+pub const DEFAULT_C_GND: f64 = 30_000.0;
+
+/// Groundhook desired force of one corner [N].
+#[inline]
+pub fn groundhook_force(c_gnd: f64, c: &Corner) -> f64 {
+    if -c.zb_dot * c.xd > 0.0 {
+        -c_gnd * c.zb_dot
+    } else {
+        0.0
+    }
+}
+
+/// Groundhook.
+#[derive(Debug, Clone)]
+pub struct Groundhook {
+    c_gnd: f64,
+    realiser: Realiser,
+}
+
+impl Groundhook {
+    /// Law with gain `c_gnd` [N s/m] realised by `realiser`.
+    pub fn new(c_gnd: f64, realiser: Realiser) -> Result<Self, NodeError> {
+        check_gain("groundhook c_gnd", c_gnd)?;
+        Ok(Self { c_gnd, realiser })
+    }
+}
+
+impl Strategy for Groundhook {
+    fn name(&self) -> &'static str {
+        "groundhook"
+    }
+    fn command(&mut self, input: &StrategyInput<'_>) -> [f64; CORNERS] {
+        std::array::from_fn(|i| {
+            let c = Corner::of(input, i);
+            self.realiser.command(groundhook_force(self.c_gnd, &c), &c)
+        })
+    }
+}

@@ -1,0 +1,59 @@
+//! The inverse damper model shipped in `data/inverse-mr.json` (the default of `sa-c`) is
+//! what `railcosim anfis identify-damper` produces from its seed: regenerated here with the
+//! same library call and options (seed 1, 50 epochs, rail scale), every parameter must
+//! agree to 1e-12 (relative).
+//!
+//! Cost: data generation plus 50 epochs of the 27-rule inverse model on 25 000 samples,
+//! about 15 s in release on one core.
+
+use railcosim_anfis::Anfis;
+use railcosim_controller::identify::{inverse_model, IdentifyOptions};
+use railcosim_controller::inverse::SHIPPED_INVERSE_JSON;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300)
+}
+
+#[test]
+fn shipped_inverse_model_is_reproduced_from_its_seed() {
+    let shipped =
+        Anfis::from_json_expecting(SHIPPED_INVERSE_JSON, 3).expect("shipped model parses");
+    let fit = inverse_model(&IdentifyOptions::shipped()).expect("identification runs");
+    let fresh = fit.model;
+    assert_eq!(fresh.n_mfs(), shipped.n_mfs());
+    for j in 0..3 {
+        let (a, b) = (
+            fresh.memberships(j).unwrap(),
+            shipped.memberships(j).unwrap(),
+        );
+        for (m, n) in a.iter().zip(b) {
+            assert!(
+                close(m.a, n.a) && close(m.b, n.b) && close(m.c, n.c),
+                "input {j}: {m:?} vs {n:?}"
+            );
+        }
+        let (r, s) = (fresh.input_ranges()[j], shipped.input_ranges()[j]);
+        assert!(
+            close(r.min, s.min) && close(r.max, s.max),
+            "range {j}: {r:?} vs {s:?}"
+        );
+    }
+    for i in 0..27 {
+        for (p, q) in fresh
+            .consequent(i)
+            .unwrap()
+            .iter()
+            .zip(shipped.consequent(i).unwrap())
+        {
+            assert!(close(*p, *q), "rule {i}: {p} vs {q}");
+        }
+    }
+    assert_eq!(fresh.input_names(), shipped.input_names());
+    // The fit is a usable inverse: RMSE below 10 % of the full command.
+    assert!(fit.report.rmse_chk < 0.1, "{:?}", fit.report);
+    // On this platform the file is bit-identical too.
+    let text = format!("{}\n", fresh.to_json().unwrap());
+    if text != SHIPPED_INVERSE_JSON {
+        eprintln!("note: parameters agree to 1e-12 but the JSON text differs in the last digits");
+    }
+}
