@@ -8,6 +8,21 @@ use railcosim_runtime::inproc::{self, InprocNode, ScheduledAdmin};
 use std::io::Write;
 use std::path::Path;
 
+/// Parses a `--swap K:node/what=JSON` option into a scheduled admin request.
+pub fn parse_swap(plan: &LaunchPlan, text: &str) -> anyhow::Result<ScheduledAdmin> {
+    let bad = |why: &str| anyhow::anyhow!("--swap {text:?}: {why} (expected K:node/what=JSON)");
+    let (tick, rest) = text.split_once(':').ok_or_else(|| bad("no ':' after the tick"))?;
+    let tick: u64 = tick.trim().parse().map_err(|_| bad("the tick is not a whole number"))?;
+    let (target, json) = rest.split_once('=').ok_or_else(|| bad("no '=' before the JSON request"))?;
+    let (node, what) = target.trim().split_once('/').ok_or_else(|| bad("the target is not node/what"))?;
+    let index = plan.index_of(node).ok_or_else(|| bad(&format!("there is no node '{node}' in {}", plan.file)))?;
+    let request: serde_json::Value = serde_json::from_str(json).map_err(|e| bad(&format!("the request is not JSON: {e}")))?;
+    if tick == 0 || tick > plan.clock().end_tick {
+        return Err(bad(&format!("tick {tick} is outside the run (1..={})", plan.clock().end_tick)));
+    }
+    Ok(ScheduledAdmin { tick, node: index, what: what.to_owned(), request })
+}
+
 /// Each node's summary, by name.
 pub type Summaries = Vec<(String, serde_json::Value)>;
 

@@ -1,6 +1,7 @@
 //! `railcosim`: real-time co-simulation of a rail vehicle with MR dampers over Zenoh.
 
 mod cli;
+mod compare;
 mod inprocess;
 mod launcher;
 mod run_dir;

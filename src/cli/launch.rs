@@ -40,6 +40,11 @@ pub struct LaunchArgs {
     /// No progress line.
     #[arg(long)]
     pub quiet: bool,
+    /// In-process live swap: `K:node/what=JSON` applies admin request `what` to `node` at the
+    /// boundary of tick K, e.g. `5000:damper/active-controller={"controller":"shadow"}` or
+    /// `5000:controller/strategy={"strategy":"sa-c"}` (process runs: send the admin query).
+    #[arg(long, value_name = "K:NODE/WHAT=JSON")]
+    pub swap: Vec<String>,
 }
 
 /// Runs a launch file.
@@ -47,8 +52,15 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
     let plan = LaunchPlan::load(&a.file, &a.set)?;
     let out = run_dir::choose(a.out.as_deref(), &plan.launch.run.name).context("creating the run folder")?;
     let started = std::time::Instant::now();
+    let swaps = a.swap.iter().map(|s| inprocess::parse_swap(&plan, s)).collect::<anyhow::Result<Vec<_>>>()?;
+    if !swaps.is_empty() && !a.in_process {
+        anyhow::bail!(
+            "--swap schedules admin requests of an --in-process run; in a process run send the query \
+             railcosim/<run>/<node>/admin/<what> with {{..., \"at_tick\": K}} instead"
+        );
+    }
     let (transport, summaries, extra) = if a.in_process {
-        let s = inprocess::run(&plan, &out, &[], !a.quiet)?;
+        let s = inprocess::run(&plan, &out, &swaps, !a.quiet)?;
         ("in-process", s, serde_json::Value::Null)
     } else {
         launcher::install_ctrl_c();

@@ -1,6 +1,7 @@
 //! Command-line interface (clap derive).
 
 pub mod anfis;
+pub mod compare;
 pub mod describe;
 pub mod launch;
 pub mod node;
@@ -28,6 +29,8 @@ pub enum Command {
     Describe(describe::DescribeArgs),
     /// ANFIS benchmarks and the MR-damper identification.
     Anfis(anfis::AnfisArgs),
+    /// The paper's controller comparison on the 2-DOF model (rise, settling, overshoot, force).
+    CompareControllers(compare::CompareArgs),
 }
 
 /// Runs the parsed command line.
@@ -37,5 +40,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Node(a) => node::run(a),
         Command::Describe(a) => describe::run(a),
         Command::Anfis(a) => anfis::run(a),
+        Command::CompareControllers(a) => compare::run(a),
     }
 }

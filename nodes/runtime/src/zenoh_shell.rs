@@ -509,17 +509,23 @@ fn run_inner(
     let mut jitter: Vec<u32> = Vec::with_capacity(cfg.clock.end_tick as usize);
     for k in 1..=cfg.clock.end_tick {
         let ctx = TickCtx { tick: k, dt };
+        if cfg.mode == ClockMode::Realtime {
+            let deadline = t0 + Duration::from_secs_f64(k as f64 * dt);
+            wait_until(deadline);
+            let late = Instant::now().saturating_duration_since(deadline);
+            jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
+        }
+        // Admin requests due at k apply before the inputs of k are gathered (as in the
+        // in-process runner), so that a swap of the damper's active controller at k takes
+        // that controller's command stamped k-1: no tick is missed.
+        while let Ok(m) = rx.try_recv() {
+            st.handle(m, node);
+        }
+        st.apply_admin(node, &ctx);
         let inbox = match cfg.mode {
             ClockMode::Lockstep => st.gather_lockstep(&rx, node, k)?,
-            ClockMode::Realtime => {
-                let deadline = t0 + Duration::from_secs_f64(k as f64 * dt);
-                wait_until(deadline);
-                let late = Instant::now().saturating_duration_since(deadline);
-                jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
-                st.gather_realtime(&rx, node, k)?
-            }
+            ClockMode::Realtime => st.gather_realtime(&rx, node, k)?,
         };
-        st.apply_admin(node, &ctx);
         out.clear();
         node.step(&ctx, &inbox, &mut out).map_err(|error| ShellError::Node {
             node: cfg.node_name.clone(),
