@@ -142,7 +142,9 @@ impl Spawner<'_> {
             .stdout(f.try_clone()?)
             .stderr(f)
             .process_group(0);
-        let child = cmd.spawn().with_context(|| format!("spawning node '{name}'"))?;
+        let child = cmd
+            .spawn()
+            .with_context(|| format!("spawning node '{name}'"))?;
         Ok(Proc {
             name: name.to_owned(),
             child,
@@ -168,7 +170,10 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// Installs the Ctrl-C handler (a tokio signal future on a helper thread).
 pub fn install_ctrl_c() {
     std::thread::spawn(|| {
-        let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
+        let Ok(rt) = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+        else {
             return;
         };
         rt.block_on(async {
@@ -181,7 +186,10 @@ pub fn install_ctrl_c() {
 
 fn random_run_id(name: &str) -> String {
     let x = unix_ns() ^ ((std::process::id() as u64) << 32);
-    format!("{name}-{:08x}", (x ^ (x >> 29)).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32)
+    format!(
+        "{name}-{:08x}",
+        (x ^ (x >> 29)).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32
+    )
 }
 
 /// Opens the embedded router on a free loopback port (asked of the OS, retried if another
@@ -189,7 +197,9 @@ fn random_run_id(name: &str) -> String {
 fn embedded_router(base: &SessionOptions) -> anyhow::Result<(zenoh::Session, Vec<String>)> {
     let mut last = None;
     for _ in 0..5 {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+        let port = std::net::TcpListener::bind("127.0.0.1:0")?
+            .local_addr()?
+            .port();
         let ep = format!("tcp/127.0.0.1:{port}");
         let opts = SessionOptions {
             mode: "router".into(),
@@ -201,7 +211,10 @@ fn embedded_router(base: &SessionOptions) -> anyhow::Result<(zenoh::Session, Vec
             Err(e) => last = Some(e),
         }
     }
-    Err(anyhow!("could not open the embedded router: {}", last.map(|e| e.to_string()).unwrap_or_default()))
+    Err(anyhow!(
+        "could not open the embedded router: {}",
+        last.map(|e| e.to_string()).unwrap_or_default()
+    ))
 }
 
 fn tail(path: &Path, lines: usize) -> String {
@@ -211,19 +224,28 @@ fn tail(path: &Path, lines: usize) -> String {
 }
 
 /// Runs `plan` with one process per node. Node logs go to `<out>/logs/<node>.log`.
-pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progress: bool) -> anyhow::Result<Outcome> {
+pub fn run(
+    plan: &LaunchPlan,
+    out_dir: &Path,
+    transport: &Transport,
+    show_progress: bool,
+) -> anyhow::Result<Outcome> {
     let run_id = transport
         .run_id
         .clone()
         .unwrap_or_else(|| random_run_id(&plan.launch.run.name));
     let launch_path = out_dir.join("launch.toml");
-    std::fs::write(&launch_path, &plan.resolved_toml).context("writing the resolved launch file")?;
+    std::fs::write(&launch_path, &plan.resolved_toml)
+        .context("writing the resolved launch file")?;
     let logs = out_dir.join("logs");
     std::fs::create_dir_all(&logs)?;
 
     // Zenoh: an embedded router on a free loopback port, or a client of an external router.
     let auth = match &transport.credentials {
-        Some(f) => Some(Credentials::from_file(f, transport.zenoh_user.as_deref().unwrap_or("launcher"))?),
+        Some(f) => Some(Credentials::from_file(
+            f,
+            transport.zenoh_user.as_deref().unwrap_or("launcher"),
+        )?),
         None => None,
     };
     let base = SessionOptions {
@@ -248,13 +270,22 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         .nodes
         .iter()
         .map(|n| n.name.as_str())
-        .filter(|n| transport.only.as_ref().is_none_or(|o| o.iter().any(|x| x == n)))
+        .filter(|n| {
+            transport
+                .only
+                .as_ref()
+                .is_none_or(|o| o.iter().any(|x| x == n))
+        })
         .collect();
     if mine.is_empty() {
         bail!("--only names no node of {}", plan.file);
     }
     let all: BTreeSet<String> = plan.nodes.iter().map(|n| n.name.clone()).collect();
-    if let Some(bad) = transport.respawn.iter().find(|r| !mine.contains(&r.as_str())) {
+    if let Some(bad) = transport
+        .respawn
+        .iter()
+        .find(|r| !mine.contains(&r.as_str()))
+    {
         bail!("--respawn {bad}: that node is not started by this launcher (--only)");
     }
 
@@ -291,7 +322,11 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
             if let Some(sig) = sig {
                 let body = serde_json::to_vec(&sig).unwrap_or_default();
                 let key = q.key_expr().clone();
-                if let Err(e) = q.reply(key, body).encoding(Encoding::APPLICATION_JSON).wait() {
+                if let Err(e) = q
+                    .reply(key, body)
+                    .encoding(Encoding::APPLICATION_JSON)
+                    .wait()
+                {
                     tracing::warn!("start query reply failed: {e}");
                 }
             }
@@ -320,7 +355,13 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
         .declare_subscriber(keys::alive_all(&run_id))
         .history(true)
         .callback(move |s| {
-            let name = s.key_expr().as_str().rsplit('/').next().unwrap_or("").to_owned();
+            let name = s
+                .key_expr()
+                .as_str()
+                .rsplit('/')
+                .next()
+                .unwrap_or("")
+                .to_owned();
             if let Ok(mut m) = a2.lock() {
                 if s.kind() == SampleKind::Put {
                     m.insert(name);
@@ -379,7 +420,12 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
     let result = sup.supervise(&mut procs, &mut respawns, show_progress);
     if let Err(e) = &result {
         let first = e.to_string().lines().next().unwrap_or("").to_owned();
-        let _ = session.put(keys::stop(&run_id), format!("stop from the launcher of {mine:?}: {first}")).wait();
+        let _ = session
+            .put(
+                keys::stop(&run_id),
+                format!("stop from the launcher of {mine:?}: {first}"),
+            )
+            .wait();
         let grace = Instant::now() + Duration::from_secs(2);
         for p in procs.iter_mut() {
             while Instant::now() < grace && matches!(p.child.try_wait(), Ok(None)) {
@@ -399,7 +445,10 @@ pub fn run(plan: &LaunchPlan, out_dir: &Path, transport: &Transport, show_progre
 }
 
 fn write_pids(out_dir: &Path, procs: &[Proc]) -> anyhow::Result<()> {
-    let pids: BTreeMap<&str, u32> = procs.iter().map(|p| (p.name.as_str(), p.child.id())).collect();
+    let pids: BTreeMap<&str, u32> = procs
+        .iter()
+        .map(|p| (p.name.as_str(), p.child.id()))
+        .collect();
     std::fs::write(out_dir.join("pids.json"), serde_json::to_vec_pretty(&pids)?)?;
     Ok(())
 }
@@ -515,8 +564,14 @@ impl Supervision<'_> {
     ) -> anyhow::Result<usize> {
         let mut exited = 0;
         for i in 0..procs.len() {
-            let Some(status) = procs[i].child.try_wait()? else { continue };
-            let rep = self.reports.lock().ok().and_then(|m| m.get(&procs[i].name).cloned());
+            let Some(status) = procs[i].child.try_wait()? else {
+                continue;
+            };
+            let rep = self
+                .reports
+                .lock()
+                .ok()
+                .and_then(|m| m.get(&procs[i].name).cloned());
             let failed = !status.success() || rep.as_ref().is_some_and(|r| !r.ok);
             if !failed {
                 exited += 1;
@@ -527,7 +582,10 @@ impl Supervision<'_> {
             // A lost controller that is not respawned is survivable once the run is going:
             // the damper node falls back to its fail-safe command and the recorder marks
             // the interval.
-            let is_controller = self.plan.node(&name).is_some_and(|n| n.kind == NodeKind::Controller);
+            let is_controller = self
+                .plan
+                .node(&name)
+                .is_some_and(|n| n.kind == NodeKind::Controller);
             if !may && is_controller && started.is_some() {
                 if !procs[i].lost {
                     procs[i].lost = true;
@@ -565,7 +623,12 @@ impl Supervision<'_> {
 
     /// Start barrier, start signal (leader), supervision to the end. Returns the wall time
     /// of the run [s].
-    fn supervise(&self, procs: &mut [Proc], respawns: &mut Vec<Respawn>, show_progress: bool) -> anyhow::Result<f64> {
+    fn supervise(
+        &self,
+        procs: &mut [Proc],
+        respawns: &mut Vec<Respawn>,
+        show_progress: bool,
+    ) -> anyhow::Result<f64> {
         // Start barrier: every node of the run (on every host) has declared its token.
         let deadline = Instant::now() + Duration::from_secs(60);
         loop {
@@ -598,7 +661,10 @@ impl Supervision<'_> {
                 .wait()
                 .map_err(|e| anyhow!("zenoh: {e}"))?;
         } else if !self.follower {
-            tracing::info!("another launcher already started run {}: not publishing a start", self.run_id);
+            tracing::info!(
+                "another launcher already started run {}: not publishing a start",
+                self.run_id
+            );
         }
         let started = Instant::now();
         let end = self.plan.clock().end_tick;
@@ -613,7 +679,10 @@ impl Supervision<'_> {
             }
             if show_progress && last_print.elapsed() > Duration::from_millis(500) {
                 let k = self.progress_tick.load(Ordering::Relaxed);
-                eprint!("\r  processes: tick {k}/{end} ({:5.1} %)", 100.0 * k as f64 / end.max(1) as f64);
+                eprint!(
+                    "\r  processes: tick {k}/{end} ({:5.1} %)",
+                    100.0 * k as f64 / end.max(1) as f64
+                );
                 last_print = Instant::now();
             }
             std::thread::sleep(Duration::from_millis(5));

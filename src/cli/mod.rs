@@ -1,15 +1,17 @@
 //! Command-line interface (clap derive).
 
+pub mod anfis;
 pub mod bench;
+pub mod compare;
 pub mod damper;
 pub mod describe;
 pub mod launch;
 pub mod node;
 pub mod ride_index;
+pub mod router;
 pub mod study;
 pub mod track;
 pub mod vehicle;
-pub mod router;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -50,6 +52,10 @@ pub enum Command {
     Study(study::StudyArgs),
     /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
     Router(router::RouterArgs),
+    /// ANFIS benchmarks and the MR-damper identification.
+    Anfis(anfis::AnfisArgs),
+    /// The paper's controller comparison on the 2-DOF model (rise, settling, overshoot, force).
+    CompareControllers(compare::CompareArgs),
 }
 
 /// Runs the parsed command line.
@@ -66,5 +72,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
         Command::Router(a) => router::run(a),
+        Command::Anfis(a) => anfis::run(a),
+        Command::CompareControllers(a) => compare::run(a),
     }
 }

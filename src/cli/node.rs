@@ -101,7 +101,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let auth = match &a.credentials {
-        Some(f) => Some(Credentials::from_file(f, a.zenoh_user.as_deref().unwrap_or(&a.name))?),
+        Some(f) => Some(Credentials::from_file(
+            f,
+            a.zenoh_user.as_deref().unwrap_or(&a.name),
+        )?),
         None => None,
     };
     let session = SessionOptions {
@@ -113,7 +116,11 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         ..Default::default()
     }
     .open()?;
-    let entry = if a.join { Entry::Join } else { Entry::FromStart };
+    let entry = if a.join {
+        Entry::Join
+    } else {
+        Entry::FromStart
+    };
     let report = run_node_with(&session, model, &cfg, entry);
     let _ = session.close().wait_compat();
     if report.ok {

@@ -351,7 +351,12 @@ pub fn run_node(session: &Session, node: Box<dyn Node>, cfg: &ShellConfig) -> Do
 }
 
 /// [`run_node`] with a choice of [`Entry`].
-pub fn run_node_with(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig, entry: Entry) -> DoneReport {
+pub fn run_node_with(
+    session: &Session,
+    mut node: Box<dyn Node>,
+    cfg: &ShellConfig,
+    entry: Entry,
+) -> DoneReport {
     let started = Instant::now();
     let mut report = DoneReport {
         node: cfg.node_name.clone(),
@@ -592,7 +597,13 @@ fn run_inner(
     let _done_sub = session
         .declare_subscriber(keys::done_all(run))
         .callback(move |s| {
-            let name = s.key_expr().as_str().rsplit('/').next().unwrap_or("").to_owned();
+            let name = s
+                .key_expr()
+                .as_str()
+                .rsplit('/')
+                .next()
+                .unwrap_or("")
+                .to_owned();
             let _ = tx_done.send(Incoming::Done(name));
         })
         .wait()
@@ -637,12 +648,16 @@ fn run_inner(
     let t0 = instant_of_unix_ns(start.t0_unix_ns);
 
     let mut out = Outbox::default();
-    let ctx0 = TickCtx { tick: first - 1, dt };
-    node.init(&ctx0, &mut out).map_err(|error| ShellError::Node {
-        node: cfg.node_name.clone(),
-        tick: 0,
-        error,
-    })?;
+    let ctx0 = TickCtx {
+        tick: first - 1,
+        dt,
+    };
+    node.init(&ctx0, &mut out)
+        .map_err(|error| ShellError::Node {
+            node: cfg.node_name.clone(),
+            tick: 0,
+            error,
+        })?;
     if cfg.mode == ClockMode::Realtime {
         wait_until(t0 + Duration::from_secs_f64((first - 1) as f64 * dt));
     }
@@ -652,17 +667,23 @@ fn run_inner(
     let mut jitter: Vec<u32> = Vec::with_capacity((cfg.clock.end_tick + 1 - first) as usize);
     for k in first..=cfg.clock.end_tick {
         let ctx = TickCtx { tick: k, dt };
+        if cfg.mode == ClockMode::Realtime {
+            let deadline = t0 + Duration::from_secs_f64(k as f64 * dt);
+            wait_until(deadline);
+            let late = Instant::now().saturating_duration_since(deadline);
+            jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
+        }
+        // Admin requests due at k apply before the inputs of k are gathered (as in the
+        // in-process runner), so that a swap of the damper's active controller at k takes
+        // that controller's command stamped k-1: no tick is missed.
+        while let Ok(m) = rx.try_recv() {
+            st.handle(m, node);
+        }
+        st.apply_admin(node, &ctx);
         let inbox = match cfg.mode {
             ClockMode::Lockstep => st.gather_lockstep(&rx, node, k)?,
-            ClockMode::Realtime => {
-                let deadline = t0 + Duration::from_secs_f64(k as f64 * dt);
-                wait_until(deadline);
-                let late = Instant::now().saturating_duration_since(deadline);
-                jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
-                st.gather_realtime(&rx, node, k)?
-            }
+            ClockMode::Realtime => st.gather_realtime(&rx, node, k)?,
         };
-        st.apply_admin(node, &ctx);
         out.clear();
         node.step(&ctx, &inbox, &mut out)
             .map_err(|error| ShellError::Node {
@@ -1147,7 +1168,10 @@ mod tests {
         // 2.5 ticks into the run: tick 3 is in progress, join JOIN_MARGIN_TICKS later.
         assert_eq!(join_tick(t0, t0 + 2_500_000, 1e-3), 3 + JOIN_MARGIN_TICKS);
         // 7.2 s into a 1 ms run.
-        assert_eq!(join_tick(t0, t0 + 7_200_000_000, 1e-3), 7201 + JOIN_MARGIN_TICKS);
+        assert_eq!(
+            join_tick(t0, t0 + 7_200_000_000, 1e-3),
+            7201 + JOIN_MARGIN_TICKS
+        );
         assert_eq!(join_tick(t0, t0 + 10, 0.0), 1);
     }
 }
