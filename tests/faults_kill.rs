@@ -193,10 +193,8 @@ fn killed_is_named(name: &str, victim: &str, extra: &[&str]) -> (PathBuf, String
     (out, msg, took)
 }
 
-#[test]
-fn killed_controller_without_respawn_is_named() {
-    killed_is_named("kill-controller", "controller", &[]);
-}
+// A controller killed without `--respawn` is survivable (the damper stays in fail-safe and
+// the run completes): tests/failsafe.rs covers it in lockstep and realtime.
 
 #[test]
 fn killed_track_is_named_in_realtime() {
