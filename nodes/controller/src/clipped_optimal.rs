@@ -82,3 +82,37 @@ impl Strategy for ClippedOptimal {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dyke_switch_on_the_nominal_force() {
+        let mut s = ClippedOptimal::new(Nominal::Skyhook(50_000.0)).unwrap();
+        let st = railcosim_msgs::PlantState {
+            body_velocity: [0.04, 0.04, -0.04, 0.04],
+            ..Default::default()
+        };
+        // f_c = 2 kN (or -2 kN at corner 2).
+        let f = railcosim_msgs::DamperForce {
+            force: [1000.0, 2500.0, -1000.0, -300.0],
+            ..Default::default()
+        };
+        let c = s.command(&StrategyInput {
+            dt: 1e-3,
+            state: &st,
+            force: Some(&f),
+        });
+        assert_eq!(c, [1.0, 0.0, 1.0, 0.0]);
+        let lqr = Nominal::Lqr([1e5, -4e4, 1e4]);
+        let corner = Corner {
+            x: 0.01,
+            zc_dot: 0.05,
+            zb_dot: -0.02,
+            ..Default::default()
+        };
+        assert_eq!(lqr.force(&corner), -(1e5 * 0.01 - 4e4 * 0.05 - 1e4 * 0.02));
+        assert!(ClippedOptimal::new(Nominal::Lqr([f64::NAN, 0.0, 0.0])).is_err());
+    }
+}

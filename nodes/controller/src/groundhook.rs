@@ -48,3 +48,22 @@ impl Strategy for Groundhook {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn force_opposes_the_bogie_where_feasible() {
+        let c = |zb_dot: f64, xd: f64| Corner {
+            zb_dot,
+            xd,
+            ..Default::default()
+        };
+        // Bogie moving down while the stroke extends: a tension force pulls the bogie up.
+        assert_eq!(groundhook_force(30_000.0, &c(-0.02, 0.01)), 600.0);
+        assert_eq!(groundhook_force(30_000.0, &c(0.02, -0.01)), -600.0);
+        // Bogie moving down while the stroke closes: the force would push it further down.
+        assert_eq!(groundhook_force(30_000.0, &c(-0.02, -0.01)), 0.0);
+    }
+}

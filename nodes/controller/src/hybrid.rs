@@ -64,3 +64,38 @@ impl Strategy for Hybrid {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::groundhook::groundhook_force;
+    use crate::skyhook_continuous::skyhook_force;
+
+    #[test]
+    fn blend_limits_are_skyhook_and_groundhook() {
+        for &(zc_dot, zb_dot, xd) in &[
+            (0.04, -0.02, 0.01),
+            (0.04, 0.02, 0.01),
+            (-0.03, 0.01, -0.02),
+            (0.02, 0.05, -0.01),
+        ] {
+            let c = Corner {
+                zc_dot,
+                zb_dot,
+                xd,
+                ..Default::default()
+            };
+            assert_eq!(hybrid_force(40_000.0, 1.0, &c), skyhook_force(40_000.0, &c));
+            assert_eq!(
+                hybrid_force(40_000.0, 0.0, &c),
+                groundhook_force(40_000.0, &c)
+            );
+            let mid = hybrid_force(40_000.0, 0.5, &c);
+            assert!(
+                (mid - 0.5 * (skyhook_force(40_000.0, &c) + groundhook_force(40_000.0, &c))).abs()
+                    < 1e-9
+            );
+        }
+        assert!(Hybrid::new(1.0, 1.2, Realiser::Clipped).is_err());
+    }
+}

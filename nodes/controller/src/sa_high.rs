@@ -55,3 +55,26 @@ impl Strategy for SaHigh {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use railcosim_msgs::PlantState;
+
+    #[test]
+    fn high_only_above_the_threshold_per_corner() {
+        let mut s = SaHigh::new(1.0 / 3.0, 1.0 / 12.0, 0.02).unwrap();
+        let st = PlantState {
+            stroke_rate: [0.03, -0.03, 0.01, -0.02],
+            ..Default::default()
+        };
+        let c = s.command(&StrategyInput {
+            dt: 1e-3,
+            state: &st,
+            force: None,
+        });
+        assert_eq!(c, [1.0 / 3.0, 1.0 / 3.0, 1.0 / 12.0, 1.0 / 12.0]);
+        assert!(SaHigh::new(1.5, 0.1, 0.02).is_err());
+        assert!(SaHigh::new(0.5, 0.1, -1.0).is_err());
+    }
+}

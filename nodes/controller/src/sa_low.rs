@@ -32,3 +32,28 @@ impl Strategy for SaLow {
         [clip01(self.command); CORNERS]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use railcosim_msgs::PlantState;
+
+    #[test]
+    fn constant_whatever_the_state() {
+        let mut s = SaLow::new(0.25 / 3.0).unwrap();
+        let st = PlantState {
+            body_velocity: [0.3; 4],
+            stroke_rate: [-0.2; 4],
+            ..Default::default()
+        };
+        assert_eq!(
+            s.command(&StrategyInput {
+                dt: 1e-3,
+                state: &st,
+                force: None
+            }),
+            [0.25 / 3.0; 4]
+        );
+        assert!(SaLow::new(1.2).is_err());
+    }
+}

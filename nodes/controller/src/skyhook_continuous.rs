@@ -58,3 +58,41 @@ impl Strategy for SkyhookContinuous {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::realise::Realisation;
+
+    #[test]
+    fn force_is_c_sky_times_body_velocity_where_feasible() {
+        let c = |zc_dot: f64, xd: f64| Corner {
+            zc_dot,
+            xd,
+            ..Default::default()
+        };
+        assert_eq!(skyhook_force(50_000.0, &c(0.04, 0.01)), 2000.0);
+        assert_eq!(skyhook_force(50_000.0, &c(-0.04, -0.01)), -2000.0);
+        assert_eq!(skyhook_force(50_000.0, &c(0.04, -0.01)), 0.0);
+        // Realised by the modified clipped law: level |F_d| / f_max while the measured
+        // force is below the demand.
+        let r = Realiser::new(Realisation::ModifiedClipped, 8000.0, None).unwrap();
+        let mut s = SkyhookContinuous::new(50_000.0, r).unwrap();
+        let st = railcosim_msgs::PlantState {
+            body_velocity: [0.04; 4],
+            stroke_rate: [0.01, 0.01, -0.01, 0.01],
+            ..Default::default()
+        };
+        let f = railcosim_msgs::DamperForce {
+            force: [500.0, 2500.0, -500.0, 0.0],
+            ..Default::default()
+        };
+        let cmd = s.command(&StrategyInput {
+            dt: 1e-3,
+            state: &st,
+            force: Some(&f),
+        });
+        assert_eq!(cmd, [0.25, 0.0, 0.0, 0.0]);
+        assert!(SkyhookContinuous::new(f64::NAN, Realiser::Clipped).is_err());
+    }
+}

@@ -47,3 +47,25 @@ impl Strategy for SkyhookOnOff {
         std::array::from_fn(|c| self.corner(&Corner::of(input, c)))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn high_when_the_damper_force_opposes_the_carbody() {
+        let s = SkyhookOnOff::new(0.9, 0.1).unwrap();
+        let c = |zc_dot: f64, xd: f64| Corner {
+            zc_dot,
+            xd,
+            ..Default::default()
+        };
+        // Carbody rising, stroke extending: the tension force pulls the carbody down.
+        assert_eq!(s.corner(&c(0.05, 0.02)), 0.9);
+        assert_eq!(s.corner(&c(-0.05, -0.02)), 0.9);
+        // Carbody rising, stroke closing: the damper force would push it up: low.
+        assert_eq!(s.corner(&c(0.05, -0.02)), 0.1);
+        assert_eq!(s.corner(&c(0.0, 0.02)), 0.1);
+        assert!(SkyhookOnOff::new(0.9, -0.1).is_err());
+    }
+}
