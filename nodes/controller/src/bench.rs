@@ -95,7 +95,9 @@ pub fn bench_strategy(
 }
 
 /// ns per evaluation of the shipped 27-rule inverse model through the Sa-C path
-/// ([`InverseModel::command`]: clamp, ANFIS, clip), one corner per call.
+/// ([`InverseModel::eval`]: inputs clamped to the training ranges, ANFIS, output clipped),
+/// one corner per call, on feasible demands (the model is evaluated every call; infeasible
+/// demands cost only a comparison).
 pub fn bench_inverse_command(repeats: usize, calls: usize) -> Result<Timing, NodeError> {
     let mut m = InverseModel::shipped()?;
     let data = inputs(1024);
@@ -107,11 +109,8 @@ pub fn bench_inverse_command(repeats: usize, calls: usize) -> Result<Timing, Nod
         for k in 0..calls {
             let (st, _) = &data[k % data.len()];
             let c = k % CORNERS;
-            acc += m.command(
-                black_box(st.stroke[c]),
-                st.stroke_rate[c],
-                50_000.0 * st.body_velocity[c] + 2000.0,
-            );
+            let (x, xd) = (black_box(st.stroke[c]), st.stroke_rate[c]);
+            acc += m.eval(x, xd, 50_000.0 * st.body_velocity[c].abs() * xd.signum());
         }
         times.push(start.elapsed().as_secs_f64() * 1e9 / calls as f64);
     }
