@@ -1,8 +1,9 @@
 //! Every control law runs on the full vehicle from the shipped launch file
 //! `launch/vehicle-mr.toml` (in-process, short runs), applies commands of the shape the law
-//! defines, and the paper's semi-active modes order as the paper reports: on German
-//! high-interference track at 120 km/h the floor vertical acceleration falls from the
-//! passive suspension (PSS, `vehicle-german-high.toml`) to Sa-L, Sa-H and Sa-C.
+//! defines, and the paper's semi-active modes order as the paper reports: on the file's
+//! German low-interference track at 120 km/h the floor vertical acceleration falls from the
+//! passive suspension (PSS: the paper's passive damper on the same track) to Sa-L, Sa-H and
+//! Sa-C.
 
 mod common;
 use common::*;
@@ -124,9 +125,13 @@ fn paper_semi_active_modes_beat_passive_in_order() {
         ]
     };
     let pss = floor(&run(
-        "vehicle-german-high.toml",
+        "vehicle-mr.toml",
         &dir.join("pss"),
-        &sets(&["run.duration=8"]),
+        &sets(&[
+            "run.duration=8",
+            "damper.model=\"passive\"",
+            "controller.strategy=\"passive\"",
+        ]),
     ));
     let mut last = pss;
     for s in ["sa-low", "sa-high", "sa-c"] {
@@ -156,6 +161,10 @@ fn paper_semi_active_modes_beat_passive_in_order() {
 #[test]
 fn shipped_mr_launch_files_run_in_process() {
     let dir = scratch("mr-files");
+    // The vehicle file over its whole 20 s with its own strategy (Sa-C).
+    let v = run("vehicle-mr.toml", &dir.join("vehicle"), &[]);
+    assert_eq!(v["recorder"]["ticks_recorded"], 20_000);
+    assert_eq!(v["recorder"]["failsafe_ticks"], 0);
     let v = run(
         "quarter-bump-mr.toml",
         &dir.join("bump"),
