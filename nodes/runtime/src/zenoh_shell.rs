@@ -323,7 +323,7 @@ pub const JOIN_MARGIN_TICKS: u64 = 5;
 /// at `t0_unix_ns` with ticks of `dt` [s]: the tick in progress plus
 /// [`JOIN_MARGIN_TICKS`]; 1 if the run has not started yet.
 pub fn join_tick(t0_unix_ns: u64, now_unix_ns: u64, dt: f64) -> u64 {
-    if now_unix_ns <= t0_unix_ns || !(dt > 0.0) {
+    if now_unix_ns <= t0_unix_ns || dt.is_nan() || dt <= 0.0 {
         return 1;
     }
     let elapsed = (now_unix_ns - t0_unix_ns) as f64 * 1e-9;
