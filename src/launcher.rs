@@ -7,7 +7,8 @@
 //! barrier spans the hosts); one launcher, the leader, then publishes the start signal,
 //! the others are `--follower`s and publish none. A leader that sees a start signal
 //! before its own barrier completes uses it instead of publishing its own (the first
-//! start wins), so two leaders by mistake still give one t0. Every launcher answers
+//! start wins; two leaders whose barriers complete at the same moment can still both
+//! publish, hence `--follower`). Every launcher answers
 //! start queries (`control/start`) once the run has started, which is how a respawned
 //! realtime controller learns t0. A launcher whose node fails publishes the stop with the
 //! reason, and the other hosts' launchers report that reason.

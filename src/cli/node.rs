@@ -64,6 +64,14 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
     if node.kind.name() != a.kind {
         bail!("node '{}' is a {} node, not {}", a.name, node.kind.name(), a.kind);
     }
+    // Before building: a recorder's build would truncate the run's files.
+    if a.join && node.kind != NodeKind::Controller {
+        bail!(
+            "--join: only a controller can join a running run ('{}' is a {} node, whose state the run cannot lose)",
+            a.name,
+            node.kind.name()
+        );
+    }
     let ctx = BuildContext {
         out_dir: a.out.clone(),
         meta: run_dir::meta(&plan, "processes"),
@@ -84,13 +92,6 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         serves_summary: node.kind == NodeKind::Recorder,
         rt_priority: run.rt_priority,
     };
-    if a.join && node.kind != NodeKind::Controller {
-        bail!(
-            "--join: only a controller can join a running run ('{}' is a {} node, whose state the run cannot lose)",
-            a.name,
-            node.kind.name()
-        );
-    }
     let auth = match &a.credentials {
         Some(f) => Some(Credentials::from_file(f, a.zenoh_user.as_deref().unwrap_or(&a.name))?),
         None => None,
