@@ -48,9 +48,21 @@ pub struct Hosts {
 }
 
 impl Hosts {
-    /// Makes the namespaces and links and starts a router in each; `None` (after printing
-    /// why) where namespaces cannot be made.
+    /// Makes the namespaces and links and starts a router in each with the shipped
+    /// `launch/hosts/router.json5`; `None` (after printing why) where namespaces cannot be
+    /// made.
     pub fn create(tag: &str, dir: &Path) -> Option<Hosts> {
+        let cfg = Self::router_config().display().to_string();
+        Self::create_with(tag, dir, |_, _| vec!["--config".into(), cfg.clone()])
+    }
+
+    /// [`Hosts::create`] with the router arguments besides the endpoints given by
+    /// `router(host, uplink)`, `uplink` being the host's interface towards A (empty for A).
+    pub fn create_with(
+        tag: &str,
+        dir: &Path,
+        router: impl Fn(usize, &str) -> Vec<String>,
+    ) -> Option<Hosts> {
         let p = format!("r{}{}", std::process::id() % 1_000_000, tag);
         let ns = [format!("{p}a"), format!("{p}b"), format!("{p}c")];
         let mut h = Hosts {
@@ -70,7 +82,8 @@ impl Hosts {
             panic!("setting up the namespaces failed: {e}");
         }
         for i in 0..3 {
-            h.start_router(i);
+            let extra = router(i, &h.link[i]);
+            h.start_router(i, extra);
         }
         Some(h)
     }
@@ -111,12 +124,9 @@ impl Hosts {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/hosts/router.json5")
     }
 
-    fn start_router(&mut self, i: usize) {
-        let mut args: Vec<String> = vec![
-            "router".into(),
-            "--config".into(),
-            Self::router_config().display().to_string(),
-        ];
+    fn start_router(&mut self, i: usize, extra: Vec<String>) {
+        let mut args: Vec<String> = vec!["router".into()];
+        args.extend(extra);
         args.extend(["--listen".into(), LOCAL_ROUTER.into()]);
         match i {
             0 => args.extend([
