@@ -36,8 +36,8 @@ fn pid_of(out: &Path, node: &str) -> u64 {
     v[node].as_u64().unwrap()
 }
 
-/// Starts a realtime harmonic run of `secs` with `extra` launcher arguments.
-fn start(name: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
+/// Starts a harmonic run of `secs` in `mode` with `extra` launcher arguments.
+fn start_in(name: &str, mode: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
     let dir = scratch(name);
     let out = dir.join("run");
     let mut args = vec![
@@ -46,7 +46,7 @@ fn start(name: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
         "--set".into(),
         format!("run.duration={secs}"),
         "--set".into(),
-        "run.mode=realtime".into(),
+        format!("run.mode={mode}"),
         "--json".into(),
         "--quiet".into(),
         "--out".into(),
@@ -60,6 +60,11 @@ fn start(name: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
         .spawn()
         .unwrap();
     (out, child)
+}
+
+/// Starts a realtime harmonic run of `secs` with `extra` launcher arguments.
+fn start(name: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
+    start_in(name, "realtime", secs, extra)
 }
 
 /// Waits until the recorder has written `rows` rows.
@@ -169,8 +174,17 @@ fn killed_controller_is_respawned_and_resumes() {
 }
 
 fn killed_is_named(name: &str, victim: &str, extra: &[&str]) -> (PathBuf, String, Duration) {
+    killed_is_named_in(name, "realtime", victim, extra)
+}
+
+fn killed_is_named_in(
+    name: &str,
+    mode: &str,
+    victim: &str,
+    extra: &[&str],
+) -> (PathBuf, String, Duration) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let (out, child) = start(name, 30, extra);
+    let (out, child) = start_in(name, mode, if mode == "realtime" { 30 } else { 600 }, extra);
     wait_rows(&out, 3000);
     let t = Instant::now();
     kill9(pid_of(&out, victim));
@@ -189,13 +203,19 @@ fn killed_is_named(name: &str, victim: &str, extra: &[&str]) -> (PathBuf, String
         took < Duration::from_secs(3),
         "{victim}: the run took {took:?} to end"
     );
-    eprintln!("kill -9 {victim} (realtime): run ended {took:?} after the signal, naming it");
+    eprintln!("kill -9 {victim} ({mode}): run ended {took:?} after the signal, naming it");
     (out, msg, took)
 }
 
 #[test]
 fn killed_controller_without_respawn_is_named() {
     killed_is_named("kill-controller", "controller", &[]);
+}
+
+#[test]
+fn killed_controller_in_lockstep_is_named() {
+    // No restart in lockstep: a new process could only catch up by a replay.
+    killed_is_named_in("kill-controller-lockstep", "lockstep", "controller", &[]);
 }
 
 #[test]

@@ -72,7 +72,11 @@ impl Hosts {
             dir: dir.to_path_buf(),
         };
         if let Err(e) = ip(&["netns", "add", &ns[0]]) {
-            eprintln!(
+            // Straight to the process's stderr: the test harness captures `eprintln!` of a
+            // passing test, and a skip must show in the test output.
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
                 "SKIPPED: this test needs network namespaces (root and iproute2) to model three hosts, \
                  and they cannot be created here: {e}"
             );
