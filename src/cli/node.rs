@@ -69,6 +69,14 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
             a.kind
         );
     }
+    // Before building: a recorder's build would truncate the run's files.
+    if a.join && node.kind != NodeKind::Controller {
+        bail!(
+            "--join: only a controller can join a running run ('{}' is a {} node, whose state the run cannot lose)",
+            a.name,
+            node.kind.name()
+        );
+    }
     let ctx = BuildContext {
         out_dir: a.out.clone(),
         meta: run_dir::meta(&plan, "processes"),
@@ -93,13 +101,6 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
             _ => Duration::ZERO,
         },
     };
-    if a.join && node.kind != NodeKind::Controller {
-        bail!(
-            "--join: only a controller can join a running run ('{}' is a {} node, whose state the run cannot lose)",
-            a.name,
-            node.kind.name()
-        );
-    }
     let auth = match &a.credentials {
         Some(f) => Some(Credentials::from_file(
             f,
