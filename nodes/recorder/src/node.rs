@@ -82,6 +82,9 @@ pub struct RecorderNode {
     last_active: Option<SenderId>,
     pending_events: Vec<Event>,
     notes: Vec<serde_json::Value>,
+    /// Gaps (per port, in map order) and fail-safe intervals already in `notes`.
+    noted_gaps: Vec<usize>,
+    noted_failsafe: usize,
     finished: Option<serde_json::Value>,
 }
 
@@ -178,6 +181,8 @@ impl RecorderNode {
             last_active: None,
             pending_events: Vec::new(),
             notes: Vec::new(),
+            noted_gaps: vec![0; cfg.inputs.len()],
+            noted_failsafe: 0,
             finished: None,
             cfg,
         })
@@ -237,9 +242,12 @@ impl RecorderNode {
 
     /// Recorder-side events of the last flush period (gaps and fail-safe intervals that
     /// closed), published on `recorder/events`.
-    fn note_closed_intervals(&mut self, gaps_before: &[usize], failsafe_before: usize) {
-        for (port, before) in self.summary.gaps.iter().zip(gaps_before) {
-            for g in &port.1[*before..] {
+    fn note_closed_intervals(&mut self) {
+        self.noted_gaps.resize(self.summary.gaps.len(), 0);
+        for (port, noted) in self.summary.gaps.iter().zip(self.noted_gaps.iter_mut()) {
+            let new = port.1.get(*noted..).unwrap_or(&[]);
+            *noted = port.1.len();
+            for g in new {
                 let e = Event {
                     tick: g.from_tick,
                     t: g.from_tick as f64 * self.dt,
@@ -254,7 +262,9 @@ impl RecorderNode {
                     .push(serde_json::to_value(&e).unwrap_or_default());
             }
         }
-        for iv in &self.summary.failsafe[failsafe_before..] {
+        let new = self.summary.failsafe.get(self.noted_failsafe..).unwrap_or(&[]);
+        self.noted_failsafe = self.summary.failsafe.len();
+        for iv in new {
             self.notes.push(serde_json::json!({
                 "tick": iv.from_tick, "t": iv.from_s, "node": "recorder", "kind": "fail-safe-interval",
                 "from_tick": iv.from_tick, "to_tick": iv.to_tick, "from_s": iv.from_s, "to_s": iv.to_s,
@@ -423,8 +433,6 @@ impl Node for RecorderNode {
         }
     }
     fn flush(&mut self) -> Result<(), NodeError> {
-        let gaps_before: Vec<usize> = self.summary.gaps.values().map(|v| v.len()).collect();
-        let failsafe_before = self.summary.failsafe.len();
         if let Some(csv) = self.csv.as_mut() {
             for r in &self.pending {
                 csv.push(r);
@@ -443,7 +451,7 @@ impl Node for RecorderNode {
         }
         self.write_mcap(new_window);
         self.pending.clear();
-        self.note_closed_intervals(&gaps_before, failsafe_before);
+        self.note_closed_intervals();
         Ok(())
     }
     fn publications(&mut self) -> Vec<(&'static str, serde_json::Value)> {
