@@ -46,8 +46,10 @@ pub struct Crc32 {
     state: u32,
 }
 
-const fn crc_table() -> [u32; 256] {
-    let mut t = [0u32; 256];
+/// Slicing-by-8 tables: `T[0]` is the classic byte table, `T[k][i]` the CRC of byte `i`
+/// followed by `k` zero bytes.
+const fn crc_tables() -> [[u32; 256]; 8] {
+    let mut t = [[0u32; 256]; 8];
     let mut i = 0;
     while i < 256 {
         let mut c = i as u32;
@@ -60,13 +62,23 @@ const fn crc_table() -> [u32; 256] {
             };
             k += 1;
         }
-        t[i] = c;
+        t[0][i] = c;
+        i += 1;
+    }
+    let mut i = 0;
+    while i < 256 {
+        let mut k = 1;
+        while k < 8 {
+            let prev = t[k - 1][i];
+            t[k][i] = (prev >> 8) ^ t[0][(prev & 0xFF) as usize];
+            k += 1;
+        }
         i += 1;
     }
     t
 }
 
-static CRC_TABLE: [u32; 256] = crc_table();
+static CRC_TABLES: [[u32; 256]; 8] = crc_tables();
 
 impl Default for Crc32 {
     fn default() -> Self {
@@ -82,9 +94,22 @@ impl Crc32 {
 
     /// Feeds `bytes`.
     pub fn update(&mut self, bytes: &[u8]) {
+        let t = &CRC_TABLES;
         let mut c = self.state;
-        for &b in bytes {
-            c = CRC_TABLE[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
+        let mut chunks = bytes.chunks_exact(8);
+        for w in &mut chunks {
+            let lo = c ^ u32::from_le_bytes([w[0], w[1], w[2], w[3]]);
+            c = t[7][(lo & 0xFF) as usize]
+                ^ t[6][((lo >> 8) & 0xFF) as usize]
+                ^ t[5][((lo >> 16) & 0xFF) as usize]
+                ^ t[4][(lo >> 24) as usize]
+                ^ t[3][w[4] as usize]
+                ^ t[2][w[5] as usize]
+                ^ t[1][w[6] as usize]
+                ^ t[0][w[7] as usize];
+        }
+        for &b in chunks.remainder() {
+            c = t[0][((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
         }
         self.state = c;
     }
@@ -451,6 +476,31 @@ mod tests {
         c.update(b"56789");
         assert_eq!(c.value(), 0xCBF4_3926);
         assert_eq!(Crc32::of(b""), 0);
+        // Slicing-by-8 equals the bitwise definition at every length and split.
+        let data: Vec<u8> = (0..300u32)
+            .map(|i| (i * 2654435761u32 >> 13) as u8)
+            .collect();
+        let bitwise = |b: &[u8]| {
+            let mut c = 0xFFFF_FFFFu32;
+            for &x in b {
+                c ^= x as u32;
+                for _ in 0..8 {
+                    c = if c & 1 != 0 {
+                        0xEDB8_8320 ^ (c >> 1)
+                    } else {
+                        c >> 1
+                    };
+                }
+            }
+            !c
+        };
+        for n in 0..data.len() {
+            assert_eq!(Crc32::of(&data[..n]), bitwise(&data[..n]), "length {n}");
+            let mut c = Crc32::new();
+            c.update(&data[..n / 3]);
+            c.update(&data[n / 3..n]);
+            assert_eq!(c.value(), bitwise(&data[..n]));
+        }
     }
 
     #[test]
