@@ -478,7 +478,7 @@ mod tests {
         assert_eq!(Crc32::of(b""), 0);
         // Slicing-by-8 equals the bitwise definition at every length and split.
         let data: Vec<u8> = (0..300u32)
-            .map(|i| (i * 2654435761u32 >> 13) as u8)
+            .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
             .collect();
         let bitwise = |b: &[u8]| {
             let mut c = 0xFFFF_FFFFu32;
