@@ -262,7 +262,11 @@ impl RecorderNode {
                     .push(serde_json::to_value(&e).unwrap_or_default());
             }
         }
-        let new = self.summary.failsafe.get(self.noted_failsafe..).unwrap_or(&[]);
+        let new = self
+            .summary
+            .failsafe
+            .get(self.noted_failsafe..)
+            .unwrap_or(&[]);
         self.noted_failsafe = self.summary.failsafe.len();
         for iv in new {
             self.notes.push(serde_json::json!({
