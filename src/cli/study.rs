@@ -50,7 +50,7 @@ pub struct StudyArgs {
     #[arg(long)]
     pub in_process: bool,
     /// Tracks: `eq19` (the paper's Eq. 19 periodic input), `german-high` (random,
-    /// seeded), another random spectrum name (`german-low`, `fra1`..`fra6`: the German-high
+    /// seeded), another random spectrum name (`german-low`, `fra-1`..`fra-6`: the German-high
     /// launch file with that spectrum), or a launch file path; comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "eq19,german-high")]
     pub track: Vec<String>,
