@@ -34,12 +34,33 @@ pub struct LaunchArgs {
     /// Run id shared by the launchers of a multi-host run (default: generated).
     #[arg(long)]
     pub run_id: Option<String>,
+    /// Multi-host: do not publish the start signal; the leader launcher on another host
+    /// does once every node of the file, on every host, is up.
+    #[arg(long)]
+    pub follower: bool,
+    /// `user:password` file with the Zenoh identities of this launcher (user `launcher`,
+    /// or --zenoh-user) and of its nodes (user = node name), for routers that require
+    /// authentication (see launch/acl/).
+    #[arg(long)]
+    pub credentials: Option<PathBuf>,
+    /// Zenoh user of this launcher (default `launcher`).
+    #[arg(long, requires = "credentials")]
+    pub zenoh_user: Option<String>,
+    /// Realtime only: start these controller nodes again if their process is lost; the new
+    /// process joins at the current tick (the damper is in fail-safe meanwhile).
+    #[arg(long, value_delimiter = ',')]
+    pub respawn: Vec<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
     /// No progress line.
     #[arg(long)]
     pub quiet: bool,
+    /// In-process live swap: `K:node/what=JSON` applies admin request `what` to `node` at the
+    /// boundary of tick K, e.g. `5000:damper/active-controller={"controller":"shadow"}` or
+    /// `5000:controller/strategy={"strategy":"sa-c"}` (process runs: send the admin query).
+    #[arg(long, value_name = "K:NODE/WHAT=JSON")]
+    pub swap: Vec<String>,
 }
 
 /// Runs a launch file.
@@ -48,8 +69,19 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
     let out = run_dir::choose(a.out.as_deref(), &plan.launch.run.name)
         .context("creating the run folder")?;
     let started = std::time::Instant::now();
+    let swaps = a
+        .swap
+        .iter()
+        .map(|s| inprocess::parse_swap(&plan, s))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    if !swaps.is_empty() && !a.in_process {
+        anyhow::bail!(
+            "--swap schedules admin requests of an --in-process run; in a process run send the query \
+             railcosim/<run>/<node>/admin/<what> with {{..., \"at_tick\": K}} instead"
+        );
+    }
     let (transport, summaries, extra) = if a.in_process {
-        let s = inprocess::run(&plan, &out, &[], !a.quiet)?;
+        let s = inprocess::run(&plan, &out, &swaps, !a.quiet)?;
         ("in-process", s, serde_json::Value::Null)
     } else {
         launcher::install_ctrl_c();
@@ -58,6 +90,10 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             zenoh_config: a.zenoh_config.clone(),
             only: a.only.clone(),
             run_id: a.run_id.clone(),
+            follower: a.follower,
+            credentials: a.credentials.clone(),
+            zenoh_user: a.zenoh_user.clone(),
+            respawn: a.respawn.clone(),
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o
@@ -71,10 +107,11 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             railcosim_recorder::merge_node_reports(&out, &nodes)
                 .context("merging node reports into summary.json")?;
         }
+        let respawns = serde_json::to_value(&o.respawns)?;
         (
             "processes",
             s,
-            serde_json::json!({ "run_id": o.run_id, "nodes": nodes }),
+            serde_json::json!({ "run_id": o.run_id, "nodes": nodes, "respawns": respawns }),
         )
     };
     let wall = started.elapsed().as_secs_f64();

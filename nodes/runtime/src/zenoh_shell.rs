@@ -92,10 +92,16 @@ pub struct DoneReport {
     pub jitter_p50_us: u32,
     /// Realtime: 99th-percentile release jitter [us].
     pub jitter_p99_us: u32,
-    /// Realtime: largest release jitter [us].
+    /// Realtime: largest release jitter [us]: the worst stall of the tick loop.
     pub jitter_max_us: u32,
+    /// Realtime: tick whose release was the latest (where `jitter_max_us` happened).
+    #[serde(default)]
+    pub jitter_max_tick: u64,
     /// Wall time of the tick loop [s].
     pub wall_s: f64,
+    /// Realtime join ([`Entry::Join`]): the first tick this process stepped.
+    #[serde(default)]
+    pub joined_at: Option<u64>,
     /// The node's own summary ([`Node::finish`]).
     pub summary: serde_json::Value,
 }
@@ -133,6 +139,14 @@ pub enum ShellError {
     /// No start signal.
     #[error("node {0:?}: no start signal from the launcher within the start timeout")]
     NoStart(String),
+    /// A mid-run join was impossible.
+    #[error("node {node:?} cannot join the running run: {reason}")]
+    Join {
+        /// Node name.
+        node: String,
+        /// Why.
+        reason: String,
+    },
     /// Stopped from outside before the end tick.
     #[error("node {node:?} stopped by the launcher at tick {tick}")]
     Stopped {
@@ -160,6 +174,7 @@ enum Incoming {
     Stop,
     Event(Box<Event>),
     Pace(u64),
+    Done(String),
     Admin(Query),
     SummaryQuery(Query),
 }
@@ -187,15 +202,18 @@ impl InputQueue {
     }
 
     /// Lockstep: the message stamped exactly `tick` from `sender` (or any sender), dropping
-    /// older ones.
+    /// older ones. The first one that arrived wins; it is looked for in the whole queue, so
+    /// messages stamped ahead (a duplicate, a foreign publisher's) cannot hide it.
     fn take_exact(&mut self, tick: u64, sender: Option<SenderId>) -> Option<Stamped<Payload>> {
         let mut found = None;
         for (id, q) in self.by_sender.iter_mut() {
             while q.front().is_some_and(|m| m.tick < tick) {
                 q.pop_front();
             }
-            if sender.is_none_or(|s| s == *id) && q.front().is_some_and(|m| m.tick == tick) {
-                found = q.pop_front();
+            if sender.is_none_or(|s| s == *id) {
+                if let Some(i) = q.iter().position(|m| m.tick == tick) {
+                    found = q.remove(i);
+                }
             }
         }
         if found.is_some() {
@@ -297,15 +315,55 @@ fn decode_into<T: Message>(
     }
 }
 
+/// How a node process enters the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Entry {
+    /// Waits for the launcher's start signal and steps from tick 1 (every normal run).
+    #[default]
+    FromStart,
+    /// Realtime only: joins a run that is already going (a respawned controller). It asks
+    /// the launchers for the start signal (a query on `control/start`), publishes its
+    /// initial outputs stamped `k0 - 1` and steps from `k0`, the first tick at least
+    /// [`JOIN_MARGIN_TICKS`] ahead of the wall clock ([`join_tick`]). Lockstep refuses: a
+    /// node cannot resume mid-run there without a replay of every input since tick 0.
+    Join,
+}
+
+/// Ticks of slack a joining node leaves itself between the query answer and its first
+/// deadline (initialisation and the first publication happen in between).
+pub const JOIN_MARGIN_TICKS: u64 = 5;
+
+/// First tick a node joining at wall time `now_unix_ns` steps, for a run whose tick 0 was
+/// at `t0_unix_ns` with ticks of `dt` [s]: the tick in progress plus
+/// [`JOIN_MARGIN_TICKS`]; 1 if the run has not started yet.
+pub fn join_tick(t0_unix_ns: u64, now_unix_ns: u64, dt: f64) -> u64 {
+    if now_unix_ns <= t0_unix_ns || !(dt > 0.0) {
+        return 1;
+    }
+    let elapsed = (now_unix_ns - t0_unix_ns) as f64 * 1e-9;
+    (elapsed / dt).floor() as u64 + 1 + JOIN_MARGIN_TICKS
+}
+
 /// Runs `node` to the end tick (or until stopped or failed) and returns its report. The
 /// caller publishes nothing else; the report is also published on `control/done/<node>`.
-pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -> DoneReport {
+pub fn run_node(session: &Session, node: Box<dyn Node>, cfg: &ShellConfig) -> DoneReport {
+    run_node_with(session, node, cfg, Entry::FromStart)
+}
+
+/// [`run_node`] with a choice of [`Entry`].
+pub fn run_node_with(
+    session: &Session,
+    mut node: Box<dyn Node>,
+    cfg: &ShellConfig,
+    entry: Entry,
+) -> DoneReport {
     let started = Instant::now();
     let mut report = DoneReport {
         node: cfg.node_name.clone(),
         ..Default::default()
     };
-    let result = run_inner(session, node.as_mut(), cfg, &mut report);
+    let mut token = None;
+    let result = run_inner(session, node.as_mut(), cfg, &mut report, entry, &mut token);
     report.wall_s = started.elapsed().as_secs_f64();
     match result {
         Ok(summary) => {
@@ -350,6 +408,12 @@ pub fn run_node(session: &Session, mut node: Box<dyn Node>, cfg: &ShellConfig) -
         std::thread::sleep(cfg.linger);
         drop(q);
     }
+    // The token goes last, a moment after the report, so that the other nodes know this
+    // one finished rather than was lost (no `node-lost` event for a node that is done).
+    if token.is_some() {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    drop(token);
     report
 }
 
@@ -382,6 +446,8 @@ fn run_inner(
     node: &mut dyn Node,
     cfg: &ShellConfig,
     report: &mut DoneReport,
+    entry: Entry,
+    token: &mut Option<zenoh::liveliness::LivelinessToken>,
 ) -> Result<serde_json::Value, ShellError> {
     let run = cfg.run_id.as_str();
     let (tx, rx) = flume::unbounded::<Incoming>();
@@ -495,6 +561,7 @@ fn run_inner(
         })
         .wait()
         .map_err(zerr)?;
+    let tx_stop_done = tx.clone();
     drop(tx);
 
     // Outputs.
@@ -515,21 +582,61 @@ fn run_inner(
             .map_err(zerr)?;
         outputs.pubs.push((*kind, p));
     }
+    // Events travel in their own priority queue: when a slow subscriber's link is
+    // congested, Zenoh drops the hot-path samples queued there (`Drop` in realtime), not
+    // the few events the recorder builds its summary from.
     let events_pub = session
         .declare_publisher(keys::events(run))
         .encoding(Encoding::APPLICATION_JSON)
+        .priority(zenoh::qos::Priority::DataHigh)
         .wait()
         .map_err(zerr)?;
+
+    // Completion reports of the other nodes: a finished node's token loss is no loss.
+    let tx_done = tx_stop_done.clone();
+    let _done_sub = session
+        .declare_subscriber(keys::done_all(run))
+        .callback(move |s| {
+            let name = s
+                .key_expr()
+                .as_str()
+                .rsplit('/')
+                .next()
+                .unwrap_or("")
+                .to_owned();
+            let _ = tx_done.send(Incoming::Done(name));
+        })
+        .wait()
+        .map_err(zerr)?;
+    drop(tx_stop_done);
 
     // Ready: the token tells the launcher every subscriber above is declared.
-    let _token = session
-        .liveliness()
-        .declare_token(keys::alive(run, &cfg.node_name))
-        .wait()
-        .map_err(zerr)?;
+    *token = Some(
+        session
+            .liveliness()
+            .declare_token(keys::alive(run, &cfg.node_name))
+            .wait()
+            .map_err(zerr)?,
+    );
 
+    let dt = cfg.clock.dt;
     let mut st = LoopState::new(cfg, report);
-    let start = st.wait_start(&rx, node)?;
+    let (start, first) = match entry {
+        Entry::FromStart => (st.wait_start(&rx, node)?, 1),
+        Entry::Join => {
+            let s = query_start(session, cfg)?;
+            let k0 = join_tick(s.t0_unix_ns, crate::clock::unix_ns(), dt);
+            if k0 > cfg.clock.end_tick {
+                return Err(ShellError::Join {
+                    node: cfg.node_name.clone(),
+                    reason: format!("tick {k0} is past the end tick {}", cfg.clock.end_tick),
+                });
+            }
+            st.report.joined_at = Some(k0);
+            tracing::info!(node = %cfg.node_name, "joining the running run at tick {k0}");
+            (s, k0)
+        }
+    };
     if cfg.mode == ClockMode::Realtime {
         crate::clock::tighten_timer_slack();
     }
@@ -540,9 +647,11 @@ fn run_inner(
     }
     let t0 = instant_of_unix_ns(start.t0_unix_ns);
 
-    let dt = cfg.clock.dt;
     let mut out = Outbox::default();
-    let ctx0 = TickCtx { tick: 0, dt };
+    let ctx0 = TickCtx {
+        tick: first - 1,
+        dt,
+    };
     node.init(&ctx0, &mut out)
         .map_err(|error| ShellError::Node {
             node: cfg.node_name.clone(),
@@ -550,25 +659,31 @@ fn run_inner(
             error,
         })?;
     if cfg.mode == ClockMode::Realtime {
-        wait_until(t0);
+        wait_until(t0 + Duration::from_secs_f64((first - 1) as f64 * dt));
     }
-    outputs.publish(&out, 0, cfg.sender)?;
-    st.publish_events(&events_pub, &out, 0, dt);
+    outputs.publish(&out, first - 1, cfg.sender)?;
+    st.publish_events(&events_pub, &out, first - 1, dt);
 
-    let mut jitter: Vec<u32> = Vec::with_capacity(cfg.clock.end_tick as usize);
-    for k in 1..=cfg.clock.end_tick {
+    let mut jitter: Vec<u32> = Vec::with_capacity((cfg.clock.end_tick + 1 - first) as usize);
+    for k in first..=cfg.clock.end_tick {
         let ctx = TickCtx { tick: k, dt };
+        if cfg.mode == ClockMode::Realtime {
+            let deadline = t0 + Duration::from_secs_f64(k as f64 * dt);
+            wait_until(deadline);
+            let late = Instant::now().saturating_duration_since(deadline);
+            jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
+        }
+        // Admin requests due at k apply before the inputs of k are gathered (as in the
+        // in-process runner), so that a swap of the damper's active controller at k takes
+        // that controller's command stamped k-1: no tick is missed.
+        while let Ok(m) = rx.try_recv() {
+            st.handle(m, node);
+        }
+        st.apply_admin(node, &ctx);
         let inbox = match cfg.mode {
             ClockMode::Lockstep => st.gather_lockstep(&rx, node, k)?,
-            ClockMode::Realtime => {
-                let deadline = t0 + Duration::from_secs_f64(k as f64 * dt);
-                wait_until(deadline);
-                let late = Instant::now().saturating_duration_since(deadline);
-                jitter.push(late.as_micros().min(u32::MAX as u128) as u32);
-                st.gather_realtime(&rx, node, k)?
-            }
+            ClockMode::Realtime => st.gather_realtime(&rx, node, k)?,
         };
-        st.apply_admin(node, &ctx);
         out.clear();
         node.step(&ctx, &inbox, &mut out)
             .map_err(|error| ShellError::Node {
@@ -625,7 +740,10 @@ fn run_inner(
             });
         }
     }
-    st.report.jitter_max_us = jitter.iter().copied().max().unwrap_or(0);
+    if let Some((i, j)) = jitter.iter().enumerate().max_by_key(|(_, j)| **j) {
+        st.report.jitter_max_us = *j;
+        st.report.jitter_max_tick = first + i as u64;
+    }
     st.report.jitter_p50_us = percentile(&mut jitter, 50.0);
     st.report.jitter_p99_us = percentile(&mut jitter, 99.0);
     node.flush().map_err(|error| ShellError::Node {
@@ -642,6 +760,43 @@ fn run_inner(
 
 /// How long lockstep still waits for a source after its liveliness token disappeared.
 pub const LOST_GRACE: Duration = Duration::from_secs(1);
+
+/// [`Entry::Join`]: asks the launchers for the run's start signal (they answer on
+/// `control/start` once the run has started), retrying until the start timeout.
+fn query_start(session: &Session, cfg: &ShellConfig) -> Result<StartSignal, ShellError> {
+    let join_err = |reason: String| ShellError::Join {
+        node: cfg.node_name.clone(),
+        reason,
+    };
+    if cfg.mode != ClockMode::Realtime {
+        return Err(join_err(
+            "joining mid-run needs realtime mode: in lockstep every node must step every tick from 0, \
+             and a restarted node could only catch up by replaying every input"
+                .into(),
+        ));
+    }
+    let deadline = Instant::now() + cfg.start_timeout;
+    while Instant::now() < deadline {
+        let replies = session
+            .get(keys::start(&cfg.run_id))
+            .timeout(Duration::from_millis(500))
+            .wait()
+            .map_err(zerr)?;
+        while let Ok(reply) = replies.recv() {
+            if let Ok(sample) = reply.result() {
+                if let Ok(s) = serde_json::from_slice::<StartSignal>(&sample.payload().to_bytes()) {
+                    return Ok(s);
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    Err(join_err(format!(
+        "no launcher answered the start query on {} within {:?}",
+        keys::start(&cfg.run_id),
+        cfg.start_timeout
+    )))
+}
 
 /// Everything the tick loop keeps between ticks.
 struct LoopState<'a> {
@@ -661,6 +816,8 @@ struct LoopState<'a> {
     paced_to: u64,
     stopped: bool,
     logged: std::collections::HashSet<String>,
+    /// Nodes whose completion report arrived.
+    finished: std::collections::HashSet<String>,
 }
 
 impl<'a> LoopState<'a> {
@@ -686,6 +843,7 @@ impl<'a> LoopState<'a> {
             paced_to: 0,
             stopped: false,
             logged: Default::default(),
+            finished: Default::default(),
         }
     }
 
@@ -752,14 +910,17 @@ impl<'a> LoopState<'a> {
                         self.lost.entry(id).or_insert_with(Instant::now);
                     }
                 }
-                if !alive {
-                    return Some(EventKind::NodeLost { node: name });
+                if !alive && !self.finished.contains(&name) {
+                    return Some(EventKind::NodeLost { lost: name });
                 }
             }
             Incoming::Start(_) => {}
             Incoming::Stop => self.stopped = true,
             Incoming::Event(e) => node.on_event(&e),
             Incoming::Pace(t) => self.paced_to = self.paced_to.max(t),
+            Incoming::Done(name) => {
+                self.finished.insert(name);
+            }
             Incoming::Admin(q) => self.pending_admin.push(q),
             Incoming::SummaryQuery(q) => self.pending_summary.push(q),
         }
@@ -974,40 +1135,43 @@ impl<'a> LoopState<'a> {
 }
 
 /// Opens a Zenoh session from an optional JSON5 file plus overrides: `mode`
-/// (`router`, `peer`, `client`), listen and connect endpoints. Multicast scouting is off:
-/// processes find each other through the endpoints given.
+/// (`router`, `peer`, `client`), listen and connect endpoints. Without a file, multicast
+/// scouting is off (processes find each other through the endpoints given) and the
+/// transport lease is the project's 1 s ([`crate::session::LinkTuning::PROJECT`]). For
+/// credentials and link tuning use [`crate::session::SessionOptions`].
 pub fn open_session(
     config_file: Option<&std::path::Path>,
     mode: &str,
     listen: &[String],
     connect: &[String],
 ) -> Result<Session, ShellError> {
-    let mut c = match config_file {
-        Some(p) => zenoh::Config::from_file(p)
-            .map_err(|e| ShellError::Zenoh(format!("zenoh config file {}: {e}", p.display())))?,
-        None => zenoh::Config::default(),
-    };
-    let set = |c: &mut zenoh::Config, key: &str, v: String| {
-        c.insert_json5(key, &v)
-            .map_err(|e| ShellError::Zenoh(format!("zenoh config {key} = {v}: {e}")))
-    };
-    set(&mut c, "mode", format!("{mode:?}"))?;
-    if config_file.is_none() {
-        set(&mut c, "scouting/multicast/enabled", "false".into())?;
+    crate::session::SessionOptions {
+        config_file: config_file.map(std::path::Path::to_path_buf),
+        mode: mode.to_owned(),
+        listen: listen.to_vec(),
+        connect: connect.to_vec(),
+        ..Default::default()
     }
-    if !listen.is_empty() {
-        set(
-            &mut c,
-            "listen/endpoints",
-            serde_json::to_string(listen).unwrap_or_default(),
-        )?;
+    .open()
+    .map_err(zerr)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn join_tick_is_ahead_of_the_clock() {
+        let t0 = 1_000_000_000_000u64;
+        // Before the start: from tick 1.
+        assert_eq!(join_tick(t0, t0 - 5, 1e-3), 1);
+        // 2.5 ticks into the run: tick 3 is in progress, join JOIN_MARGIN_TICKS later.
+        assert_eq!(join_tick(t0, t0 + 2_500_000, 1e-3), 3 + JOIN_MARGIN_TICKS);
+        // 7.2 s into a 1 ms run.
+        assert_eq!(
+            join_tick(t0, t0 + 7_200_000_000, 1e-3),
+            7201 + JOIN_MARGIN_TICKS
+        );
+        assert_eq!(join_tick(t0, t0 + 10, 0.0), 1);
     }
-    if !connect.is_empty() {
-        set(
-            &mut c,
-            "connect/endpoints",
-            serde_json::to_string(connect).unwrap_or_default(),
-        )?;
-    }
-    zenoh::open(c).wait().map_err(zerr)
 }
