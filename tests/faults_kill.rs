@@ -211,12 +211,6 @@ fn killed_is_named_in(
 // the run completes): tests/failsafe.rs covers it in lockstep and realtime.
 
 #[test]
-fn killed_controller_in_lockstep_is_named() {
-    // No restart in lockstep: a new process could only catch up by a replay.
-    killed_is_named_in("kill-controller-lockstep", "lockstep", "controller", &[]);
-}
-
-#[test]
 fn killed_track_is_named_in_realtime() {
     killed_is_named("kill-track-rt", "track", &[]);
 }
