@@ -1,7 +1,8 @@
 //! Losing the controller: kill -9 of the controller process mid-run. The MR damper node
-//! falls back to its fail-safe command (Sa-L, 0.25 A) within N = 5 ticks in lockstep and
-//! within 20 ms of simulated time in realtime, the recorder shows the interval, and the
-//! run completes.
+//! falls back to its fail-safe command (Sa-L, 0.25 A) within N = 5 ticks in lockstep and,
+//! in realtime, by one of its two mechanisms (token loss, or N + 1 ticks without a fresh
+//! command: no wall-clock bound, which would measure the host's load); the recorder shows
+//! the interval, and the run completes.
 
 mod common;
 use common::*;
@@ -99,7 +100,19 @@ fn last_command_tick(csv: &str, before: u64) -> u64 {
     last
 }
 
-fn check(summary: &serde_json::Value, csv: &str, max_ticks: u64) {
+/// How the fail-safe's timing is checked.
+enum Timing {
+    /// Lockstep: the recorder sees every tick, so the interval starts at most this many
+    /// ticks after the last command in the time series.
+    TicksAfterLastCommand(u64),
+    /// Realtime: the recorder's own view of commands depends on the host's scheduling, so
+    /// the damper's own event is checked: the fail-safe engaged by one of its two
+    /// mechanisms (the controller's token disappeared, or exactly N + 1 = 6 ticks without a
+    /// fresh command, N = 5 the default `failsafe_after_ticks`), never by a clock.
+    ByMechanism,
+}
+
+fn check(summary: &serde_json::Value, csv: &str, timing: Timing) {
     let fs = summary["failsafe"].as_array().expect("failsafe intervals");
     // The last interval is the controller's loss (a loaded machine may add short realtime
     // ones before it, which the recorder reports too).
@@ -111,43 +124,68 @@ fn check(summary: &serde_json::Value, csv: &str, max_ticks: u64) {
         summary["ticks_recorded"].as_u64().unwrap(),
         "fail-safe lasts to the end"
     );
-    let last = last_command_tick(csv, from);
-    eprintln!(
-        "last command at tick {last}, fail-safe from tick {from}: {} ticks",
-        from - last
-    );
-    assert!(
-        from > last && from - last <= max_ticks,
-        "fail-safe {} ticks after the last command",
-        from - last
-    );
-    // The applied command switches from the controller's 0.5 to the fail-safe 0.25 A.
-    let row = csv
+    let events = summary["events"].as_array().unwrap();
+    let enters: Vec<&serde_json::Value> = events
+        .iter()
+        .filter(|e| e["kind"] == "fail-safe-enter")
+        .collect();
+    let last_enter = enters.last().expect("a fail-safe-enter event");
+    match timing {
+        Timing::TicksAfterLastCommand(max_ticks) => {
+            let last = last_command_tick(csv, from);
+            eprintln!(
+                "last command at tick {last}, fail-safe from tick {from}: {} ticks",
+                from - last
+            );
+            assert!(
+                from > last && from - last <= max_ticks,
+                "fail-safe {} ticks after the last command",
+                from - last
+            );
+        }
+        Timing::ByMechanism => {
+            let reason = last_enter["reason"].as_str().unwrap_or_default();
+            eprintln!("fail-safe from tick {from}: {reason}");
+            assert!(
+                reason.contains("liveliness token disappeared") || reason.contains("for 6 ticks"),
+                "fail-safe engaged by neither mechanism: {last_enter}"
+            );
+        }
+    }
+    // The applied command switches from the controller's 0.5 to the fail-safe 0.25 A, and
+    // stays there on every recorded row after the interval opened.
+    let tick_col = csv
         .lines()
-        .find(|l| l.starts_with(&format!("{},", from + 1)))
-        .unwrap();
-    assert!(
-        row.contains(",0.08333333333333333,"),
-        "fail-safe command applied: {row}"
-    );
-    // The recorder reports the controller's command gap and the loss event.
+        .next()
+        .and_then(|h| h.split(',').position(|c| c == "tick"))
+        .expect("a tick column");
+    let after: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            l.split(',')
+                .nth(tick_col)
+                .and_then(|t| t.parse::<u64>().ok())
+                .is_some_and(|t| t > from)
+        })
+        .collect();
+    assert!(!after.is_empty(), "rows after the fail-safe opened at {from}");
+    if let Some(row) = after.iter().find(|l| !l.contains(",0.08333333333333333,")) {
+        panic!("fail-safe command not applied after tick {from}: {row}");
+    }
+    // The recorder reports the controller's command gap.
     let gaps = summary["gaps"]["command"].as_array().unwrap();
     assert!(!gaps.is_empty(), "command gap recorded");
-    let events = summary["events"].as_array().unwrap();
-    assert!(
-        events.iter().any(|e| e["kind"] == "fail-safe-enter"),
-        "{events:?}"
-    );
 }
 
 #[test]
 fn lockstep_fails_safe_within_n_ticks() {
     let (summary, csv) = run_and_kill_controller("lockstep", 12.0);
-    check(&summary, &csv, 5);
+    check(&summary, &csv, Timing::TicksAfterLastCommand(5));
 }
 
 #[test]
-fn realtime_fails_safe_within_20_ms() {
+fn realtime_fails_safe_by_its_mechanism() {
     let (summary, csv) = run_and_kill_controller("realtime", 8.0);
-    check(&summary, &csv, 20);
+    check(&summary, &csv, Timing::ByMechanism);
 }

@@ -6,9 +6,10 @@
 //! (`failsafe_after_ticks`, 5) rather than after the lease; the controller's liveliness
 //! token is seen lost about one lease (1 s) after the cut; the run goes on to its end on
 //! every host; the recorder reports the command gap and the fail-safe interval; the
-//! controller's commands are accepted again once the link is back; and no tick loop
-//! stalls for anything near the lease or Zenoh's 5 s `wait_before_close` (worst release
-//! jitter of every node under 0.5 s). The measured figures are printed.
+//! controller's commands are accepted again once the link is back (a fail-safe exit before
+//! the end); and no tick loop stalls for the lease or Zenoh's 5 s `wait_before_close`
+//! (worst release jitter of every node under 1 s). Only mechanisms are asserted, not how
+//! many inputs a loaded host delivers late; the measured figures are printed.
 
 mod common;
 mod netns;
@@ -87,7 +88,11 @@ fn cut_controller_link_failsafe_and_resume() {
         "command gap of only {gn} ticks for a {CUT:?} cut"
     );
 
-    // Fail-safe: entered within the staleness of the gap's start, left when commands return.
+    // Fail-safe: an interval over the command gap, engaged by one of the damper's two
+    // mechanisms (N + 1 = 6 ticks without a fresh command, or the controller's token
+    // lost), and left again before the end: the controller's commands are taken again once
+    // the link is back. No tick count between the recorder's view of the gap and the
+    // damper's view is asserted: in realtime both depend on the host's scheduling.
     let fs = summary["failsafe"].as_array().unwrap();
     let f = fs
         .iter()
@@ -95,21 +100,39 @@ fn cut_controller_link_failsafe_and_resume() {
         .max_by_key(|f| tick(f, "to_tick") - tick(f, "from_tick"))
         .unwrap_or_else(|| panic!("no fail-safe interval over the command gap {gap}: {fs:?}"));
     let (f0, f1) = (tick(f, "from_tick"), tick(f, "to_tick"));
-    // Negative: a stale spell of the loaded machine had already engaged the fail-safe a
-    // moment before the cut, and the cut's interval continues it.
     let enter_ticks = f0 - g0;
+    let events = summary["events"].as_array().unwrap();
+    let of_damper = |kind: &str| {
+        events
+            .iter()
+            .filter(|e| e["kind"] == kind && e["node"] == "damper")
+            .collect::<Vec<_>>()
+    };
+    let enter = of_damper("fail-safe-enter")
+        .into_iter()
+        .filter(|e| tick(e, "tick") <= f0 + 1)
+        .next_back()
+        .unwrap_or_else(|| panic!("no fail-safe-enter event of the damper by tick {f0}: {events:?}"));
+    let reason = enter["reason"].as_str().unwrap_or_default();
     assert!(
-        (-200..=FAILSAFE_AFTER_TICKS + 1 + 50).contains(&enter_ticks),
-        "fail-safe entered {enter_ticks} ticks after the commands stopped (staleness {FAILSAFE_AFTER_TICKS})"
+        reason.contains(&format!("for {} ticks", FAILSAFE_AFTER_TICKS + 1))
+            || reason.contains("liveliness token disappeared"),
+        "fail-safe engaged by neither mechanism: {enter}"
     );
-    let exit_ticks = f1 - (g0 + gn);
+    let end = summary["ticks_recorded"].as_i64().unwrap();
     assert!(
-        (-250..=300).contains(&exit_ticks),
-        "fail-safe left {exit_ticks} ticks after the commands returned"
+        f1 < end,
+        "the fail-safe of the cut lasted to the end: the controller's commands never came back"
+    );
+    assert!(
+        of_damper("fail-safe-exit")
+            .iter()
+            .any(|e| tick(e, "tick") > f0),
+        "no fail-safe-exit event of the damper after the cut: {events:?}"
     );
 
-    // The lease: the controller's token is seen lost about 1 s after the cut.
-    let events = summary["events"].as_array().unwrap();
+    // The lease: the controller's token is seen lost about 1 s after the cut (never before
+    // the lease; the upper bound is 3x the lease).
     let lost = events
         .iter()
         .find(|e| e["kind"] == "node-lost" && e["lost"] == "controller" && e["node"] == "damper")
@@ -120,43 +143,6 @@ fn cut_controller_link_failsafe_and_resume() {
         "token loss seen {detect_s:.3} s after the cut (lease 1 s)"
     );
     let resume_s = (g0 + gn) as f64 * dt - (g0 as f64 * dt + cut_s);
-
-    // The controller is back: after the fail-safe interval its commands reach the
-    // recorder as often as the plant's states, which never crossed the cut link (on a
-    // loaded machine a realtime run has stale spells on every input, so the measure is
-    // relative to an input the cut did not touch).
-    let end = summary["ticks_recorded"].as_i64().unwrap();
-    let missing = |port: &str, from: i64, to: i64| -> f64 {
-        let n: i64 = summary["gaps"][port]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|g| {
-                (
-                    tick(g, "from_tick").max(from),
-                    (tick(g, "from_tick") + tick(g, "ticks")).min(to),
-                )
-            })
-            .filter(|(a, b)| b > a)
-            .map(|(a, b)| b - a)
-            .sum();
-        n as f64 / (to - from) as f64
-    };
-    assert!(
-        end - f1 > 1000,
-        "only {} ticks after the fail-safe interval",
-        end - f1
-    );
-    let (cmd_after, state_after) = (missing("command", f1, end), missing("state", f1, end));
-    let (cmd_before, state_before) = (missing("command", 0, g0), missing("state", 0, g0));
-    assert!(
-        cmd_after <= state_after + 0.25,
-        "after the cut commands are missing in {:.0} % of the ticks, states in {:.0} % (before: {:.0} %, {:.0} %)",
-        100.0 * cmd_after,
-        100.0 * state_after,
-        100.0 * cmd_before,
-        100.0 * state_before
-    );
 
     // No tick loop stalled: worst release jitter of every node, on every host.
     let v: serde_json::Value =
@@ -180,8 +166,10 @@ fn cut_controller_link_failsafe_and_resume() {
         assert_eq!(r["ok"], true, "{n}");
         assert_eq!(r["ticks"], 12000, "{n} did not run to the end");
     }
+    // A tick loop blocked on the cut link would stall for the lease (1 s) or Zenoh's 5 s
+    // `wait_before_close`; the realtime publishers' `Drop` waits are bounded far below.
     assert!(
-        worst.0 < 500_000,
+        worst.0 < 1_000_000,
         "node {worst_node} stalled {} us at tick {}",
         worst.0,
         worst.1

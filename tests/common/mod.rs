@@ -9,12 +9,15 @@ pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_railcosim")
 }
 
-/// A fresh scratch folder for one test.
+/// A fresh scratch folder for one call, unique even between tests of one binary running in
+/// parallel (`tempfile` picks the name and creates it atomically). It is kept after the test
+/// so that a failure can be read; the OS's temp cleaning removes it.
 pub fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railcosim-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
+    tempfile::Builder::new()
+        .prefix(&format!("railcosim-test-{name}-"))
+        .tempdir()
+        .expect("scratch dir")
+        .keep()
 }
 
 /// A launch file shipped in `launch/`.

@@ -73,9 +73,8 @@ fn round_trip_is_bit_identical() {
 #[test]
 fn save_and_load_a_file() {
     let m = trained_model();
-    let dir = std::env::temp_dir().join(format!("railcosim-anfis-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("model.json");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("model.json");
     m.save(&path).unwrap();
     let back = Anfis::load_expecting(&path, 3).unwrap();
     assert_eq!(back, m);
@@ -104,7 +103,7 @@ fn save_and_load_a_file() {
         matches!(&e, AnfisError::InFile { source, .. } if matches!(**source, AnfisError::Json(_)))
     );
     assert!(e.to_string().contains("line"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
+    dir.close().unwrap();
     assert!(matches!(Anfis::load(&path), Err(AnfisError::Io { .. })));
 }
 

@@ -60,7 +60,8 @@ fn step_does_not_allocate() {
         "the counting allocator counts"
     );
 
-    let dir = std::env::temp_dir().join(format!("railcosim-noalloc-{}", std::process::id()));
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let dir = tmp.path().to_path_buf();
     let n = 8000;
     let cfg = RecorderConfig {
         out_dir: dir.clone(),
@@ -116,5 +117,4 @@ fn step_does_not_allocate() {
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "step allocated");
     let summary = rec.finish().unwrap();
     assert_eq!(summary["windows"], 3, "windows at 6, 7 and 8 s");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -18,7 +18,8 @@ fn stamp<T>(tick: u64, name: &str, body: T) -> Option<Stamped<T>> {
 
 #[test]
 fn flush_publishes_windows_and_closed_intervals() {
-    let dir = std::env::temp_dir().join(format!("railcosim-pubs-{}", std::process::id()));
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let dir = tmp.path().to_path_buf();
     let options = RecorderOptions {
         window_s: 1.0,
         mcap: false,
@@ -119,5 +120,4 @@ fn flush_publishes_windows_and_closed_intervals() {
         s,
         "after the end a query sees the final summary"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -11,30 +11,27 @@ use railcosim_ride::{
     ride_index_csv, ColumnSpec, CsvOptions, RideConfig, RideError, RideIndices, SignalSet,
 };
 
-/// A CSV in the temp directory, removed (with its directory, once empty) on drop.
-struct TempCsv(PathBuf);
+/// A CSV in a folder of its own (one per call, so tests running in parallel never share
+/// one), removed with the folder on drop.
+struct TempCsv {
+    path: PathBuf,
+    _dir: tempfile::TempDir,
+}
 
 impl AsRef<std::path::Path> for TempCsv {
     fn as_ref(&self) -> &std::path::Path {
-        &self.0
-    }
-}
-
-impl Drop for TempCsv {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-        if let Some(dir) = self.0.parent() {
-            let _ = std::fs::remove_dir(dir);
-        }
+        &self.path
     }
 }
 
 fn temp_file(name: &str, contents: &str) -> TempCsv {
-    let dir = std::env::temp_dir().join(format!("railcosim-ride-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    std::fs::write(&p, contents).expect("write");
-    TempCsv(p)
+    let dir = tempfile::Builder::new()
+        .prefix("railcosim-ride-tests-")
+        .tempdir()
+        .expect("temp dir");
+    let path = dir.path().join(name);
+    std::fs::write(&path, contents).expect("write");
+    TempCsv { path, _dir: dir }
 }
 
 /// A CSV `t,az_cg,ay_cg,note` at `fs` for `secs` seconds; `edit(row, line)` may alter lines.
@@ -195,7 +192,8 @@ fn column_spec_syntax() {
 
 #[test]
 fn missing_file() {
-    let p = std::env::temp_dir().join("railcosim-ride-no-such-file.csv");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let p = dir.path().join("no-such-file.csv");
     match ride_index_csv(&p, &CsvOptions::default()) {
         Err(RideError::FileNotFound { path }) => assert_eq!(path, p),
         other => panic!("{other:?}"),
