@@ -1,4 +1,4 @@
-//! The controller node, every control law, and the MR-damper identification with ANFIS.
+//! The controller node and every control law.
 //!
 //! Every control law is a small pure type behind the [`Strategy`] trait (one file each:
 //! [`passive`], [`sa_low`], [`sa_high`], [`sa_c`], [`skyhook_onoff`],
@@ -10,8 +10,8 @@
 //! damper corner; the strategy can be swapped live through the `strategy` admin request,
 //! effective at a stated tick boundary.
 //!
-//! [`identify`] generates the paper's GWN identification data from the MR damper model and
-//! trains the forward and inverse 27-rule ANFIS models; [`transient`] holds the bump-response
+//! The offline identification that trains the inverse model (GWN data, forward and inverse
+//! 27-rule ANFIS) is the `railcosim-identify` crate; [`transient`] holds the bump-response
 //! metrics of the controller comparison; [`bench`] the evaluation-cost probes.
 
 // Units are written in brackets ([N], [m/s]) as everywhere in the project; rustdoc would
@@ -24,7 +24,6 @@ pub mod corner;
 pub mod fuzzy;
 pub mod groundhook;
 pub mod hybrid;
-pub mod identify;
 pub mod inverse;
 pub mod lqr;
 pub mod node;

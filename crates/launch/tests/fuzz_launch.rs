@@ -18,8 +18,8 @@ const CASES: u32 = 20_000;
 const FILE: &str = "fuzz.toml";
 
 fn shipped() -> Vec<String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut v: Vec<String> = std::fs::read_dir(dir)
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch");
+    let mut v: Vec<String> = std::fs::read_dir(&dir)
         .expect("launch folder")
         .filter_map(Result::ok)
         .map(|e| e.path())

@@ -22,9 +22,9 @@ pub mod error_norms;
 pub mod excitation;
 pub mod scaling;
 
-use crate::identify::error_norms::{error_norms, ErrorNorms};
-use crate::identify::excitation::{generate, ExcitationParams};
-use crate::identify::scaling::{normalise, to_physical, Affine};
+use crate::error_norms::{error_norms, ErrorNorms};
+use crate::excitation::{generate, ExcitationParams};
+use crate::scaling::{normalise, to_physical, Affine};
 use railcosim_anfis::{Anfis, AnfisError, Dataset, TrainOptions};
 use railcosim_damper::{MrConfig, MrDamper, DEFAULT_SCALE};
 use serde::Serialize;
@@ -179,7 +179,7 @@ impl Default for IdentifyOptions {
         Self {
             excitation: ExcitationParams::default(),
             damper: MrConfig::default(),
-            epochs: crate::inverse::SHIPPED_EPOCHS,
+            epochs: railcosim_controller::inverse::SHIPPED_EPOCHS,
             step_size: 0.1,
             mfs: 3,
             window_s: 10.0,
@@ -192,10 +192,10 @@ impl IdentifyOptions {
     /// of [`crate::inverse`].
     pub fn shipped() -> Self {
         let mut o = Self {
-            epochs: crate::inverse::SHIPPED_EPOCHS,
+            epochs: railcosim_controller::inverse::SHIPPED_EPOCHS,
             ..Self::default()
         };
-        o.excitation.seed = crate::inverse::SHIPPED_SEED;
+        o.excitation.seed = railcosim_controller::inverse::SHIPPED_SEED;
         o.damper.scale = DEFAULT_SCALE;
         o
     }

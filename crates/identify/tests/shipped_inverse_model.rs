@@ -8,7 +8,7 @@
 //! 25 s in release on one core.
 
 use railcosim_anfis::Anfis;
-use railcosim_controller::identify::{identify, IdentifyOptions, PAPER_TABLE2};
+use railcosim_identify::{identify, IdentifyOptions, PAPER_TABLE2};
 use railcosim_controller::inverse::SHIPPED_INVERSE_JSON;
 
 fn close(a: f64, b: f64) -> bool {
