@@ -419,30 +419,72 @@ pub fn run(
         out_dir,
     };
     let result = sup.supervise(&mut procs, &mut respawns, show_progress);
-    if let Err(e) = &result {
+    if let Err(e) = result {
         let first = e.to_string().lines().next().unwrap_or("").to_owned();
-        let _ = session
-            .put(
-                keys::stop(&run_id),
-                format!("stop from the launcher of {mine:?}: {first}"),
-            )
-            .wait();
-        let grace = Instant::now() + Duration::from_secs(2);
-        for p in procs.iter_mut() {
-            while Instant::now() < grace && matches!(p.child.try_wait(), Ok(None)) {
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            let _ = p.child.kill();
-            let _ = p.child.wait();
+        let why = format!("stop from the launcher of {mine:?}: {first}");
+        let killed = stop_all(&session, &run_id, &mut procs, &why);
+        if killed.is_empty() {
+            return Err(e);
         }
+        return Err(anyhow!(
+            "{e}\nnodes {killed:?} did not end within {STOP_GRACE:?} of the stop request and were killed"
+        ));
     }
-    result?;
     let reports = reports.lock().map(|m| m.clone()).unwrap_or_default();
     Ok(Outcome {
         reports,
         run_id,
         respawns,
     })
+}
+
+/// How long the node processes have to end after the stop request before they are killed.
+const STOP_GRACE: Duration = Duration::from_secs(2);
+
+/// Publishes a control message of the run (start, stop). `Block`: never dropped, however
+/// congested a node's link is (a dropped stop left the recorder, whose link carries every
+/// topic, running until it was killed); `RealTime` priority and express: ahead of the
+/// hot-path data queued on the same link.
+fn put_control(
+    session: &zenoh::Session,
+    key: String,
+    payload: impl Into<zenoh::bytes::ZBytes>,
+    encoding: Encoding,
+) -> zenoh::Result<()> {
+    session
+        .put(key, payload)
+        .encoding(encoding)
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .priority(zenoh::qos::Priority::RealTime)
+        .express(true)
+        .wait()
+}
+
+/// After a failure: asks every node to stop (`why`), waits up to [`STOP_GRACE`] for the
+/// processes to end (each one flushes what it recorded), kills the rest and returns their
+/// names.
+fn stop_all(session: &zenoh::Session, run_id: &str, procs: &mut [Proc], why: &str) -> Vec<String> {
+    if let Err(e) = put_control(
+        session,
+        keys::stop(run_id),
+        why.to_owned(),
+        Encoding::TEXT_PLAIN,
+    ) {
+        tracing::warn!("could not publish the stop: {e}");
+    }
+    let grace = Instant::now() + STOP_GRACE;
+    let mut killed = Vec::new();
+    for p in procs.iter_mut() {
+        while Instant::now() < grace && matches!(p.child.try_wait(), Ok(None)) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        if matches!(p.child.try_wait(), Ok(None)) {
+            killed.push(p.name.clone());
+        }
+        let _ = p.child.kill();
+        let _ = p.child.wait();
+    }
+    killed
 }
 
 fn write_pids(out_dir: &Path, procs: &[Proc]) -> anyhow::Result<()> {
@@ -656,11 +698,13 @@ impl Supervision<'_> {
             if let Ok(mut c) = self.control.lock() {
                 c.start.get_or_insert(sig);
             }
-            self.session
-                .put(keys::start(self.run_id), serde_json::to_vec(&sig)?)
-                .encoding(Encoding::APPLICATION_JSON)
-                .wait()
-                .map_err(|e| anyhow!("zenoh: {e}"))?;
+            put_control(
+                self.session,
+                keys::start(self.run_id),
+                serde_json::to_vec(&sig)?,
+                Encoding::APPLICATION_JSON,
+            )
+            .map_err(|e| anyhow!("zenoh: {e}"))?;
         } else if !self.follower {
             tracing::info!(
                 "another launcher already started run {}: not publishing a start",

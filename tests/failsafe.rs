@@ -169,7 +169,10 @@ fn check(summary: &serde_json::Value, csv: &str, timing: Timing) {
                 .is_some_and(|t| t > from)
         })
         .collect();
-    assert!(!after.is_empty(), "rows after the fail-safe opened at {from}");
+    assert!(
+        !after.is_empty(),
+        "rows after the fail-safe opened at {from}"
+    );
     if let Some(row) = after.iter().find(|l| !l.contains(",0.08333333333333333,")) {
         panic!("fail-safe command not applied after tick {from}: {row}");
     }

@@ -112,7 +112,9 @@ fn cut_controller_link_failsafe_and_resume() {
         .into_iter()
         .filter(|e| tick(e, "tick") <= f0 + 1)
         .next_back()
-        .unwrap_or_else(|| panic!("no fail-safe-enter event of the damper by tick {f0}: {events:?}"));
+        .unwrap_or_else(|| {
+            panic!("no fail-safe-enter event of the damper by tick {f0}: {events:?}")
+        });
     let reason = enter["reason"].as_str().unwrap_or_default();
     assert!(
         reason.contains(&format!("for {} ticks", FAILSAFE_AFTER_TICKS + 1))

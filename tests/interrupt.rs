@@ -52,7 +52,13 @@ fn sigint_stops_every_node() {
     let took = t.elapsed();
     assert!(!o.status.success(), "an interrupted run is not a success");
     assert!(text(&o).contains("interrupted"), "{}", text(&o));
-    assert!(took < Duration::from_secs(5), "took {took:?}");
+    assert!(
+        !text(&o).contains("were killed"),
+        "every node must end on the stop request: {}",
+        text(&o)
+    );
+    // 3x the launcher's stop grace (2 s).
+    assert!(took < Duration::from_secs(6), "took {took:?}");
     for (name, pid) in pids.as_object().unwrap() {
         assert!(
             !alive(pid.as_u64().unwrap()),

@@ -1,10 +1,20 @@
-//! A killed plant, track or damper process ends a lockstep run with an error that names it,
-//! within 2 s; a stopped (hung) node trips the lockstep watchdog, which names it too.
+//! A killed plant, track or damper process ends a lockstep run with an error that names it
+//! and its signal: the launcher, their parent, learns of the death from the exit status
+//! (not from the liveliness token), stops the other nodes, and every one of them ends by
+//! itself, none needing to be killed after the stop grace. A stopped (hung) node trips the
+//! lockstep watchdog, which names it too.
+//!
+//! Duration bounds here come from mechanisms, with a margin of 3x: the launcher's stop
+//! grace (2 s) for a kill, and the watchdog (`run.watchdog_s`) for a hang.
 
 mod common;
 use common::*;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+/// 3x the launcher's stop grace (2 s): a kill is seen at once from the exit status, the
+/// stop takes tens of milliseconds; only a node that ignored the stop would take the grace.
+const STOP_BOUND: Duration = Duration::from_secs(6);
 
 fn pids(out: &std::path::Path) -> serde_json::Value {
     let deadline = Instant::now() + Duration::from_secs(30);
@@ -75,6 +85,13 @@ fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, e
     for e in expect {
         assert!(msg.contains(e), "error does not name {e:?}: {msg}");
     }
+    // Only a stopped (SIGSTOP) victim may need the kill after the stop grace.
+    if let Some(line) = msg.lines().find(|l| l.contains("were killed")) {
+        assert!(
+            signal == "-STOP" && line.starts_with(&format!("nodes [\"{victim}\"] ")),
+            "every node but a hung victim must end on the stop request: {msg}"
+        );
+    }
     assert!(took < within, "{victim}: took {took:?} to end the run");
     eprintln!("{victim} ({signal}): run ended {took:?} after the signal");
 }
@@ -85,7 +102,7 @@ fn killed_plant_is_named() {
         "plant",
         "-9",
         &[],
-        Duration::from_secs(2),
+        STOP_BOUND,
         &["node 'plant'", "signal 9"],
     );
 }
@@ -96,7 +113,7 @@ fn killed_track_is_named() {
         "track",
         "-9",
         &[],
-        Duration::from_secs(2),
+        STOP_BOUND,
         &["node 'track'", "signal 9"],
     );
 }
@@ -107,7 +124,7 @@ fn killed_damper_is_named() {
         "damper",
         "-9",
         &[],
-        Duration::from_secs(2),
+        STOP_BOUND,
         &["node 'damper'", "signal 9"],
     );
 }
@@ -119,7 +136,9 @@ fn hung_track_trips_the_watchdog() {
         "track",
         "-STOP",
         &["run.watchdog_s=1"],
-        Duration::from_secs(6),
+        // Watchdog 1 s + the launcher's wait for the blamed node's report 2.5 s + the stop
+        // grace 2 s (the stopped track is killed): 5.5 s, times 3.
+        Duration::from_secs(17),
         &["node 'track' stopped answering", "lockstep watchdog"],
     );
 }

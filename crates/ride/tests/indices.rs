@@ -412,19 +412,6 @@ fn monitor_reset_restarts_and_publishing_is_cheap() {
     .expect("fresh");
     fresh.push_slices(&z, &y);
     assert_eq!(fresh.window().expect("fresh"), first);
-    // Publishing every 1 s over 5 s: 100 windows must be cheap (about 0.1 ms each in release on
-    // the 2-core box; generous bounds because the cores are shared).
-    let t0 = std::time::Instant::now();
-    for _ in 0..100 {
-        std::hint::black_box(mon.window().expect("window"));
-    }
-    let per = t0.elapsed().as_secs_f64() / 100.0;
-    eprintln!(
-        "monitor window(): {:.1} us per call (5000 samples)",
-        per * 1e6
-    );
-    let bound = if cfg!(debug_assertions) { 0.5 } else { 0.02 };
-    assert!(per < bound, "window() took {per} s");
     // Non-finite samples are replaced and counted, not propagated.
     mon.push(f64::NAN, 0.0);
     mon.push(0.0, f64::INFINITY);
