@@ -20,6 +20,7 @@
 //! damper stays in fail-safe to the end and the run completes, with a warning. Any other
 //! lost node ends the run with an error naming it.
 
+use crate::local_link::{self, LinkKind, SocketDir};
 use anyhow::{anyhow, bail, Context};
 use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_msgs::keys;
@@ -58,6 +59,8 @@ pub struct Transport {
     pub zenoh_user: Option<String>,
     /// Realtime controller nodes to start again if their process is lost.
     pub respawn: Vec<String>,
+    /// Link of the embedded router (default: a Unix socket; `railcosim bench --link`).
+    pub local_link: Option<LinkKind>,
 }
 
 /// Most respawns of one node in one run.
@@ -139,6 +142,7 @@ impl Spawner<'_> {
         if join.is_some() {
             cmd.arg("--join");
         }
+        local_link::node_env(&mut cmd);
         cmd.stdin(Stdio::null())
             .stdout(f.try_clone()?)
             .stderr(f)
@@ -193,29 +197,14 @@ fn random_run_id(name: &str) -> String {
     )
 }
 
-/// Opens the embedded router on a free loopback port (asked of the OS, retried if another
-/// process takes it first).
-fn embedded_router(base: &SessionOptions) -> anyhow::Result<(zenoh::Session, Vec<String>)> {
-    let mut last = None;
-    for _ in 0..5 {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")?
-            .local_addr()?
-            .port();
-        let ep = format!("tcp/127.0.0.1:{port}");
-        let opts = SessionOptions {
-            mode: "router".into(),
-            listen: vec![ep.clone()],
-            ..base.clone()
-        };
-        match opts.open() {
-            Ok(s) => return Ok((s, vec![ep])),
-            Err(e) => last = Some(e),
-        }
-    }
-    Err(anyhow!(
-        "could not open the embedded router: {}",
-        last.map(|e| e.to_string()).unwrap_or_default()
-    ))
+/// Opens the embedded router of a local run: a Unix-domain socket in a per-run folder
+/// (removed when the returned guard drops), see [`crate::local_link`].
+fn embedded_router(
+    base: &SessionOptions,
+    kind: Option<LinkKind>,
+) -> anyhow::Result<(zenoh::Session, Vec<String>, Option<SocketDir>)> {
+    let r = local_link::open_router(base, kind.unwrap_or(LinkKind::Unix))?;
+    Ok((r.session, r.endpoints, r.socket_dir))
 }
 
 fn tail(path: &Path, lines: usize) -> String {
@@ -241,7 +230,7 @@ pub fn run(
     let logs = out_dir.join("logs");
     std::fs::create_dir_all(&logs)?;
 
-    // Zenoh: an embedded router on a free loopback port, or a client of an external router.
+    // Zenoh: an embedded router on a per-run Unix socket, or a client of an external router.
     let auth = match &transport.credentials {
         Some(f) => Some(Credentials::from_file(
             f,
@@ -254,15 +243,15 @@ pub fn run(
         auth,
         ..Default::default()
     };
-    let (session, endpoint) = if transport.connect.is_empty() {
-        embedded_router(&base)?
+    let (session, endpoint, _socket_dir) = if transport.connect.is_empty() {
+        embedded_router(&base, transport.local_link)?
     } else {
         let opts = SessionOptions {
             mode: "client".into(),
             connect: transport.connect.clone(),
             ..base.clone()
         };
-        (opts.open()?, transport.connect.clone())
+        (opts.open()?, transport.connect.clone(), None)
     };
     tracing::info!(run = %run_id, endpoint = ?endpoint, "zenoh ready");
     check_respawn(plan, transport)?;

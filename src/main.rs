@@ -4,6 +4,7 @@ mod cli;
 mod compare;
 mod inprocess;
 mod launcher;
+mod local_link;
 mod run_dir;
 
 use clap::Parser;

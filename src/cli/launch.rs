@@ -50,6 +50,9 @@ pub struct LaunchArgs {
     /// process joins at the current tick (the damper is in fail-safe meanwhile).
     #[arg(long, value_delimiter = ',')]
     pub respawn: Vec<String>,
+    /// Link of the embedded router: `unix` (default) or `tcp` (loopback), for comparisons.
+    #[arg(long, hide = true)]
+    pub local_link: Option<crate::local_link::LinkKind>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -94,6 +97,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             credentials: a.credentials.clone(),
             zenoh_user: a.zenoh_user.clone(),
             respawn: a.respawn.clone(),
+            local_link: a.local_link,
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o

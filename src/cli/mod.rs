@@ -46,6 +46,9 @@ pub enum Command {
     /// Benchmarks: in-process and five-process tick rates, Zenoh round trip, realtime jitter,
     /// model step costs.
     Bench(bench::BenchArgs),
+    /// One end of a transport measurement of `bench` (started by `bench` itself).
+    #[command(hide = true)]
+    BenchPeer(bench::transport::PeerArgs),
     /// Every ride index (Sperling, ISO 2631, EN 12299) of an acceleration CSV.
     RideIndex(ride_index::RideIndexArgs),
     /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables.
@@ -69,6 +72,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Track(a) => track::run(a),
         Command::Damper(c) => damper::run(c),
         Command::Bench(a) => bench::run(a),
+        Command::BenchPeer(a) => bench::transport::peer(a),
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
         Command::Router(a) => router::run(a),

@@ -1,0 +1,173 @@
+//! The same-host fast path of a local run: which link the embedded router listens on, and
+//! how many Zenoh runtime threads each node process gets.
+//!
+//! **Link.** On one host the embedded router listens on a Unix-domain stream socket
+//! (`unixsock-stream/<path>`) instead of loopback TCP: no TCP stack, no Nagle or delayed
+//! acknowledgements, and measurably fewer late messages at 1 kHz (`railcosim bench`, the
+//! transport section, measures both side by side). The socket lives in a per-run folder
+//! under the temporary directory, short enough for the 108-byte `sun_path` limit, and the
+//! folder is removed when the run ends ([`SocketDir`]). If the temporary directory's path
+//! is too long, the router falls back to loopback TCP with a warning. Multi-host runs, which
+//! join an external router (`--connect`), are not affected.
+//!
+//! **Threads.** Zenoh builds five tokio runtimes per process (`app`, `acc`, `tx`, `rx`,
+//! `net`; 6 worker threads plus up to 50 blocking threads each, zenoh-runtime 1.10.2). Six
+//! processes on two cores then carry well over a hundred threads that compete with the tick
+//! threads. Node processes get [`NODE_RUNTIME`] in `ZENOH_RUNTIME` (there is no config-file
+//! equivalent in 1.10.2) unless the user already set that variable.
+
+use anyhow::anyhow;
+use railcosim_runtime::session::SessionOptions;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Zenoh's environment variable for its runtime pools (RON, read once per process).
+pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
+
+/// The node processes' Zenoh runtime: one worker thread per pool and a small blocking
+/// pool each (measured against Zenoh's default and against handing every pool over to one
+/// runtime; see README, Benchmarks).
+pub const NODE_RUNTIME: &str = "(app: (worker_threads: 1, max_blocking_threads: 2), \
+     acc: (worker_threads: 1, max_blocking_threads: 2), \
+     tx: (worker_threads: 1, max_blocking_threads: 2), \
+     rx: (worker_threads: 1, max_blocking_threads: 2), \
+     net: (worker_threads: 1, max_blocking_threads: 2))";
+
+/// Longest Unix socket path the kernel accepts (`sun_path` is 108 bytes with the NUL).
+const SUN_PATH_MAX: usize = 107;
+
+/// Link of the embedded router.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkKind {
+    /// Loopback TCP on a free port.
+    Tcp,
+    /// A Unix-domain stream socket in a per-run folder (the default).
+    Unix,
+}
+
+impl std::str::FromStr for LinkKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "tcp" => Ok(Self::Tcp),
+            "unix" => Ok(Self::Unix),
+            _ => Err(format!("link {s:?}: expected tcp or unix")),
+        }
+    }
+}
+
+/// A per-run socket folder, removed (with the socket and Zenoh's lock file) on drop.
+#[derive(Debug)]
+pub struct SocketDir(PathBuf);
+
+impl Drop for SocketDir {
+    fn drop(&mut self) {
+        if let Err(e) = std::fs::remove_dir_all(&self.0) {
+            tracing::warn!(
+                "removing the router socket folder {}: {e}",
+                self.0.display()
+            );
+        }
+    }
+}
+
+/// The embedded router of a local run.
+pub struct LocalRouter {
+    /// The router's session.
+    pub session: zenoh::Session,
+    /// What node processes connect to.
+    pub endpoints: Vec<String>,
+    /// The socket folder, removed on drop (Unix link only).
+    pub socket_dir: Option<SocketDir>,
+}
+
+/// Opens the embedded router on `kind` (retried on a fresh port or path if taken).
+pub fn open_router(base: &SessionOptions, kind: LinkKind) -> anyhow::Result<LocalRouter> {
+    let mut last = None;
+    for attempt in 0..5 {
+        let (ep, dir) = match kind {
+            LinkKind::Unix => match socket_dir(attempt)? {
+                Some(d) => (
+                    format!("unixsock-stream/{}", d.0.join("r").display()),
+                    Some(d),
+                ),
+                None => (tcp_endpoint()?, None),
+            },
+            LinkKind::Tcp => (tcp_endpoint()?, None),
+        };
+        let opts = SessionOptions {
+            mode: "router".into(),
+            listen: vec![ep.clone()],
+            ..base.clone()
+        };
+        match opts.open() {
+            Ok(session) => {
+                return Ok(LocalRouter {
+                    session,
+                    endpoints: vec![ep],
+                    socket_dir: dir,
+                })
+            }
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(anyhow!(
+        "could not open the embedded router: {}",
+        last.map(|e| e.to_string()).unwrap_or_default()
+    ))
+}
+
+/// Gives a node process the project's Zenoh runtime unless the user chose one.
+pub fn node_env(cmd: &mut Command) {
+    if std::env::var_os(ZENOH_RUNTIME_ENV).is_none() {
+        cmd.env(ZENOH_RUNTIME_ENV, NODE_RUNTIME);
+    }
+}
+
+fn tcp_endpoint() -> anyhow::Result<String> {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?
+        .local_addr()?
+        .port();
+    Ok(format!("tcp/127.0.0.1:{port}"))
+}
+
+/// A fresh `rcs-<pid>-<n>` folder under the temporary directory, or `None` if a socket in
+/// it would exceed the `sun_path` limit.
+fn socket_dir(attempt: u32) -> anyhow::Result<Option<SocketDir>> {
+    let x = railcosim_runtime::clock::unix_ns() as u32 ^ attempt;
+    let dir = std::env::temp_dir().join(format!("rcs-{}-{x:08x}", std::process::id()));
+    // "r" + ".lock" (Zenoh's lock file next to the socket).
+    if !fits(&dir.join("r.lock")) {
+        tracing::warn!(
+            "temporary directory {} too long for a Unix socket path: the embedded router uses loopback TCP",
+            std::env::temp_dir().display()
+        );
+        return Ok(None);
+    }
+    std::fs::create_dir(&dir)
+        .map_err(|e| anyhow!("creating the router socket folder {}: {e}", dir.display()))?;
+    Ok(Some(SocketDir(dir)))
+}
+
+fn fits(p: &Path) -> bool {
+    p.as_os_str().len() <= SUN_PATH_MAX
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn socket_folder_is_removed_and_paths_are_bounded() {
+        let d = socket_dir(7).unwrap().expect("the test temp dir is short");
+        let p = d.0.clone();
+        std::fs::write(p.join("r.lock"), b"").unwrap();
+        assert!(p.is_dir());
+        drop(d);
+        assert!(!p.exists(), "the socket folder must be removed");
+        assert!(fits(Path::new("/tmp/rcs-1-00000000/r.lock")));
+        assert!(!fits(&PathBuf::from("/".repeat(200))));
+        assert_eq!("unix".parse::<LinkKind>().unwrap(), LinkKind::Unix);
+        assert!("udp".parse::<LinkKind>().is_err());
+    }
+}
