@@ -59,7 +59,7 @@ pub struct Transport {
     pub zenoh_user: Option<String>,
     /// Realtime controller nodes to start again if their process is lost.
     pub respawn: Vec<String>,
-    /// Link of the embedded router (default: a Unix socket; `railcosim bench --link`).
+    /// Link of the embedded router (default: loopback TCP; `railcosim bench --link`).
     pub local_link: Option<LinkKind>,
 }
 
@@ -197,13 +197,13 @@ fn random_run_id(name: &str) -> String {
     )
 }
 
-/// Opens the embedded router of a local run: a Unix-domain socket in a per-run folder
-/// (removed when the returned guard drops), see [`crate::local_link`].
+/// Opens the embedded router of a local run: loopback TCP, or a Unix-domain socket in a
+/// per-run folder (removed when the returned guard drops), see [`crate::local_link`].
 fn embedded_router(
     base: &SessionOptions,
     kind: Option<LinkKind>,
 ) -> anyhow::Result<(zenoh::Session, Vec<String>, Option<SocketDir>)> {
-    let r = local_link::open_router(base, kind.unwrap_or(LinkKind::Unix))?;
+    let r = local_link::open_router(base, kind.unwrap_or(LinkKind::Tcp))?;
     Ok((r.session, r.endpoints, r.socket_dir))
 }
 
@@ -230,7 +230,8 @@ pub fn run(
     let logs = out_dir.join("logs");
     std::fs::create_dir_all(&logs)?;
 
-    // Zenoh: an embedded router on a per-run Unix socket, or a client of an external router.
+    // Zenoh: an embedded router (loopback TCP or a per-run Unix socket), or a client of an
+    // external router.
     let auth = match &transport.credentials {
         Some(f) => Some(Credentials::from_file(
             f,

@@ -1,10 +1,12 @@
 //! The same-host fast path of a local run: which link the embedded router listens on, and
 //! how many Zenoh runtime threads each node process gets.
 //!
-//! **Link.** On one host the embedded router listens on a Unix-domain stream socket
-//! (`unixsock-stream/<path>`) instead of loopback TCP: no TCP stack, no Nagle or delayed
-//! acknowledgements, and measurably fewer late messages at 1 kHz (`railcosim bench`, the
-//! transport section, measures both side by side). The socket lives in a per-run folder
+//! **Link.** The embedded router listens on loopback TCP ([`LinkKind::Tcp`], the default)
+//! or on a Unix-domain stream socket (`unixsock-stream/<path>`, [`LinkKind::Unix`]; `bench
+//! --link unix`, hidden `launch --local-link unix`). Measured side by side on the loaded
+//! 2-core development host, the Unix link lost lockstep messages and stalled links under
+//! heavy load (its small per-socket buffers fill with many small writes), so TCP stays the
+//! default until an idle-machine bench says otherwise. The socket lives in a per-run folder
 //! under the temporary directory, short enough for the 108-byte `sun_path` limit, and the
 //! folder is removed when the run ends ([`SocketDir`]). If the temporary directory's path
 //! is too long, the router falls back to loopback TCP with a warning. Multi-host runs, which
@@ -14,7 +16,8 @@
 //! `net`; 6 worker threads plus up to 50 blocking threads each, zenoh-runtime 1.10.2). Six
 //! processes on two cores then carry well over a hundred threads that compete with the tick
 //! threads. Node processes get [`NODE_RUNTIME`] in `ZENOH_RUNTIME` (there is no config-file
-//! equivalent in 1.10.2) unless the user already set that variable.
+//! equivalent in 1.10.2) unless the user already set that variable; every node process,
+//! local or joined to an external router, since it is a matter of the host's cores.
 
 use anyhow::anyhow;
 use railcosim_runtime::session::SessionOptions;
@@ -24,14 +27,10 @@ use std::process::Command;
 /// Zenoh's environment variable for its runtime pools (RON, read once per process).
 pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
 
-/// The node processes' Zenoh runtime: one worker thread per pool and a small blocking
-/// pool each (measured against Zenoh's default and against handing every pool over to one
-/// runtime; see README, Benchmarks).
-pub const NODE_RUNTIME: &str = "(app: (worker_threads: 1, max_blocking_threads: 2), \
-     acc: (worker_threads: 1, max_blocking_threads: 2), \
-     tx: (worker_threads: 1, max_blocking_threads: 2), \
-     rx: (worker_threads: 1, max_blocking_threads: 2), \
-     net: (worker_threads: 1, max_blocking_threads: 2))";
+/// The node processes' Zenoh runtime: one worker thread in every pool (Zenoh's default
+/// gives `rx` two). The blocking pools keep Zenoh's bound: capping them at 2 stalled links
+/// under load (leases expired, lockstep runs lost messages) in the bench of this change.
+pub const NODE_RUNTIME: &str = "(rx: (worker_threads: 1))";
 
 /// Longest Unix socket path the kernel accepts (`sun_path` is 108 bytes with the NUL).
 const SUN_PATH_MAX: usize = 107;
@@ -39,9 +38,9 @@ const SUN_PATH_MAX: usize = 107;
 /// Link of the embedded router.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LinkKind {
-    /// Loopback TCP on a free port.
+    /// Loopback TCP on a free port (the default).
     Tcp,
-    /// A Unix-domain stream socket in a per-run folder (the default).
+    /// A Unix-domain stream socket in a per-run folder.
     Unix,
 }
 

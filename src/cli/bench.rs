@@ -44,8 +44,8 @@ pub struct BenchArgs {
     /// Length of each 1 kHz one-way latency stream [s].
     #[arg(long, default_value_t = 15.0)]
     pub stream: f64,
-    /// Link of the embedded router for the whole bench: `unix` (what runs use) or `tcp`.
-    #[arg(long, default_value = "unix")]
+    /// Link of the embedded router for the whole bench: `tcp` (what runs use) or `unix`.
+    #[arg(long, default_value = "tcp")]
     pub link: LinkKind,
     /// Zenoh configuration file (JSON5) for the router and every process, as `launch
     /// --zenoh-config` (to compare settings; without it, the project defaults).
