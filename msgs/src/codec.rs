@@ -73,6 +73,19 @@ pub enum DecodeError {
         /// Which field, and what was wrong with it.
         reason: String,
     },
+    /// Decoded, but published on the key of another node than the sender its header names.
+    /// Only the key is vouched for (by the router's access control, which lets each
+    /// identity publish on its own keys only); the header's sender is the publisher's
+    /// claim, so a mismatch is refused (`railcosim_runtime::key_identity`).
+    #[error("{kind} naming sender {sender} arrived on the key of node {key_node:?}")]
+    SenderKeyMismatch {
+        /// Kind decoded.
+        kind: MsgKind,
+        /// Sender named in the header.
+        sender: SenderId,
+        /// Node segment of the key it arrived on.
+        key_node: String,
+    },
 }
 
 impl DecodeError {
@@ -85,6 +98,7 @@ impl DecodeError {
             DecodeError::WrongLength { .. } => "wrong-length",
             DecodeError::Malformed { .. } => "malformed",
             DecodeError::Invalid { .. } => "invalid-value",
+            DecodeError::SenderKeyMismatch { .. } => "sender-key-mismatch",
         }
     }
 }

@@ -47,6 +47,8 @@ fn outcome<T>(r: &Result<T, DecodeError>) -> Expect {
         // With the fixed-width layout every byte pattern of the right length decodes, so
         // a `Malformed` answer is itself a finding.
         Err(DecodeError::Malformed { .. }) => Expect::Invalid,
+        // Only the Zenoh shell raises it (it needs the key); the decoders never do.
+        Err(DecodeError::SenderKeyMismatch { .. }) => Expect::Invalid,
     }
 }
 

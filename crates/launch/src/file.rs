@@ -99,4 +99,8 @@ pub struct LaunchFile {
     pub run: RunSection,
     /// Nodes by name (the name is also the node's sender id).
     pub nodes: BTreeMap<String, NodeSection>,
+    /// Identities beyond the nodes on the run's router (monitors, admins, foreign
+    /// controllers): see [`crate::acl`].
+    #[serde(default, skip_serializing_if = "crate::acl::AccessSection::is_empty")]
+    pub access: crate::acl::AccessSection,
 }

@@ -7,6 +7,7 @@
 //! key. The same plan builds the node models for the in-process run and for each node
 //! process of the distributed run ([`build::build_node`]).
 
+pub mod acl;
 pub mod build;
 pub mod describe;
 pub mod error;

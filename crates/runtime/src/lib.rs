@@ -10,6 +10,7 @@
 pub mod event;
 pub mod inbox;
 pub mod inproc;
+pub mod key_identity;
 pub mod node;
 pub mod rng;
 pub mod schedule;

@@ -315,6 +315,23 @@ fn decode_into<T: Message>(
     }
 }
 
+/// [`decode_into`] for commands, which also must come from the node of their key
+/// ([`crate::key_identity`]): the damper listens to every node's command port.
+fn decode_command(port: &'static str) -> impl Fn(Sample) -> Option<Incoming> {
+    move |sample: Sample| {
+        let bytes = sample.payload().to_bytes();
+        let checked = codec::decode::<DamperCommand>(&bytes).and_then(|env| {
+            let key = sample.key_expr().as_str();
+            crate::key_identity::check_sender(key, MsgKind::Command, env.header.sender)
+                .map(|()| env)
+        });
+        Some(match checked {
+            Ok(env) => Incoming::Command(env),
+            Err(e) => Incoming::Rejected(port, e),
+        })
+    }
+}
+
 /// How a node process enters the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Entry {
@@ -463,7 +480,7 @@ fn run_inner(
         let decode: Box<dyn Fn(Sample) -> Option<Incoming> + Send + Sync> = match kind {
             MsgKind::Track => Box::new(decode_into::<TrackIrregularity>(port, Incoming::Track)),
             MsgKind::State => Box::new(decode_into::<PlantState>(port, Incoming::State)),
-            MsgKind::Command => Box::new(decode_into::<DamperCommand>(port, Incoming::Command)),
+            MsgKind::Command => Box::new(decode_command(port)),
             MsgKind::Force => Box::new(decode_into::<DamperForce>(port, Incoming::Force)),
         };
         let tx = tx.clone();
