@@ -20,6 +20,7 @@
 //! damper stays in fail-safe to the end and the run completes, with a warning. Any other
 //! lost node ends the run with an error naming it.
 
+use crate::secure::{self, RunSecrets};
 use anyhow::{anyhow, bail, Context};
 use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_msgs::keys;
@@ -58,6 +59,8 @@ pub struct Transport {
     pub zenoh_user: Option<String>,
     /// Realtime controller nodes to start again if their process is lost.
     pub respawn: Vec<String>,
+    /// Embedded router without credentials or access control (today's open behaviour).
+    pub insecure: bool,
 }
 
 /// Most respawns of one node in one run.
@@ -106,6 +109,8 @@ struct Spawner<'a> {
     logs: PathBuf,
     endpoint: &'a [String],
     transport: &'a Transport,
+    /// Per-run credentials (secure embedded router), handed over on the node's stdin.
+    secrets: Option<&'a RunSecrets>,
 }
 
 impl Spawner<'_> {
@@ -133,19 +138,26 @@ impl Spawner<'_> {
         if let Some(c) = &self.transport.zenoh_config {
             cmd.arg("--zenoh-config").arg(c);
         }
-        if let Some(c) = &self.transport.credentials {
-            cmd.arg("--credentials").arg(c);
+        let creds = self.secrets.and_then(|s| s.credentials(name));
+        match (&creds, &self.transport.credentials) {
+            (Some(_), _) => secure::pipe_credentials(&mut cmd),
+            (None, Some(c)) => {
+                cmd.arg("--credentials").arg(c).stdin(Stdio::null());
+            }
+            (None, None) => {
+                cmd.stdin(Stdio::null());
+            }
         }
         if join.is_some() {
             cmd.arg("--join");
         }
-        cmd.stdin(Stdio::null())
-            .stdout(f.try_clone()?)
-            .stderr(f)
-            .process_group(0);
-        let child = cmd
+        cmd.stdout(f.try_clone()?).stderr(f).process_group(0);
+        let mut child = cmd
             .spawn()
             .with_context(|| format!("spawning node '{name}'"))?;
+        if let Some(c) = &creds {
+            secure::send_credentials(&mut child, c)?;
+        }
         Ok(Proc {
             name: name.to_owned(),
             child,
@@ -254,8 +266,13 @@ pub fn run(
         auth,
         ..Default::default()
     };
+    let secrets =
+        secure::for_embedded_router(plan, out_dir, &transport.connect, transport.insecure)?;
     let (session, endpoint) = if transport.connect.is_empty() {
-        embedded_router(&base)?
+        let opts = secure::router_options(&base, plan, &run_id, secrets.as_ref())?;
+        let (s, ep) = embedded_router(&opts)?;
+        secure::router_opened(secrets.as_ref(), out_dir, &ep)?;
+        (s, ep)
     } else {
         let opts = SessionOptions {
             mode: "client".into(),
@@ -281,7 +298,13 @@ pub fn run(
     if mine.is_empty() {
         bail!("--only names no node of {}", plan.file);
     }
-    let all: BTreeSet<String> = plan.nodes.iter().map(|n| n.name.clone()).collect();
+    // The start barrier also waits for the foreign controllers of `[access]`.
+    let all: BTreeSet<String> = plan
+        .nodes
+        .iter()
+        .map(|n| n.name.clone())
+        .chain(plan.launch.access.controllers.iter().cloned())
+        .collect();
     if let Some(bad) = transport
         .respawn
         .iter()
@@ -397,6 +420,7 @@ pub fn run(
         logs: logs.clone(),
         endpoint: &endpoint,
         transport,
+        secrets: secrets.as_ref(),
     };
     let mut procs: Vec<Proc> = Vec::new();
     for name in &mine {

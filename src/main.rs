@@ -5,6 +5,7 @@ mod compare;
 mod inprocess;
 mod launcher;
 mod run_dir;
+mod secure;
 
 use clap::Parser;
 

@@ -45,8 +45,13 @@ import zenoh
 ROOT = "railcosim"
 
 
-def open_session(connect: Optional[str] = None, listen: Optional[str] = None) -> zenoh.Session:
-    """A client session of the router at ``connect``, or a router listening on ``listen``."""
+def open_session(connect: Optional[str] = None, listen: Optional[str] = None,
+                 config: Optional[str] = None) -> zenoh.Session:
+    """A client session of the router at ``connect``, or a router listening on ``listen``;
+    with ``config``, the Zenoh config file as it is (a secure run's
+    ``<run>/access/monitor.json5``: endpoint and credentials)."""
+    if config:
+        return zenoh.open(zenoh.Config.from_file(config))
     conf = zenoh.Config()
     conf.insert_json5("scouting/multicast/enabled", "false")
     if listen:
@@ -187,6 +192,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--connect", help="router endpoint to join as a client (default tcp/127.0.0.1:7447)")
     ap.add_argument("--listen", help="be the router, listening on this endpoint")
+    ap.add_argument("--zenoh-config", help="Zenoh config file, e.g. <run>/access/monitor.json5 of a secure run")
     ap.add_argument("--run", default="*", help="run id to watch (default: any)")
     ap.add_argument("--json", action="store_true", help="print the raw JSON windows")
     ap.add_argument("--query", action="store_true", help="query the summary once the run ended")
@@ -210,7 +216,7 @@ def main(argv: Optional[list[str]] = None) -> int:
                       f"RC z {h['wz_comfort_vertical']:.3f}, a_w Wk {h['a_w_vertical_wk']:.4f}, N_MV {h['n_mv']:.3f}",
                       flush=True)
 
-    session = open_session(a.connect, a.listen)
+    session = open_session(a.connect, a.listen, a.zenoh_config)
     mon = Monitor(session, a.run, on_window=show, on_event=event, on_summary=done)
     print(f"monitoring {ROOT}/{a.run}/ ({'router on ' + a.listen if a.listen else 'client of ' + (a.connect or 'tcp/127.0.0.1:7447')})",
           file=sys.stderr, flush=True)

@@ -85,6 +85,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--run-id", required=True, help="run id (key prefix railcosim/<run>/)")
     p.add_argument("--connect", action="append", default=[], help="Zenoh endpoint, e.g. tcp/127.0.0.1:7447")
+    p.add_argument("--zenoh-config", help="Zenoh config file, e.g. <run>/access/<id>.json5 of a secure run (endpoint and credentials)")
     p.add_argument("--id", default="pyctl", help="controller id (sender, 1-16 chars of [A-Za-z0-9_-])")
     p.add_argument("--high", type=float, default=1.0, help="command while z'_c x' > 0, in [0, 1]")
     p.add_argument("--low", type=float, default=0.0, help="command otherwise, in [0, 1]")
@@ -96,11 +97,14 @@ def main(argv=None):
     if not (1 <= len(a.id) <= 16 and all(ch.isalnum() or ch in "_-" for ch in a.id)):
         p.error(f"--id {a.id!r} must be 1-16 characters of [A-Za-z0-9_-]")
 
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"client"' if a.connect else '"peer"')
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    if a.connect:
-        conf.insert_json5("connect/endpoints", json.dumps(a.connect))
+    if a.zenoh_config:
+        conf = zenoh.Config.from_file(a.zenoh_config)
+    else:
+        conf = zenoh.Config()
+        conf.insert_json5("mode", '"client"' if a.connect else '"peer"')
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        if a.connect:
+            conf.insert_json5("connect/endpoints", json.dumps(a.connect))
     session = zenoh.open(conf)
     root = f"railcosim/{a.run_id}"
     pub = session.declare_publisher(f"{root}/{a.id}/command", congestion_control=zenoh.CongestionControl.BLOCK, express=True)

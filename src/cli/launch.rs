@@ -50,6 +50,12 @@ pub struct LaunchArgs {
     /// process joins at the current tick (the damper is in fail-safe meanwhile).
     #[arg(long, value_delimiter = ',')]
     pub respawn: Vec<String>,
+    /// Embedded router without per-run credentials and access control: any local process
+    /// can join and publish (today's open behaviour; a warning says so). By default the
+    /// embedded router admits only this run's nodes and the identities the launch file's
+    /// `[access]` names (credentials in `<out>/access/`), with the graph-derived ACL.
+    #[arg(long, conflicts_with = "connect")]
+    pub insecure: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -94,6 +100,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             credentials: a.credentials.clone(),
             zenoh_user: a.zenoh_user.clone(),
             respawn: a.respawn.clone(),
+            insecure: a.insecure,
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o

@@ -1,5 +1,6 @@
 //! Command-line interface (clap derive).
 
+pub mod acl;
 pub mod anfis;
 pub mod bench;
 pub mod compare;
@@ -52,6 +53,9 @@ pub enum Command {
     Study(study::StudyArgs),
     /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
     Router(router::RouterArgs),
+    /// Write the router configs and users file of a multi-host run, with the access
+    /// control derived from the launch file's graph.
+    Acl(acl::AclArgs),
     /// ANFIS benchmarks and the MR-damper identification.
     Anfis(anfis::AnfisArgs),
     /// The paper's controller comparison on the 2-DOF model (rise, settling, overshoot, force).
@@ -72,6 +76,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
         Command::Router(a) => router::run(a),
+        Command::Acl(a) => acl::run(a),
         Command::Anfis(a) => anfis::run(a),
         Command::CompareControllers(a) => compare::run(a),
     }

@@ -49,6 +49,10 @@ pub struct NodeArgs {
     /// Zenoh user (default: the node name).
     #[arg(long, requires = "credentials")]
     pub zenoh_user: Option<String>,
+    /// Read this node's `user:password` from one line on stdin (how a secure launcher
+    /// hands over the per-run credentials: never on a command line or in a file).
+    #[arg(long, conflicts_with = "credentials")]
+    pub credentials_stdin: bool,
     /// Realtime only: join a run that is already going (a respawned controller), at the
     /// current tick, instead of waiting for the start signal.
     #[arg(long)]
@@ -106,6 +110,7 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
             f,
             a.zenoh_user.as_deref().unwrap_or(&a.name),
         )?),
+        None if a.credentials_stdin => Some(crate::secure::read_stdin_credentials(&a.name)?),
         None => None,
     };
     let session = SessionOptions {

@@ -1,0 +1,295 @@
+//! Secure by default: per-run credentials and the graph-derived access control of the
+//! launcher's embedded router (`railcosim_launch::acl`).
+//!
+//! Every identity of the run (each node, `monitor`, and the launch file's `[access]`
+//! monitors, admins and foreign controllers) gets a random password of
+//! [`PASSWORD_BYTES`] bytes from the operating system (`getrandom`), new for every run.
+//!
+//! **How the secrets travel.**
+//! - *To the node processes*: one `user:password` line on the child's **stdin** (a pipe),
+//!   read by `railcosim node --credentials-stdin` before it opens its session. A pipe
+//!   has no name in the file system and is readable only by the two processes holding it;
+//!   a command line is readable by every local user (`/proc/<pid>/cmdline`, `ps`), and a
+//!   file would outlive a killed launcher.
+//! - *To the router*: Zenoh's `usrpwd` reads its users from a file only
+//!   (`dictionary_file`), so the launcher writes it 0600 in the run's `access/` folder
+//!   (0700) and deletes it as soon as the router is open.
+//! - *To foreign clients* (a Python monitor, a controller under test, an operator sending
+//!   admin queries): `access/<identity>.json5` (0600 in the 0700 folder), a complete Zenoh
+//!   client config (mode, endpoint, user, password) to open with
+//!   `zenoh.Config.from_file(...)`. The files are for the user who started the run (who
+//!   could read the launcher's memory anyway); they are removed when the run ends, and
+//!   the passwords die with the router, so files a killed launcher left are of no use.
+//!
+//! The router's own endpoint (not a secret) is in `<run>/endpoint`.
+
+use anyhow::Context;
+use railcosim_launch::{acl, LaunchPlan};
+use railcosim_runtime::session::{Credentials, SessionOptions};
+use std::collections::BTreeMap;
+use std::fs::{DirBuilder, OpenOptions};
+use std::io::Write;
+use std::os::unix::fs::{DirBuilderExt, OpenOptionsExt};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+
+/// Random bytes per password (256 bits), written as 64 hexadecimal digits.
+pub const PASSWORD_BYTES: usize = 32;
+
+/// Name of the folder of secrets inside the run folder.
+pub const ACCESS_DIR: &str = "access";
+
+/// The secrets of one run. Dropping it removes the `access/` folder.
+pub struct RunSecrets {
+    dir: PathBuf,
+    passwords: BTreeMap<String, String>,
+    /// Identities that get a client config file (not the nodes: they read stdin).
+    foreign: Vec<String>,
+}
+
+/// A fresh random password.
+pub fn random_password() -> anyhow::Result<String> {
+    let mut b = [0u8; PASSWORD_BYTES];
+    getrandom::getrandom(&mut b).map_err(|e| anyhow::anyhow!("no randomness from the OS: {e}"))?;
+    Ok(b.iter().map(|x| format!("{x:02x}")).collect())
+}
+
+/// Writes `text` to a new file readable by its owner only.
+fn write_private(path: &Path, text: &str) -> anyhow::Result<()> {
+    let mut f = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .mode(0o600)
+        .open(path)
+        .with_context(|| format!("creating {}", path.display()))?;
+    f.write_all(text.as_bytes())?;
+    Ok(())
+}
+
+impl RunSecrets {
+    /// New passwords for every identity of `plan`; creates `<out>/access/` (0700, must
+    /// not exist yet).
+    pub fn generate(plan: &LaunchPlan, out_dir: &Path) -> anyhow::Result<Self> {
+        let ids = acl::identities(plan)?;
+        let mut passwords = BTreeMap::new();
+        let mut foreign = Vec::new();
+        for (name, role) in &ids {
+            match role {
+                acl::Role::Launcher => continue,
+                acl::Role::Node(_) => {}
+                _ => foreign.push(name.clone()),
+            }
+            passwords.insert(name.clone(), random_password()?);
+        }
+        let dir = out_dir.join(ACCESS_DIR);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)
+                .with_context(|| format!("removing the old {}", dir.display()))?;
+        }
+        DirBuilder::new()
+            .mode(0o700)
+            .create(&dir)
+            .with_context(|| format!("creating {}", dir.display()))?;
+        Ok(Self {
+            dir,
+            passwords,
+            foreign,
+        })
+    }
+
+    /// `user`'s credentials.
+    pub fn credentials(&self, user: &str) -> Option<Credentials> {
+        self.passwords.get(user).map(|p| Credentials {
+            user: user.to_owned(),
+            password: p.clone(),
+        })
+    }
+
+    /// Settings of the embedded router: the users file (written now, 0600; delete it
+    /// with [`RunSecrets::forget_dictionary`] once the router is open) and the ACL.
+    pub fn router_settings(
+        &self,
+        plan: &LaunchPlan,
+        run_id: &str,
+    ) -> anyhow::Result<Vec<(String, String)>> {
+        let dict = self.dictionary_path();
+        let text: String = self
+            .passwords
+            .iter()
+            .map(|(u, p)| format!("{u}:{p}\n"))
+            .collect();
+        write_private(&dict, &text)?;
+        let acl = acl::access_control(plan, run_id, &[])?;
+        Ok(vec![
+            (
+                "transport/auth/usrpwd/dictionary_file".into(),
+                serde_json::to_string(&dict.display().to_string())?,
+            ),
+            ("access_control".into(), acl.to_string()),
+        ])
+    }
+
+    fn dictionary_path(&self) -> PathBuf {
+        self.dir.join("router-users.txt")
+    }
+
+    /// Deletes the router's users file (the open router keeps its users in memory).
+    pub fn forget_dictionary(&self) {
+        let _ = std::fs::remove_file(self.dictionary_path());
+    }
+
+    /// Writes `access/<identity>.json5` for every foreign identity: a Zenoh client config
+    /// joining `endpoint` as that identity.
+    pub fn write_client_configs(&self, endpoint: &[String]) -> anyhow::Result<()> {
+        for name in &self.foreign {
+            let Some(pw) = self.passwords.get(name) else {
+                continue;
+            };
+            let conf = serde_json::json!({
+                "mode": "client",
+                "connect": { "endpoints": endpoint },
+                "scouting": { "multicast": { "enabled": false } },
+                "transport": {
+                    "link": { "tx": { "lease": 1000, "keep_alive": 4 } },
+                    "auth": { "usrpwd": { "user": name, "password": pw } },
+                },
+            });
+            let text = serde_json::to_string_pretty(&conf)?;
+            write_private(&self.dir.join(format!("{name}.json5")), &text)?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for RunSecrets {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// Writes the router's endpoints to `<out>/endpoint`, one per line (no secret).
+pub fn write_endpoint(out_dir: &Path, endpoint: &[String]) -> anyhow::Result<()> {
+    let text: String = endpoint.iter().map(|e| format!("{e}\n")).collect();
+    std::fs::write(out_dir.join("endpoint"), text).context("writing the endpoint file")
+}
+
+/// Prepares `cmd` to receive `creds` on its stdin (`railcosim node --credentials-stdin`).
+pub fn pipe_credentials(cmd: &mut Command) {
+    cmd.arg("--credentials-stdin").stdin(Stdio::piped());
+}
+
+/// Writes `creds` as one `user:password` line to the child's stdin and closes it.
+pub fn send_credentials(child: &mut Child, creds: &Credentials) -> anyhow::Result<()> {
+    let mut stdin: ChildStdin = child
+        .stdin
+        .take()
+        .context("the node's stdin is not a pipe")?;
+    writeln!(stdin, "{}:{}", creds.user, creds.password)
+        .context("handing the credentials to the node")?;
+    Ok(())
+}
+
+/// Reads one `user:password` line from stdin (a node started by a secure launcher).
+pub fn read_stdin_credentials(user: &str) -> anyhow::Result<Credentials> {
+    let mut line = String::new();
+    std::io::stdin()
+        .read_line(&mut line)
+        .context("reading the credentials from stdin")?;
+    Credentials::from_text(&line, user).map_err(|e| anyhow::anyhow!("credentials on stdin: {e}"))
+}
+
+/// The secrets of a run on the embedded router: `None` when the launcher joins an
+/// external router (`connect` not empty: that router's own ACL applies) or with
+/// `--insecure` (which prints [`INSECURE_WARNING`]).
+pub fn for_embedded_router(
+    plan: &LaunchPlan,
+    out_dir: &Path,
+    connect: &[String],
+    insecure: bool,
+) -> anyhow::Result<Option<RunSecrets>> {
+    if !connect.is_empty() {
+        return Ok(None);
+    }
+    if insecure {
+        eprintln!("{INSECURE_WARNING}");
+        tracing::warn!("{INSECURE_WARNING}");
+        return Ok(None);
+    }
+    RunSecrets::generate(plan, out_dir).map(Some)
+}
+
+/// `base` with the users file and the ACL of `secrets` (unchanged without secrets).
+pub fn router_options(
+    base: &SessionOptions,
+    plan: &LaunchPlan,
+    run_id: &str,
+    secrets: Option<&RunSecrets>,
+) -> anyhow::Result<SessionOptions> {
+    let mut o = base.clone();
+    if let Some(s) = secrets {
+        o.overrides.extend(s.router_settings(plan, run_id)?);
+    }
+    Ok(o)
+}
+
+/// Once the embedded router listens on `endpoint`: deletes its users file, writes the
+/// foreign clients' configs and `<out>/endpoint`.
+pub fn router_opened(
+    secrets: Option<&RunSecrets>,
+    out_dir: &Path,
+    endpoint: &[String],
+) -> anyhow::Result<()> {
+    if let Some(s) = secrets {
+        s.forget_dictionary();
+        s.write_client_configs(endpoint)?;
+    }
+    write_endpoint(out_dir, endpoint)
+}
+
+/// The warning `--insecure` prints.
+pub const INSECURE_WARNING: &str = "warning: --insecure: the embedded router accepts any local process without credentials, and any of them can publish commands to the dampers";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::os::unix::fs::PermissionsExt;
+
+    #[test]
+    fn passwords_are_random_and_files_private() {
+        let a = random_password().unwrap();
+        assert_eq!(a.len(), 2 * PASSWORD_BYTES);
+        assert_ne!(a, random_password().unwrap());
+        let tmp = tempfile::tempdir().unwrap();
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/launch/quarter-bump.toml"
+        ))
+        .unwrap();
+        let plan = LaunchPlan::from_text(
+            "q.toml",
+            &format!("{text}\n[access]\nadmins = [\"operator\"]\n"),
+            &[],
+        )
+        .unwrap();
+        let s = RunSecrets::generate(&plan, tmp.path()).unwrap();
+        let dir = tmp.path().join(ACCESS_DIR);
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&dir), 0o700);
+        assert!(s.credentials("plant").is_some() && s.credentials("launcher").is_none());
+        let settings = s.router_settings(&plan, "r1").unwrap();
+        assert_eq!(mode(&s.dictionary_path()), 0o600);
+        assert!(settings[1].1.contains("railcosim/r1/plant/state"));
+        s.write_client_configs(&["tcp/127.0.0.1:1".into()]).unwrap();
+        let op = dir.join("operator.json5");
+        assert_eq!(mode(&op), 0o600);
+        assert!(
+            !dir.join("plant.json5").exists(),
+            "nodes get stdin, not a file"
+        );
+        assert!(zenoh::Config::from_file(&op).is_ok());
+        s.forget_dictionary();
+        assert!(!s.dictionary_path().exists());
+        drop(s);
+        assert!(!dir.exists(), "the secrets outlived the run");
+    }
+}
