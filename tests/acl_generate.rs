@@ -31,7 +31,10 @@ fn client(ep: &str, user: Option<&Credentials>) -> zenoh::Result<zenoh::Session>
     c.insert_json5("scouting/multicast/enabled", "false")?;
     if let Some(u) = user {
         c.insert_json5("transport/auth/usrpwd/user", &format!("{:?}", u.user))?;
-        c.insert_json5("transport/auth/usrpwd/password", &format!("{:?}", u.password))?;
+        c.insert_json5(
+            "transport/auth/usrpwd/password",
+            &format!("{:?}", u.password),
+        )?;
     }
     zenoh::open(c).wait()
 }
@@ -56,7 +59,11 @@ fn generated_acl_admits_the_graph_and_nobody_else() {
     assert_eq!(mode, 0o600, "the users file is readable by others");
     let again = railcosim(&args);
     assert!(!again.status.success(), "the users file was overwritten");
-    assert!(text(&again).contains("never overwritten"), "{}", text(&again));
+    assert!(
+        text(&again).contains("never overwritten"),
+        "{}",
+        text(&again)
+    );
 
     let ep = format!("tcp/127.0.0.1:{}", free_port());
     let mut c = Command::new(bin())
@@ -83,7 +90,10 @@ fn generated_acl_admits_the_graph_and_nobody_else() {
         user: "plant".into(),
         password: "guess".into(),
     };
-    assert!(client(&ep, Some(&wrong)).is_err(), "a wrong password connected");
+    assert!(
+        client(&ep, Some(&wrong)).is_err(),
+        "a wrong password connected"
+    );
     let listener = client(&ep, Some(&id("monitor"))).expect("monitor login");
     let monitor = client(&ep, Some(&id("monitor"))).expect("a second monitor session");
     let plant = client(&ep, Some(&id("plant"))).expect("plant login");
@@ -103,7 +113,9 @@ fn generated_acl_admits_the_graph_and_nobody_else() {
         .unwrap();
     std::thread::sleep(Duration::from_millis(300));
     let put = |s: &zenoh::Session, key: &str, who: u8| {
-        s.put(format!("railcosim/r1/{key}"), vec![who]).wait().unwrap()
+        s.put(format!("railcosim/r1/{key}"), vec![who])
+            .wait()
+            .unwrap()
     };
     for _ in 0..20 {
         put(&plant, "plant/state", 1);
@@ -117,7 +129,11 @@ fn generated_acl_admits_the_graph_and_nobody_else() {
     std::thread::sleep(Duration::from_millis(500));
     let n = |who: usize, command: bool| heard[who * 2 + command as usize].load(Ordering::SeqCst);
     assert_eq!(n(1, false), 20, "the plant's states did not all arrive");
-    assert_eq!(n(3, true), 20, "the controller's commands did not all arrive");
+    assert_eq!(
+        n(3, true),
+        20,
+        "the controller's commands did not all arrive"
+    );
     assert_eq!(n(1, true), 0, "the plant published a command");
     assert_eq!(n(2, true) + n(2, false), 0, "a monitor published");
 }
