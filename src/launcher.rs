@@ -21,6 +21,7 @@
 //! lost node ends the run with an error naming it.
 
 use crate::local_link::{self, LinkKind, SocketDir};
+use crate::secure::{self, RunSecrets};
 use anyhow::{anyhow, bail, Context};
 use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_msgs::keys;
@@ -61,6 +62,8 @@ pub struct Transport {
     pub respawn: Vec<String>,
     /// Link of the embedded router (default: loopback TCP; `railcosim bench --link`).
     pub local_link: Option<LinkKind>,
+    /// Embedded router without credentials or access control (today's open behaviour).
+    pub insecure: bool,
 }
 
 /// Most respawns of one node in one run.
@@ -109,6 +112,8 @@ struct Spawner<'a> {
     logs: PathBuf,
     endpoint: &'a [String],
     transport: &'a Transport,
+    /// Per-run credentials (secure embedded router), handed over on the node's stdin.
+    secrets: Option<&'a RunSecrets>,
 }
 
 impl Spawner<'_> {
@@ -136,20 +141,27 @@ impl Spawner<'_> {
         if let Some(c) = &self.transport.zenoh_config {
             cmd.arg("--zenoh-config").arg(c);
         }
-        if let Some(c) = &self.transport.credentials {
-            cmd.arg("--credentials").arg(c);
+        let creds = self.secrets.and_then(|s| s.credentials(name));
+        match (&creds, &self.transport.credentials) {
+            (Some(_), _) => secure::pipe_credentials(&mut cmd),
+            (None, Some(c)) => {
+                cmd.arg("--credentials").arg(c).stdin(Stdio::null());
+            }
+            (None, None) => {
+                cmd.stdin(Stdio::null());
+            }
         }
         if join.is_some() {
             cmd.arg("--join");
         }
         local_link::node_env(&mut cmd);
-        cmd.stdin(Stdio::null())
-            .stdout(f.try_clone()?)
-            .stderr(f)
-            .process_group(0);
-        let child = cmd
+        cmd.stdout(f.try_clone()?).stderr(f).process_group(0);
+        let mut child = cmd
             .spawn()
             .with_context(|| format!("spawning node '{name}'"))?;
+        if let Some(c) = &creds {
+            secure::send_credentials(&mut child, c)?;
+        }
         Ok(Proc {
             name: name.to_owned(),
             child,
@@ -244,8 +256,13 @@ pub fn run(
         auth,
         ..Default::default()
     };
+    let secrets =
+        secure::for_embedded_router(plan, out_dir, &transport.connect, transport.insecure)?;
     let (session, endpoint, _socket_dir) = if transport.connect.is_empty() {
-        embedded_router(&base, transport.local_link)?
+        let opts = secure::router_options(&base, plan, &run_id, secrets.as_ref())?;
+        let (s, ep, dir) = embedded_router(&opts, transport.local_link)?;
+        secure::router_opened(secrets.as_ref(), out_dir, &ep)?;
+        (s, ep, dir)
     } else {
         let opts = SessionOptions {
             mode: "client".into(),
@@ -271,7 +288,13 @@ pub fn run(
     if mine.is_empty() {
         bail!("--only names no node of {}", plan.file);
     }
-    let all: BTreeSet<String> = plan.nodes.iter().map(|n| n.name.clone()).collect();
+    // The start barrier also waits for the foreign controllers of `[access]`.
+    let all: BTreeSet<String> = plan
+        .nodes
+        .iter()
+        .map(|n| n.name.clone())
+        .chain(plan.launch.access.controllers.iter().cloned())
+        .collect();
     if let Some(bad) = transport
         .respawn
         .iter()
@@ -387,6 +410,7 @@ pub fn run(
         logs: logs.clone(),
         endpoint: &endpoint,
         transport,
+        secrets: secrets.as_ref(),
     };
     let mut procs: Vec<Proc> = Vec::new();
     for name in &mine {

@@ -6,6 +6,7 @@ mod inprocess;
 mod launcher;
 mod local_link;
 mod run_dir;
+mod secure;
 
 use clap::Parser;
 

@@ -53,6 +53,12 @@ pub struct LaunchArgs {
     /// Link of the embedded router: `tcp` (loopback, default) or `unix`, for comparisons.
     #[arg(long, hide = true)]
     pub local_link: Option<crate::local_link::LinkKind>,
+    /// Embedded router without per-run credentials and access control: any local process
+    /// can join and publish (today's open behaviour; a warning says so). By default the
+    /// embedded router admits only this run's nodes and the identities the launch file's
+    /// `[access]` names (credentials in `<out>/access/`), with the graph-derived ACL.
+    #[arg(long, conflicts_with = "connect")]
+    pub insecure: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -98,6 +104,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             zenoh_user: a.zenoh_user.clone(),
             respawn: a.respawn.clone(),
             local_link: a.local_link,
+            insecure: a.insecure,
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o
