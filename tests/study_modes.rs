@@ -14,7 +14,7 @@ const CASES: [&str; 3] = [
     "Broken:controller.strategy=no-such-law",
 ];
 
-fn study(out: &std::path::Path, in_process: bool) -> serde_json::Value {
+fn study(out: &std::path::Path, in_process: bool, extra: &[&str]) -> serde_json::Value {
     let mut args = vec![
         "study",
         "paper",
@@ -36,6 +36,7 @@ fn study(out: &std::path::Path, in_process: bool) -> serde_json::Value {
     if in_process {
         args.push("--in-process");
     }
+    args.extend(extra.iter().copied());
     let o = railcosim(&args);
     assert!(o.status.success(), "study failed: {}", text(&o));
     serde_json::from_slice(&o.stdout).expect("study JSON")
@@ -51,8 +52,8 @@ fn num(cell: &str) -> f64 {
 fn processes_and_in_process_give_identical_tables() {
     let dir = scratch("study");
     let (a, b) = (dir.join("procs"), dir.join("inproc"));
-    let ja = study(&a, false);
-    let jb = study(&b, true);
+    let ja = study(&a, false, &[]);
+    let jb = study(&b, true, &["--keep-timeseries"]);
     assert_eq!(ja["transport"], "processes");
     assert_eq!(jb["transport"], "in-process");
     for f in ["tables.md", "tables.csv"] {
@@ -69,6 +70,12 @@ fn processes_and_in_process_give_identical_tables() {
         "eq19/120kmh/MR-0.25A/summary.json",
     ] {
         assert!(b.join(f).exists(), "{f} missing");
+    }
+    // Without --keep-timeseries a case keeps its summary and no per-tick file.
+    let case = a.join("eq19/120kmh/PSS");
+    assert!(case.join("summary.json").exists());
+    for f in ["timeseries.csv", "run.mcap", "acceleration.svg"] {
+        assert!(!case.join(f).exists(), "{f} kept without --keep-timeseries");
     }
     assert_eq!(jb["failed"], 1);
     let results = jb["results"].as_array().unwrap();
@@ -132,6 +139,21 @@ fn processes_and_in_process_give_identical_tables() {
         .unwrap();
     assert_eq!(v, pss_json);
     assert!((v - pss).abs() < 5e-5, "Markdown rounds the CSV value");
+}
+
+#[test]
+fn parallel_cases_give_the_tables_of_the_sequential_run() {
+    let dir = scratch("study-jobs");
+    let (a, b) = (dir.join("seq"), dir.join("par"));
+    study(&a, true, &["--jobs", "1"]);
+    study(&b, true, &["--jobs", "3"]);
+    for f in ["tables.md", "tables.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs between --jobs 1 and --jobs 3");
+    }
 }
 
 #[test]

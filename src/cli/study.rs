@@ -17,9 +17,13 @@
 //! fails (an unknown strategy, a plant that stops at the flange clearance, ...) is reported
 //! in the tables, the study goes on. Outputs in the study folder: `tables.md`,
 //! `tables.csv`, `study.json`, one `study-<track>.svg` per track, and one run folder per case
-//! (`<track>/<speed>kmh/<case>/`, the recorder's files).
+//! (`<track>/<speed>kmh/<case>/`: its `summary.json`, and the recorder's per-tick files only
+//! with `--keep-timeseries`). The cases run in parallel, one per core (`--jobs`), with the
+//! same tables as a sequential run (see [`jobs`]).
 
-use crate::{inprocess, launcher, run_dir};
+mod jobs;
+
+use crate::{launcher, run_dir};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use railcosim_launch::LaunchPlan;
@@ -87,6 +91,13 @@ pub struct StudyArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Cases run at once (default: one per core); the tables do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
+    /// Keep every case's per-tick outputs (timeseries.csv, run.mcap, the SVG plots); by
+    /// default a case keeps its summary.json only.
+    #[arg(long)]
+    pub keep_timeseries: bool,
 }
 
 /// One case: a label and its overrides.
@@ -414,49 +425,6 @@ fn read_headlines(dir: &Path) -> anyhow::Result<RunNumbers> {
     })
 }
 
-struct Progress {
-    total: usize,
-    done: usize,
-    failed: usize,
-    started: Instant,
-    show: bool,
-    tty: bool,
-}
-
-impl Progress {
-    fn draw(&self, what: &str) {
-        if !self.show {
-            return;
-        }
-        let width = 24;
-        let filled = (width * self.done).checked_div(self.total).unwrap_or(width);
-        let bar: String = "#".repeat(filled) + &"-".repeat(width - filled);
-        let line = format!(
-            "[{bar}] {:>3}/{} {what}{} {:.1} s",
-            self.done,
-            self.total,
-            if self.failed > 0 {
-                format!(" ({} failed)", self.failed)
-            } else {
-                String::new()
-            },
-            self.started.elapsed().as_secs_f64()
-        );
-        let mut e = std::io::stderr();
-        if self.tty {
-            let _ = write!(e, "\r\x1b[2K{line}");
-        } else {
-            let _ = writeln!(e, "{line}");
-        }
-        let _ = e.flush();
-    }
-    fn end(&self) {
-        if self.show && self.tty {
-            eprintln!();
-        }
-    }
-}
-
 fn cell(v: f64, m: &Metric) -> String {
     if v.is_finite() {
         format!("{:.*}", m.digits, v * m.scale)
@@ -698,14 +666,6 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
 
     // Every plan first: a bad override fails the study before anything runs; a case the
     // code cannot build (an unknown strategy) becomes a failed cell.
-    struct Job {
-        track: String,
-        speed: f64,
-        case: String,
-        settle: f64,
-        dir: PathBuf,
-        plan: Result<LaunchPlan, String>,
-    }
     let mut jobs = Vec::new();
     for tb in &tracks {
         for &v in &a.speeds {
@@ -719,6 +679,8 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
             let probe = LaunchPlan::from_text(&tb.file, &tb.text, &common)
                 .with_context(|| format!("track {}", tb.name))?;
             let settle = a.settle.unwrap_or_else(|| probe.settle_s().max(5.0));
+            let quiet =
+                jobs::quiet_recorder_sets(&tb.file, &tb.text, &common, &probe, a.keep_timeseries);
             for c in &cases {
                 let mut sets = common.clone();
                 sets.push(format!("run.settle_s={settle}"));
@@ -726,6 +688,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
                     "run.name={}",
                     slug(&format!("study-{}-{v}-{}", tb.name, c.label))
                 ));
+                sets.extend(quiet.iter().cloned());
                 sets.extend(c.sets.iter().cloned());
                 let plan = LaunchPlan::from_text(&tb.file, &tb.text, &sets)
                     .map_err(|e| one_line(&e.to_string()));
@@ -733,7 +696,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
                     .join(slug(&tb.name))
                     .join(format!("{v}kmh"))
                     .join(slug(&c.label));
-                jobs.push(Job {
+                jobs.push(jobs::Job {
                     track: tb.name.clone(),
                     speed: v,
                     case: c.label.clone(),
@@ -749,67 +712,24 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     }
 
     let started = Instant::now();
-    let mut progress = Progress {
+    let progress = std::sync::Mutex::new(jobs::Progress {
         total: jobs.len(),
         done: 0,
         failed: 0,
         started,
         show: !a.quiet,
         tty: std::io::stderr().is_terminal(),
+    });
+    let opts = jobs::RunOptions {
+        in_process: a.in_process,
+        keep_timeseries: a.keep_timeseries,
+        jobs: a.jobs,
     };
-    let mut results = Vec::new();
-    for job in jobs {
-        progress.draw(&format!("{} {} km/h {}", job.track, job.speed, job.case));
-        std::fs::create_dir_all(&job.dir)?;
-        let t = Instant::now();
-        let outcome: Result<(), String> = match &job.plan {
-            Err(e) => Err(e.clone()),
-            Ok(plan) => {
-                let r = if a.in_process {
-                    inprocess::run(plan, &job.dir, &[], false).map(|_| ())
-                } else {
-                    launcher::run(plan, &job.dir, &launcher::Transport::default(), false).and_then(
-                        |o| {
-                            let reports = serde_json::to_value(&o.reports)?;
-                            railcosim_recorder::merge_node_reports(&job.dir, &reports)?;
-                            Ok(())
-                        },
-                    )
-                };
-                r.map_err(|e| short_error(&e))
-            }
-        };
-        let wall_s = t.elapsed().as_secs_f64();
-        let mut res = CaseResult {
-            track: job.track,
-            speed_kmh: job.speed,
-            case: job.case,
-            dir: job.dir.display().to_string(),
-            settle_s: job.settle,
-            error: None,
-            wall_s,
-            points: vec![None; 3],
-            notes: vec![],
-            rejected: 0,
-            stale_inputs: 0,
-        };
-        match outcome.and_then(|_| read_headlines(&job.dir).map_err(|e| format!("{e:#}"))) {
-            Ok(n) => {
-                res.points = n.points;
-                res.notes = n.notes;
-                res.rejected = n.rejected;
-                res.stale_inputs = n.stale;
-            }
-            Err(e) => {
-                res.error = Some(e);
-                progress.failed += 1;
-            }
-        }
-        results.push(res);
-        progress.done += 1;
+    let results = jobs::run_all(jobs, opts, &progress)?;
+    if let Ok(p) = progress.lock() {
+        p.draw("done");
+        p.end();
     }
-    progress.draw("done");
-    progress.end();
     let wall = started.elapsed().as_secs_f64();
 
     // Tables, CSV, plots, JSON.
