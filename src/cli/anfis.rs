@@ -5,8 +5,8 @@ use clap::{Args, Subcommand};
 use railcosim_anfis::benchmarks::{eval_ns_per_call, reference_model_27};
 use railcosim_anfis::{run_benchmark_with, BenchmarkName, LseMethod, TrainOptions};
 use railcosim_controller::bench::{bench_inverse_command, Timing};
-use railcosim_identify::{identify, IdentifyOptions, IdentifyReport};
 use railcosim_damper::{MrConfig, DEFAULT_SCALE};
+use railcosim_identify::{identify, IdentifyOptions, IdentifyReport};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -85,7 +85,7 @@ fn benchmark(b: BenchmarkArgs) -> anyhow::Result<ExitCode> {
     let name: BenchmarkName = b.name.parse()?;
     let d = TrainOptions::default();
     let (lse, gamma) = if b.exact_lse {
-        (LseMethod::Qr, f64::INFINITY)
+        (LseMethod::SemiNormal, f64::INFINITY)
     } else {
         (d.lse, d.gamma)
     };

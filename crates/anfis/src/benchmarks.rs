@@ -438,6 +438,7 @@ impl fmt::Display for BenchmarkReport {
             LseMethod::Sequential => "recursive LSE (MATLAB learning.c)",
             LseMethod::NormalEquations => "normal equations (Cholesky)",
             LseMethod::Qr => "Givens QR",
+            LseMethod::SemiNormal => "corrected semi-normal equations",
         };
         if self.ridge == 0.0 {
             writeln!(f, "LSE        {lse}, no ridge (plain least squares)")?;

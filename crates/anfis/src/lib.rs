@@ -67,6 +67,7 @@ pub mod lse;
 pub mod mackey_glass;
 pub mod membership;
 pub mod model;
+pub mod semi_normal;
 pub mod stepsize;
 pub mod train;
 

@@ -22,6 +22,7 @@ use crate::error::{AnfisError, Result};
 use crate::lse::{GivensLse, NormalEquations, SequentialLse};
 use crate::membership::{GBell, GBellEval};
 use crate::model::Anfis;
+use crate::semi_normal::SemiNormalLse;
 use crate::stepsize::StepSize;
 
 /// How the consequent parameters are estimated in each epoch's forward pass.
@@ -30,7 +31,7 @@ use crate::stepsize::StepSize;
 /// `S_0 = 10⁶ I` is **not** negligible on every problem: on the Mackey–Glass benchmark the
 /// smallest singular value of `A` is about 10⁻⁴, so the ridge moves the epoch-1 training
 /// RMSE from 0.0028125 (plain least squares, the project's golden values) to 0.0030460.
-/// Use [`LseMethod::Qr`] with `γ = ∞` ([`TrainOptions::with_exact_lse`]) for the plain
+/// Use [`LseMethod::Qr`] or [`LseMethod::SemiNormal`] with `γ = ∞` ([`TrainOptions::with_exact_lse`]) for the plain
 /// least-squares solution; the recursive form cannot deliver it (it would need
 /// `γ → ∞`, where it loses all precision).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -48,6 +49,11 @@ pub enum LseMethod {
     /// Row-by-row Givens QR (square-root information form) with ridge `1/γ`; with
     /// `γ = ∞` the plain least-squares solution. Numerically the most accurate.
     Qr,
+    /// Corrected semi-normal equations ([`crate::semi_normal`]): the QR solution's
+    /// accuracy while `ε κ(A)² ≪ 1`, at the normal equations' cost, falling back to
+    /// [`LseMethod::Qr`] when it cannot deliver it. With `γ = ∞` the plain least-squares
+    /// solution ([`TrainOptions::with_exact_lse`]).
+    SemiNormal,
 }
 
 /// Options of [`Anfis::train`]. Defaults are MATLAB `anfis.m`'s.
@@ -82,11 +88,12 @@ impl Default for TrainOptions {
 
 impl TrainOptions {
     /// The same options with plain (unregularised) least squares for the consequents:
-    /// [`LseMethod::Qr`] with `γ = ∞`. This is what reproduces the project's golden
-    /// Mackey–Glass values (data/golden_values.json).
+    /// [`LseMethod::SemiNormal`] (QR-accurate, checked against [`LseMethod::Qr`] in the
+    /// tests) with `γ = ∞`. This is what reproduces the project's golden Mackey–Glass
+    /// values (data/golden_values.json).
     pub fn with_exact_lse(self) -> Self {
         Self {
-            lse: LseMethod::Qr,
+            lse: LseMethod::SemiNormal,
             gamma: f64::INFINITY,
             ..self
         }
@@ -117,14 +124,14 @@ impl TrainOptions {
             return bad("increase", self.increase, "must be finite and >= 1");
         }
         let gamma_ok = match self.lse {
-            LseMethod::Qr => self.gamma > 0.0,
+            LseMethod::Qr | LseMethod::SemiNormal => self.gamma > 0.0,
             _ => self.gamma.is_finite() && self.gamma > 0.0,
         };
         if !gamma_ok {
             return bad(
                 "gamma",
                 self.gamma,
-                "must be > 0, and finite except with LseMethod::Qr",
+                "must be > 0, and finite except with LseMethod::Qr or SemiNormal",
             );
         }
         Ok(())
@@ -194,6 +201,7 @@ enum Estimator {
     Sequential(SequentialLse),
     Batch(NormalEquations),
     Givens(GivensLse),
+    Csne(SemiNormalLse),
 }
 
 impl Anfis {
@@ -229,6 +237,7 @@ impl Anfis {
             LseMethod::Sequential => Estimator::Sequential(SequentialLse::new(n_par, opts.gamma)),
             LseMethod::NormalEquations => Estimator::Batch(NormalEquations::new(n_par, opts.gamma)),
             LseMethod::Qr => Estimator::Givens(GivensLse::new(n_par, opts.gamma)),
+            LseMethod::SemiNormal => Estimator::Csne(SemiNormalLse::new(n_par, opts.gamma)),
         };
         let mut ws = Workspace::new(self);
         let mut step = StepSize::new(opts.step_size, opts.decrease, opts.increase);
@@ -275,6 +284,14 @@ impl Anfis {
                         qr.update(&ws.row, y);
                     }
                     self.set_consequents_flat(qr.solve());
+                }
+                Estimator::Csne(cs) => {
+                    cs.reset();
+                    for (x, y) in trn.iter() {
+                        self.lse_row(x, &mut ws);
+                        cs.update(&ws.row, y);
+                    }
+                    self.set_consequents_flat(cs.solve());
                 }
             }
 

@@ -283,3 +283,30 @@ fn matlab_recursive_lse_is_a_ridge_and_still_meets_the_bounds() {
     assert!(c < 0.0035, "RMSE_chk {c}");
     assert!(ndei < 0.016, "NDEI_chk {ndei}");
 }
+
+#[test]
+fn semi_normal_and_givens_give_the_same_exact_lse_trajectory() {
+    // The exact LSE (corrected semi-normal equations) against the row-by-row Givens QR
+    // of the same plain least-squares problem: epoch 1 to 1e-12 and 20 epochs of the
+    // hybrid rule on the same trajectory, step sizes included.
+    let qr = TrainOptions {
+        lse: LseMethod::Qr,
+        ..exact(20)
+    };
+    let (_, a) = train_csv(exact(20));
+    let (_, b) = train_csv(qr);
+    assert!((a.trn_rmse[0] - b.trn_rmse[0]).abs() < 1e-12);
+    assert!((a.chk_rmse[0] - b.chk_rmse[0]).abs() < 1e-12);
+    println!(
+        "epoch 1: csne {:.16} givens {:.16}",
+        a.trn_rmse[0], b.trn_rmse[0]
+    );
+    for e in 0..20 {
+        assert!(
+            (a.trn_rmse[e] - b.trn_rmse[e]).abs() < 1e-11,
+            "epoch {}",
+            e + 1
+        );
+        assert_eq!(a.step_sizes[e], b.step_sizes[e], "epoch {}", e + 1);
+    }
+}
