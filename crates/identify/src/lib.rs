@@ -379,14 +379,21 @@ fn inverse_from(rec: &DamperRecord, opts: &IdentifyOptions) -> Result<Fit, Ident
 pub fn identify(opts: &IdentifyOptions) -> Result<Identified, IdentifyError> {
     let rec = simulate(&opts.damper, &opts.excitation)?;
     let (trn, chk) = split(&rec, |i| vec![rec.x[i], rec.xd[i], rec.c[i], rec.f[i]]);
-    let forward = fit(
-        &trn,
-        &chk,
-        &[X_NAMES[0], X_NAMES[1], "command [-]"],
-        "F [N]",
-        opts,
-    )?;
-    let inverse = inverse_from(&rec, opts)?;
+    // The two models are independent: trained side by side (one per core), each exactly
+    // as it would be alone.
+    let (forward, inverse) = rayon::join(
+        || {
+            fit(
+                &trn,
+                &chk,
+                &[X_NAMES[0], X_NAMES[1], "command [-]"],
+                "F [N]",
+                opts,
+            )
+        },
+        || inverse_from(&rec, opts),
+    );
+    let (forward, inverse) = (forward?, inverse?);
 
     // Error norms over the checking samples of the first `window_s` seconds.
     let idx: Vec<usize> = (0..rec.len())

@@ -8,8 +8,8 @@
 //! 25 s in release on one core.
 
 use railcosim_anfis::Anfis;
-use railcosim_identify::{identify, IdentifyOptions, PAPER_TABLE2};
 use railcosim_controller::inverse::SHIPPED_INVERSE_JSON;
+use railcosim_identify::{identify, IdentifyOptions, PAPER_TABLE2};
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1e-300)

@@ -248,17 +248,26 @@ fn auto_axis(n: &str, axis: char, word: &str) -> bool {
         || n.contains(word)
 }
 
+fn strip_field(f: &str) -> &str {
+    let f = f.trim();
+    f.strip_prefix('"')
+        .and_then(|g| g.strip_suffix('"'))
+        .unwrap_or(f)
+        .trim()
+}
+
 fn split_fields<'a>(line: &'a str, delim: Option<char>) -> Vec<&'a str> {
-    let strip = |f: &'a str| {
-        let f = f.trim();
-        f.strip_prefix('"')
-            .and_then(|g| g.strip_suffix('"'))
-            .unwrap_or(f)
-            .trim()
-    };
+    let mut v = Vec::new();
+    split_fields_into(line, delim, &mut v);
+    v
+}
+
+/// [`split_fields`] into a reused buffer (no allocation per row once it has grown).
+fn split_fields_into<'a>(line: &'a str, delim: Option<char>, out: &mut Vec<&'a str>) {
+    out.clear();
     match delim {
-        Some(d) => line.split(d).map(strip).collect(),
-        None => line.split_whitespace().map(strip).collect(),
+        Some(d) => out.extend(line.split(d).map(strip_field)),
+        None => out.extend(line.split_whitespace().map(strip_field)),
     }
 }
 
@@ -403,10 +412,15 @@ pub fn read_acceleration_csv(
     .collect();
     wanted.sort_unstable();
     wanted.dedup();
-    let mut data: Vec<Vec<f64>> = vec![Vec::new(); header.names.len()];
-    let mut line_numbers = Vec::new();
+    // Rows are about as long as the header: size the columns once.
+    let rows_hint = text.len() / header_line.len().max(1) + 1;
+    let mut data: Vec<Vec<f64>> = (0..header.names.len())
+        .map(|c| Vec::with_capacity(if wanted.contains(&c) { rows_hint } else { 0 }))
+        .collect();
+    let mut line_numbers = Vec::with_capacity(rows_hint);
+    let mut fields: Vec<&str> = Vec::with_capacity(header.names.len());
     for (line_no, line) in lines {
-        let fields = split_fields(line, delim);
+        split_fields_into(line, delim, &mut fields);
         if fields.len() != header.names.len() {
             return Err(RideError::RaggedRow {
                 line: line_no,
