@@ -119,7 +119,6 @@ impl Progress {
     }
 }
 
-
 /// How the cases are run.
 #[derive(Debug, Clone, Copy)]
 pub struct RunOptions {
@@ -186,7 +185,10 @@ fn run_one(job: Job, opts: RunOptions, progress: &Mutex<Progress>) -> anyhow::Re
     if let Ok(mut p) = progress.lock() {
         p.done += 1;
         p.failed += usize::from(res.error.is_some());
-        p.draw(&format!("{} {} km/h {}", res.track, res.speed_kmh, res.case));
+        p.draw(&format!(
+            "{} {} km/h {}",
+            res.track, res.speed_kmh, res.case
+        ));
     }
     Ok(res)
 }
