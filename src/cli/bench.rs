@@ -5,7 +5,10 @@
 //! - the raw Zenoh round-trip rate between two client sessions through a router on
 //!   loopback (what one lockstep tick costs at least);
 //! - realtime at 1 kHz: deadline misses and p50/p99/max release jitter per node;
-//! - model step costs: the 23-DOF plant, the four MR dampers.
+//! - model step costs: the 23-DOF plant, the four MR dampers;
+//! - each node's step and flush inside one in-process run of the file ([`components`]).
+
+mod components;
 
 use crate::{inprocess, launcher, run_dir};
 use clap::Args;
@@ -184,6 +187,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let plant = railcosim_plant::bench_step(300.0 / 3.6, 20_000)?;
     let dampers_ns = railcosim_damper::bench_four_dampers(20_000);
+    let comps = components::measure(&p, &tmp.join("components"))?;
     let doc = json!({
         "file": p.file,
         "simulated_s_per_run": a.duration,
@@ -197,6 +201,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         "realtime_1khz": realtime,
         "plant_23dof_ns_per_tick": plant.ns_per_tick,
         "mr_dampers_x4_ns_per_tick": dampers_ns,
+        "components": comps,
     });
     let _ = std::fs::remove_dir_all(&tmp);
     if a.json {
@@ -225,6 +230,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         plant.ns_per_tick
     );
     println!("  four MR dampers step       {dampers_ns:>12.0} ns/tick");
+    components::print(&comps);
     if let Some(m) = doc["realtime_1khz"].as_object() {
         println!("  realtime 1 kHz, {} s:", a.realtime);
         println!(

@@ -32,7 +32,7 @@ use railcosim_recorder::format::number;
 use railcosim_recorder::{Headline, POINT_NAMES};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Write as _};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
