@@ -85,7 +85,7 @@ fn benchmark(b: BenchmarkArgs) -> anyhow::Result<ExitCode> {
     let name: BenchmarkName = b.name.parse()?;
     let d = TrainOptions::default();
     let (lse, gamma) = if b.exact_lse {
-        (LseMethod::Qr, f64::INFINITY)
+        (LseMethod::SemiNormal, f64::INFINITY)
     } else {
         (d.lse, d.gamma)
     };

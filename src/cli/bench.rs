@@ -8,7 +8,11 @@
 //! - realtime at 1 kHz, passive (`vehicle-eq19.toml`) and MR + Sa-C (`vehicle-mr.toml`):
 //!   every node's stale ticks per port, deadline misses, jitter, fail-safe and gap ticks
 //!   (`bench/nodes.rs`);
-//! - model step costs: the 23-DOF plant, the four MR dampers.
+//! - model step costs: the 23-DOF plant, the four MR dampers;
+//! - each node's step and flush inside one in-process run of the last file (the MR vehicle
+//!   by default; [`components`]).
+
+mod components;
 
 mod nodes;
 pub mod transport;
@@ -165,6 +169,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let plant = railcosim_plant::bench_step(300.0 / 3.6, 20_000)?;
     let dampers_ns = railcosim_damper::bench_four_dampers(20_000);
+    let comp_plan = plans(&a, &[format!("run.duration={}", a.duration)])?
+        .pop()
+        .context("no launch file to time")?;
+    let comps = components::measure(&comp_plan, &tmp.join("components"))?;
     let doc = json!({
         "simulated_s_per_run": a.duration,
         "runs": a.runs,
@@ -173,6 +181,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         "transport": tr,
         "plant_23dof_ns_per_tick": plant.ns_per_tick,
         "mr_dampers_x4_ns_per_tick": dampers_ns,
+        "components": comps,
     });
     let _ = std::fs::remove_dir_all(&tmp);
     if a.json {
@@ -209,5 +218,6 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         plant.ns_per_tick
     );
     println!("  four MR dampers step       {dampers_ns:>12.0} ns/tick");
+    components::print(&comps);
     Ok(ExitCode::SUCCESS)
 }
