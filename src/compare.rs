@@ -90,7 +90,7 @@ pub const OTHERS: [Controller; 8] = [
 ];
 
 /// The two track cases: the paper's 0.1 Hz dip as Eq. 34 is written, and the 1 Hz case
-/// (a 0.5 s bump, spec §5.1).
+/// (a 0.5 s bump, docs/damper-and-control.md §5.1).
 pub const CASES: [(&str, &[&str]); 2] = [
     ("0.1 Hz", &[]),
     ("1 Hz", &["track.duration=0.5", "track.sign=1.0"]),

@@ -1,4 +1,4 @@
-//! Live controller swap with real processes over Zenoh, both kinds (cosim-architecture.md §6):
+//! Live controller swap with real processes over Zenoh, both kinds (docs/cosim-protocol.md §6):
 //!
 //! (a) the running controller's strategy is changed by the query
 //!     `railcosim/<run>/controller/admin/strategy` naming the law and the tick K;

@@ -48,7 +48,7 @@ fn close(got: f64, want: f64, rel: f64, what: &str) {
 #[test]
 fn single_and_two_tone_vectors_of_spec_section_3() {
     let sine = |a: f64, f: f64| move |t: f64| a * (2.0 * PI * f * t).sin();
-    // Spec §3.1 (0.1 % as the issue asks): filter and classic forms, vertical RC at 1 Hz,
+    // docs/ride-indices.md §3.1 (0.1 % as the issue asks): filter and classic forms, vertical RC at 1 Hz,
     // lateral RC at 5 Hz, RQ at 1 Hz; 65 s at 1 kHz with 5 s settling, integer cycles.
     let p = tone_csv("ri-single", 1000.0, 65.0, sine(0.1, 1.0), sine(0.1, 5.0));
     let f = p.to_str().unwrap();
@@ -138,7 +138,7 @@ fn single_and_two_tone_vectors_of_spec_section_3() {
 
 #[test]
 fn n_mv_vector_with_both_wb_sets() {
-    // Spec §3.3: y 0.1 @ 1 Hz, z 0.2 @ 4 Hz, 5 min at 200 Hz: N_MV 0.8187 (EN Wb), 0.8679
+    // docs/ride-indices.md §3.3: y 0.1 @ 1 Hz, z 0.2 @ 4 Hz, 5 min at 200 Hz: N_MV 0.8187 (EN Wb), 0.8679
     // (ISO Wb). Explicit columns and --fs (time column ignored).
     let path = scratch("ri-nmv").join("floor.csv");
     let fs = 200.0;

@@ -1,6 +1,6 @@
 //! Physics of the backbone's plant: the 2-DOF passive half vehicle released from a small
 //! carbody displacement, with the secondary damper in the damper node (the co-simulation
-//! path, one-tick coupling), decays, and its bounce mode matches vehicle-model.md §5
+//! path, one-tick coupling), decays, and its bounce mode matches docs/vehicle-model.md §5
 //! (f_n = 1.066 Hz, zeta = 0.073) within 1 %.
 
 use railcosim_damper::{DamperConfig, DamperModelConfig, DamperNode};

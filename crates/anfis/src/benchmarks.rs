@@ -1,6 +1,6 @@
 //! Jang's (1993) benchmark problems, run end to end, and an evaluation-speed probe.
 //!
-//! | name | problem | ANFIS | training | reference (spec §3.3–3.4) |
+//! | name | problem | ANFIS | training | reference (docs/anfis.md §3.3–3.4) |
 //! |---|---|---|---|---|
 //! | `mackey-glass` | x(t+6) from x(t−18), x(t−12), x(t−6), x(t); 500 + 500 pairs | 2 MFs × 4 inputs, 16 rules, 104 params | 500 epochs, k₀ = 0.01 | published RMSE 0.0016/0.0015; reproduction 0.00109/0.00269 |
 //! | `three-input` | o = (1 + x^0.5 + y^−1 + z^−1.5)², 6³ grid on \[1, 6\]³, 5³ grid on \[1.5, 5.5\]³ | 2 MFs × 3, 8 rules, 50 params | 200 epochs, k₀ = 0.1 | published APE 0.043 %/1.066 %; reproduction 0.0439/1.068 |
@@ -491,7 +491,7 @@ impl fmt::Display for BenchmarkReport {
     }
 }
 
-/// A 27-rule model (3 inputs × 3 MFs, the inverse-damper size of spec §2.3) with
+/// A 27-rule model (3 inputs × 3 MFs, the inverse-damper size of docs/anfis.md §2.3) with
 /// non-trivial consequents, for timing [`Anfis::eval`]. Inputs span `[−1, 1]³`.
 pub fn reference_model_27() -> Anfis {
     let mfs: Vec<Vec<GBell>> = (0..3)

@@ -21,7 +21,7 @@
 use crate::dot::dot;
 use crate::error::{AnfisError, Result};
 
-/// Recursive least squares with `S_0 = γ I`, `θ_0 = 0` (spec §3.2 step 1).
+/// Recursive least squares with `S_0 = γ I`, `θ_0 = 0` (docs/anfis.md §3.2 step 1).
 #[derive(Debug, Clone)]
 pub struct SequentialLse {
     n: usize,

@@ -1,4 +1,4 @@
-//! Mackey–Glass chaotic time series and Jang's prediction dataset (spec §3.4; Jang 1993;
+//! Mackey–Glass chaotic time series and Jang's prediction dataset (docs/anfis.md §3.4; Jang 1993;
 //! MATLAB `mgtsdemo`).
 //!
 //! ```text

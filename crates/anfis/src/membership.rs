@@ -78,7 +78,7 @@ impl GBell {
         GBellEval { mu, d, ln_t2 }
     }
 
-    /// Analytic derivatives, never dividing by μ (spec §3.1):
+    /// Analytic derivatives, never dividing by μ (docs/anfis.md §3.1):
     /// with `q = μ(1 − μ)`: `∂μ/∂a = (2b/a) q`, `∂μ/∂b = −q ln t²`, `∂μ/∂c = 2b q/(x − c)`;
     /// the last two are 0 at `x = c`.
     #[inline]

@@ -1,7 +1,7 @@
 //! The [`Anfis`] model (first-order Sugeno, grid partition, product T-norm) and its
 //! allocation-free evaluation.
 //!
-//! Layers (Jang 1993; spec §3.1):
+//! Layers (Jang 1993; docs/anfis.md §3.1):
 //!
 //! ```text
 //! L1  μ_jk(x_j) = 1 / (1 + |(x_j − c_jk)/a_jk|^(2 b_jk))      generalized bell
@@ -81,7 +81,7 @@ pub struct Anfis {
 }
 
 impl Anfis {
-    /// Initial model by MATLAB `genparam` (Jang; spec §3.1): for input `j` with `m` MFs
+    /// Initial model by MATLAB `genparam` (Jang; docs/anfis.md §3.1): for input `j` with `m` MFs
     /// and data range `[min, max]`, `a = (max − min)/(2(m − 1))`, `b = 2`,
     /// `c = linspace(min, max, m)`. Consequents start at 0.
     ///
@@ -471,7 +471,7 @@ impl Anfis {
         Ok((sse / data.len() as f64).sqrt())
     }
 
-    /// Average percentage error, `APE = (1/P) Σ |T − O|/|T| · 100 %` (Jang 1993; spec §3.3).
+    /// Average percentage error, `APE = (1/P) Σ |T − O|/|T| · 100 %` (Jang 1993; docs/anfis.md §3.3).
     /// A zero target makes it infinite.
     ///
     /// # Errors
@@ -486,7 +486,7 @@ impl Anfis {
         Ok(100.0 * sum / data.len() as f64)
     }
 
-    /// Non-dimensional error index, `NDEI = RMSE / σ(targets)` (Jang 1993; spec §3.3).
+    /// Non-dimensional error index, `NDEI = RMSE / σ(targets)` (Jang 1993; docs/anfis.md §3.3).
     ///
     /// # Errors
     /// [`AnfisError::InputCountMismatch`].

@@ -1,6 +1,6 @@
 //! Jang's hybrid learning rule, off-line (batch) form, exactly as MATLAB `learning.c`
 //! (J.-S. R. Jang 1994: `anfisLearning`, `anfisOneEpoch1`, `anfisUpdateParameter`,
-//! `anfisUpdateStepSize`) and spec §3.2.
+//! `anfisUpdateStepSize`) and docs/anfis.md §3.2.
 //!
 //! One epoch `i` (0-based):
 //! 1. forward pass to layer 3 for every training pattern; the consequents are set by

@@ -1,4 +1,4 @@
-//! Golden checks against the project's reference reproduction (spec §3.4, tests (a) and
+//! Golden checks against the project's reference reproduction (docs/anfis.md §3.4, tests (a) and
 //! (b); data/golden_values.json and the two CSVs copied from shared/data/anfis).
 //!
 //! The golden RMSEs are those of plain least squares for the consequents
@@ -78,7 +78,7 @@ fn interp_series_matches_the_golden_values() {
 
 #[test]
 fn hold_variant_differs_from_the_golden_series() {
-    // Spec §3.4: the two delay variants differ by up to 0.5 over t in [118, 1124].
+    // docs/anfis.md §3.4: the two delay variants differ by up to 0.5 over t in [118, 1124].
     let hold = mackey_glass::generate(&MackeyGlassParams {
         variant: DelayVariant::Hold,
         ..MackeyGlassParams::default()
@@ -208,7 +208,7 @@ fn five_hundred_epochs_reach_the_acceptance_bounds() {
         "best trn epoch {} ({:.10}), best chk epoch {:?} ({:?}), NDEI_chk {ndei:.5}",
         rep.best_trn_epoch, rep.best_trn_rmse, rep.best_chk_epoch, rep.best_chk_rmse
     );
-    // Spec §3.4 (b).
+    // docs/anfis.md §3.4 (b).
     assert!(t < 0.0015, "RMSE_trn {t}");
     assert!(c < 0.0035, "RMSE_chk {c}");
     assert!(ndei < 0.016, "NDEI_chk {ndei}");

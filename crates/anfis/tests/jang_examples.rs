@@ -1,4 +1,4 @@
-//! Jang's (1993) examples through the `benchmarks` module (spec §3.3).
+//! Jang's (1993) examples through the `benchmarks` module (docs/anfis.md §3.3).
 
 use railcosim_anfis::benchmarks::{self, BenchmarkName};
 use railcosim_anfis::{run_benchmark, run_benchmark_with, LseMethod};

@@ -1,5 +1,5 @@
 //! Spencer et al. (1997) normalised force errors (target paper Eq. 29-31, corrected as in
-//! damper-anfis-control.md §1.2), with the denominators weighted like the numerators:
+//! docs/damper-and-control.md §1.2), with the denominators weighted like the numerators:
 //!
 //! ```text
 //! E_t  = sqrt( Σ e²        / Σ (F − μ_F)²        )

@@ -1,4 +1,4 @@
-//! The identification excitation of target paper §2.4.2 / spec §2.3: band-limited
+//! The identification excitation of target paper §2.4.2 / docs/anfis.md §2.3: band-limited
 //! Gaussian white noise (an 8th-order Butterworth low-pass by default) for the damper stroke, scaled to peak at
 //! ±4 cm, and for the command, mapped min-max onto the full range [0, 1]; both seeded with
 //! the project's generator (`railcosim_runtime::Rng`), 1 kHz.

@@ -1,4 +1,4 @@
-//! MR-damper identification with ANFIS (target paper §2.4, spec §2.3).
+//! MR-damper identification with ANFIS (target paper §2.4, docs/anfis.md §2.3).
 //!
 //! 1. [`excitation`]: band-limited Gaussian white noise stroke (±4 cm, 0-2 Hz) and command
 //!    (full range [0, 1], up to 2 Hz), seeded, 1 kHz, 50 s after a 5 s lead-in.

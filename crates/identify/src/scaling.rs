@@ -1,5 +1,5 @@
 //! Training in normalised units: every input and the target mapped min-max onto [0, 1]
-//! (spec §2.3: it helps the conditioning of the LSE, whose S_0 = 10⁶ I ridge would
+//! (docs/anfis.md §2.3: it helps the conditioning of the LSE, whose S_0 = 10⁶ I ridge would
 //! otherwise weigh coefficients of very different magnitudes — metres against kilonewtons —
 //! unequally), then the trained model rewritten exactly in physical units, so that the
 //! saved file and every evaluation need no scaling.

@@ -136,7 +136,7 @@ pub struct CsvOptions {
     pub fs: Option<f64>,
     /// Column selection.
     pub columns: ColumnSpec,
-    /// Settling time discarded \[s\]; default 5 s (spec §2.5). Set 0 for records already trimmed.
+    /// Settling time discarded \[s\]; default 5 s (docs/ride-indices.md §2.5). Set 0 for records already trimmed.
     pub settle_s: f64,
     /// Allowed relative deviation of each time step from the mean step; default 0.01 (1 %).
     pub time_tolerance: f64,

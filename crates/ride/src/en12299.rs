@@ -1,4 +1,4 @@
-//! EN 12299 mean comfort, standard (simplified) method N_MV (spec §2.4; UIC 513):
+//! EN 12299 mean comfort, standard (simplified) method N_MV (docs/ride-indices.md §2.4; UIC 513):
 //!
 //! N_MV = 6 · √((a_XP95^Wd)² + (a_YP95^Wd)² + (a_ZP95^Wb)²)   \[a in m/s²\]
 //!
@@ -14,14 +14,14 @@ use crate::stats::{percentile, rms, PercentileMethod};
 use crate::weighting::WbVariant;
 use crate::RideError;
 
-/// The factor 6 of the N_MV formula (EN 12299 / UIC 513, spec §2.4).
+/// The factor 6 of the N_MV formula (EN 12299 / UIC 513, docs/ride-indices.md §2.4).
 pub const N_MV_FACTOR: f64 = 6.0;
 
 /// EN 12299 settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct En12299Config {
     /// Wb parameter set for z. Default: the set coded as EN 12299 by comfpy/pyridy, the only
-    /// public EN 12299 implementations (spec §2.1; not checked against the EN text).
+    /// public EN 12299 implementations (docs/ride-indices.md §2.1; not checked against the EN text).
     pub wb: WbVariant,
     /// Block length \[s\]; 5 s.
     pub block_s: f64,

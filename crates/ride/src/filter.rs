@@ -1,14 +1,14 @@
 //! Analog rational filters, their bilinear discretisation into second-order sections, and exact
 //! frequency-domain weighting via the FFT.
 //!
-//! Design choice (spec `ride-indices.md` §2.5): the time-domain path is a cascade of biquads, one
+//! Design choice (`docs/ride-indices.md` §2.5): the time-domain path is a cascade of biquads, one
 //! per analog stage, each converted with the bilinear transform s = c·(1 − z⁻¹)/(1 + z⁻¹) and run
 //! in transposed direct form II. By default c = 2·fs (no prewarping): at fs = 1 kHz this keeps the
 //! magnitude within 1e-4 of the analog weighting up to 8 Hz and within 0.4 % up to 30 Hz (measured
 //! by [`max_relative_error`] in the tests). Prewarping at one frequency is available through
 //! [`Discretization::Prewarped`]; it moves the exact point up in frequency but costs accuracy
 //! below it. The stages are never multiplied into one high-order polynomial (ill-conditioned as
-//! fs grows, spec §2.5). [`weight_fft`] is the warping-free alternative for offline records.
+//! fs grows, docs/ride-indices.md §2.5). [`weight_fft`] is the warping-free alternative for offline records.
 
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
@@ -144,7 +144,7 @@ pub struct Biquad {
 
 impl Biquad {
     /// Bilinear transform of one analog section with constant `c` \[1/s\] and extra numerator gain
-    /// (formulas of spec §2.5).
+    /// (formulas of docs/ride-indices.md §2.5).
     pub fn from_analog(s: &AnalogSection, c: f64, gain: f64) -> Result<Self, RideError> {
         let [b2, b1, b0] = s.num;
         let [a2, a1, a0] = s.den;
@@ -279,7 +279,7 @@ pub fn max_relative_error(
 ///
 /// The record is zero-padded to twice its length so the product is a linear (not circular)
 /// convolution: the result equals the causal analog filter started at rest, like the IIR path,
-/// so the same settling time must be discarded (spec §2.5). Allocates; meant for offline records.
+/// so the same settling time must be discarded (docs/ride-indices.md §2.5). Allocates; meant for offline records.
 pub fn weight_fft(x: &[f64], fs: f64, filter: &AnalogFilter) -> Result<Vec<f64>, RideError> {
     check_fs(fs)?;
     let n = x.len();

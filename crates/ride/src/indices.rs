@@ -12,7 +12,7 @@ use crate::stats::rms;
 use crate::weighting::Weighting;
 use crate::RideError;
 
-/// Frequency range over which the IIR warping error is stated \[Hz\] (spec §2.2: aim < 1 % up to
+/// Frequency range over which the IIR warping error is stated \[Hz\] (docs/ride-indices.md §2.2: aim < 1 % up to
 /// 30 Hz).
 pub const IIR_ERROR_BAND_HZ: [f64; 2] = [0.5, 30.0];
 
@@ -32,7 +32,7 @@ pub struct SignalSet<'a> {
     /// Sample rate \[Hz\].
     pub fs: f64,
     /// Leading time discarded from every index \[s\]; the weighting filters still run over it, so
-    /// their start-up transient is gone (spec §2.5 suggests ≥ 5 s).
+    /// their start-up transient is gone (docs/ride-indices.md §2.5 suggests ≥ 5 s).
     pub settle_s: f64,
 }
 

@@ -1,4 +1,4 @@
-//! ISO 2631-1 evaluation quantities on frequency-weighted signals (spec §2.3): weighted rms,
+//! ISO 2631-1 evaluation quantities on frequency-weighted signals (docs/ride-indices.md §2.3): weighted rms,
 //! running rms and MTVV, VDV, crest factor and the vibration total value.
 
 use serde::{Deserialize, Serialize};
@@ -27,7 +27,7 @@ pub struct IsoConfig {
     pub discretization: Discretization,
     /// Wb parameter set for the rail vertical axis (ISO 2631-4); default ISO 8041.
     pub wb: WbVariant,
-    /// Integration time of the running rms for MTVV \[s\]; 1 s (ISO 2631-1 §6.3.1, spec §2.3).
+    /// Integration time of the running rms for MTVV \[s\]; 1 s (ISO 2631-1 §6.3.1, docs/ride-indices.md §2.3).
     pub running_rms_tau_s: f64,
 }
 

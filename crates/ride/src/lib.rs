@@ -1,6 +1,6 @@
 //! railcosim ride: ride indices of carbody accelerations.
 //!
-//! Implements `/work/shared/spec/ride-indices.md` (cited as "spec §x"):
+//! Implements the ride indices of `docs/ride-indices.md`, whose sections the modules cite.
 //!
 //! - [`sperling`]: Sperling Wz, ride quality (RQ) and ride comfort (RC), vertical and lateral, in
 //!   the rms/filter form (default, spec eq. 3) and the classic spectral-sum form (option, eqs. 1+2);
@@ -38,7 +38,7 @@
 //! }
 //! assert_eq!(published.len(), 6);
 //! let last = published.last().expect("six windows");
-//! // Spec §3.1: vertical ride comfort 0.1 m/s² at 1 Hz, filter form = 1.6100.
+//! // docs/ride-indices.md §3.1: vertical ride comfort 0.1 m/s² at 1 Hz, filter form = 1.6100.
 //! assert!((last.sperling_vertical.ride_comfort - 1.6100).abs() < 1e-3);
 //! # Ok::<(), railcosim_ride::RideError>(())
 //! ```

@@ -26,7 +26,7 @@ pub struct MonitorConfig {
     /// Window length \[s\]; default 5 s.
     pub window_s: f64,
     /// Settling time before the first window and the first N_MV block \[s\]; default 5 s
-    /// (spec §2.5). The caller sets the value it wants.
+    /// (docs/ride-indices.md §2.5). The caller sets the value it wants.
     pub settle_s: f64,
     /// Sperling band \[Hz\]; default 0.5–30 Hz.
     pub sperling_band_hz: [f64; 2],

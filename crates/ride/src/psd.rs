@@ -133,7 +133,7 @@ impl Psd {
     }
 
     /// Filter (energy) form of Sperling from the PSD of an acceleration in \[m/s²\]:
-    /// Wz = (2·10⁴ ∫ B² G df)^0.15 (spec §1.4, as in comfpy).
+    /// Wz = (2·10⁴ ∫ B² G df)^0.15 (docs/ride-indices.md §1.4, as in comfpy).
     pub fn sperling(&self, index: SperlingIndex, dir: Direction, band_hz: [f64; 2]) -> f64 {
         let s: f64 = self
             .band_lines(band_hz)
@@ -143,7 +143,7 @@ impl Psd {
     }
 
     /// Classic form from the PSD, with line amplitudes b_k = 100·√(2 G_k df) \[cm/s²\]:
-    /// Wz = 0.896 (Σ b_k³ F/f)^0.1. Depends on the segment length through df (spec §1.3).
+    /// Wz = 0.896 (Σ b_k³ F/f)^0.1. Depends on the segment length through df (docs/ride-indices.md §1.3).
     pub fn sperling_classic(&self, index: SperlingIndex, dir: Direction, band_hz: [f64; 2]) -> f64 {
         let s: f64 = self
             .band_lines(band_hz)

@@ -1,5 +1,5 @@
 //! Sperling's ride index Wz: ride quality (RQ, "Wz for the vehicle") and ride comfort (RC, "Wz for
-//! passengers"), vertical and lateral (spec `ride-indices.md` §1).
+//! passengers"), vertical and lateral (`docs/ride-indices.md` §1).
 //!
 //! Two definitions are implemented, each per direction (directions are never combined):
 //!
@@ -7,14 +7,14 @@
 //!   Wz = (Σ_k (b_k·B(f_k))²)^0.15 = 4.4173 · a_w,rms^0.3, with b_k the single-sided peak
 //!   amplitude in \[cm/s²\] of FFT line k inside the band (default 0.5–30 Hz, inclusive) and
 //!   a_w,rms the B-weighted rms in \[m/s²\]. The weighting B(f) is applied exactly on the FFT lines
-//!   (no IIR warping, brick-wall band), which is the "FFT energy form" of spec §3.1. It is
+//!   (no IIR warping, brick-wall band), which is the "FFT energy form" of docs/ride-indices.md §3.1. It is
 //!   energy-consistent: the result does not depend on the FFT resolution.
 //! - **Classic spectral-sum form** (option), spec eqs. (1)+(2): Wz = 0.896·(Σ_k b_k³ F(f_k)/f_k)^0.1.
 //!   This "3rd power, 10th root" sum is **not** energy-consistent: it depends on the frequency
 //!   resolution (record or block length) and on leakage, so values are only comparable at equal
-//!   block length (spec §1.3, Deng et al. VSD 2020).
+//!   block length (docs/ride-indices.md §1.3, Deng et al. VSD 2020).
 //!
-//! The record is rectangular-windowed; a tone that is not on an FFT line leaks (spec §3.1).
+//! The record is rectangular-windowed; a tone that is not on an FFT line leaks (docs/ride-indices.md §3.1).
 
 use std::f64::consts::SQRT_2;
 use std::sync::Arc;
@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::RideError;
 
 /// Constant of the classic amplitude form for acceleration in \[cm/s²\]: 0.896 = 2.7·(2π)^−0.6
-/// rounded (Garg & Dukkipati 1984 via GB 5599-85, spec §1.2). The spec's classic test vectors use
+/// rounded (Garg & Dukkipati 1984 via GB 5599-85, docs/ride-indices.md §1.2). The spec's classic test vectors use
 /// this rounded value (the unrounded 0.89631 is 3.5e-4 higher).
 pub const WZ_CLASSIC_CONSTANT: f64 = 0.896;
 
@@ -49,12 +49,12 @@ pub enum Direction {
 }
 
 /// The exact constant (100·√2)^0.3 = 4.4173 of Wz = c · a_w,rms^0.3 with a_w,rms in \[m/s²\]
-/// (spec §1.2; the often quoted 4.42 is 0.062 % high).
+/// (docs/ride-indices.md §1.2; the often quoted 4.42 is 0.062 % high).
 pub fn wz_rms_constant() -> f64 {
     (100.0 * SQRT_2).powf(0.3)
 }
 
-/// Sperling weighting B(f) at `f_hz` \[Hz\], for acceleration in \[cm/s²\] (spec §1.4):
+/// Sperling weighting B(f) at `f_hz` \[Hz\], for acceleration in \[cm/s²\] (docs/ride-indices.md §1.4):
 ///
 /// - B_RC,vert = 0.588·√((1.911 f² + (0.25 f²)²)/((1 − 0.277 f²)² + (1.563 f − 0.0368 f³)²)),
 ///   tobias-bettinger/comfpy `filters.py::Bz`, Gangadharan et al. eqs. (7)–(8);
@@ -82,7 +82,7 @@ pub fn b_weight(index: SperlingIndex, dir: Direction, f_hz: f64) -> f64 {
     }
 }
 
-/// Causal rational form of B (spec §1.4) evaluated at s′ = j·f, f = `f_hz` \[Hz\]:
+/// Causal rational form of B (docs/ride-indices.md §1.4) evaluated at s′ = j·f, f = `f_hz` \[Hz\]:
 /// B_RC,vert(s′) = (0.147 s′² + 0.812845 s′)/(0.0368 s′³ + 0.277 s′² + 1.563 s′ + 1),
 /// B_RQ(s′) = (0.06384 s′² + 0.7353 s′ + 1.14)/(0.00444 s′³ + 0.252 s′² + 1.547 s′ + 1).
 /// |b_rational| equals [`b_weight`] (to the rounding of the printed coefficients); it is the form a
@@ -104,7 +104,7 @@ pub fn b_rational(index: SperlingIndex, dir: Direction, f_hz: f64) -> Complex64 
     }
 }
 
-/// Classic frequency-correction factor F(f) at `f_hz` \[Hz\] (spec §1.2 table; Garg & Dukkipati
+/// Classic frequency-correction factor F(f) at `f_hz` \[Hz\] (docs/ride-indices.md §1.2 table; Garg & Dukkipati
 /// 1984 via GB 5599-85, tagged \[R\] in the spec):
 ///
 /// - RC vertical: 0.325 f² (f < 5.9), 400/f² (5.9 ≤ f < 20), 1 (f ≥ 20);
@@ -143,7 +143,7 @@ pub fn wz_from_weighted_rms(a_w_rms: f64) -> f64 {
 }
 
 /// Filter-form Wz of a pure tone of peak amplitude `amplitude` \[m/s²\] at `f_hz` \[Hz\]:
-/// (100·A·B(f))^0.3 (spec §1.4).
+/// (100·A·B(f))^0.3 (docs/ride-indices.md §1.4).
 pub fn wz_filter_tone(index: SperlingIndex, dir: Direction, amplitude: f64, f_hz: f64) -> f64 {
     (100.0 * amplitude * b_weight(index, dir, f_hz)).powf(0.3)
 }
@@ -163,9 +163,9 @@ pub fn combine_tenth_power(values: &[f64]) -> f64 {
 /// Sperling configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SperlingConfig {
-    /// Evaluation band `\[f_lo, f_hi\]` \[Hz\], inclusive; default 0.5–30 Hz (spec §1.5 item 4).
+    /// Evaluation band `\[f_lo, f_hi\]` \[Hz\], inclusive; default 0.5–30 Hz (docs/ride-indices.md §1.5 item 4).
     pub band_hz: [f64; 2],
-    /// Block length \[s\]; default 5 s (UIC 513, GB/T 5599-2019, spec §1.5 item 5).
+    /// Block length \[s\]; default 5 s (UIC 513, GB/T 5599-2019, docs/ride-indices.md §1.5 item 5).
     pub block_s: f64,
     /// Also compute the classic spectral-sum form (resolution-dependent); default `false`.
     pub classic: bool,

@@ -25,7 +25,7 @@ pub fn peak(x: &[f64]) -> f64 {
     x.iter().fold(0.0, |m, v| m.max(v.abs()))
 }
 
-/// Percentile estimator (spec §2.4: the EN 12299 text does not pin it down).
+/// Percentile estimator (docs/ride-indices.md §2.4: the EN 12299 text does not pin it down).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PercentileMethod {
     /// Linear interpolation between order statistics at rank p/100·(n − 1) (numpy default, used by

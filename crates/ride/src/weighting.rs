@@ -1,6 +1,6 @@
 //! ISO 8041 / ISO 2631-1 frequency weightings: analog definitions and their digital filters.
 //!
-//! H(s) = K · Hh(s) · Hl(s) · Ht(s) · Hs(s) with ωi = 2π fi (spec `ride-indices.md` §2.1, from
+//! H(s) = K · Hh(s) · Hl(s) · Ht(s) · Hs(s) with ωi = 2π fi (`docs/ride-indices.md` §2.1, from
 //! ISO 8041:2005 as printed in the Larson Davis HVM200 manual Table 3.1):
 //!
 //! - Hh = s²/(s² + ω1 s/Q1 + ω1²), band-limiting high-pass, Q1 = 1/√2;
@@ -14,7 +14,7 @@ use std::f64::consts::{FRAC_1_SQRT_2, PI};
 use crate::filter::{AnalogFilter, AnalogSection, DigitalFilter, Discretization};
 use crate::RideError;
 
-/// The two Wb parameter sets in circulation (spec §2.1).
+/// The two Wb parameter sets in circulation (docs/ride-indices.md §2.1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum WbVariant {
     /// ISO 8041 / ISO 2631-4 (= BS 6841): f3 = f4 = 16 Hz, Q4 = 0.55, f5 = 2.5 Hz, Q5 = 0.9,
@@ -23,7 +23,7 @@ pub enum WbVariant {
     Iso8041,
     /// EN 12299:2009 as coded in tobias-bettinger/comfpy `filters.py::Wb` and ifs-rwth-aachen
     /// PyRidy `comfort.py`: Q4 = 0.63, Q5 = Q6 = 0.8, K = 0.4 on a DC-normalised step (= 1.024 in
-    /// the ISO convention). Not checked against the EN 12299 text (spec §2.1).
+    /// the ISO convention). Not checked against the EN 12299 text (docs/ride-indices.md §2.1).
     En12299AsCodedByComfpy,
 }
 
@@ -86,8 +86,8 @@ pub struct IsoParameters {
 }
 
 impl Weighting {
-    /// Parameters from ISO 8041:2005 (via HVM200 manual Table 3.1, spec §2.1) and, for
-    /// `Wb(En12299AsCodedByComfpy)` and `Wp`, from comfpy/pyridy (spec §2.1).
+    /// Parameters from ISO 8041:2005 (via HVM200 manual Table 3.1, docs/ride-indices.md §2.1) and, for
+    /// `Wb(En12299AsCodedByComfpy)` and `Wp`, from comfpy/pyridy (docs/ride-indices.md §2.1).
     pub fn parameters(self) -> IsoParameters {
         let base = IsoParameters {
             f1: Some(0.4),
@@ -121,7 +121,7 @@ impl Weighting {
                 q5: 0.8,
                 f6: Some(4.0),
                 q6: 0.8,
-                // 0.4 on the DC-normalised step = 0.4·(4/2.5)² = 1.024 here (spec §2.1).
+                // 0.4 on the DC-normalised step = 0.4·(4/2.5)² = 1.024 here (docs/ride-indices.md §2.1).
                 k: 0.4 * (4.0f64 / 2.5).powi(2),
                 ..hv(16.0, 0.63)
             },
@@ -178,7 +178,7 @@ impl Weighting {
     }
 
     /// The ISO 8041 reference frequency \[Hz\]: 100 rad/s = 15.915 Hz, or 2.5 rad/s = 0.3979 Hz
-    /// for Wf (spec §2.2).
+    /// for Wf (docs/ride-indices.md §2.2).
     pub fn reference_frequency(self) -> f64 {
         match self {
             Weighting::Wf => 2.5 / (2.0 * PI),
@@ -186,7 +186,7 @@ impl Weighting {
         }
     }
 
-    /// The analog filter as a cascade of sections (spec §2.5 stage table), K on the cascade.
+    /// The analog filter as a cascade of sections (docs/ride-indices.md §2.5 stage table), K on the cascade.
     pub fn analog(self) -> AnalogFilter {
         let p = self.parameters();
         let w = |f: f64| 2.0 * PI * f;
@@ -238,7 +238,7 @@ impl Weighting {
     }
 }
 
-/// ISO 8041-1:2017 Tables 4–5 tolerance limits (as transcribed in jmrplens/phonometry, spec §2.2)
+/// ISO 8041-1:2017 Tables 4–5 tolerance limits (as transcribed in jmrplens/phonometry, docs/ride-indices.md §2.2)
 /// for the whole-body weightings, as factors `(lower, upper)` on the design value at `f_hz` \[Hz\]:
 /// +12 %/−11 % for 0.631–63.1 Hz, +26 %/−21 % for 0.251–0.631 Hz and 63.1–158.5 Hz,
 /// +26 %/−100 % outside.

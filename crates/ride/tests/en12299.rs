@@ -1,4 +1,4 @@
-//! EN 12299 N_MV test vectors (spec §3.3), the percentile estimators and the section logic.
+//! EN 12299 N_MV test vectors (docs/ride-indices.md §3.3), the percentile estimators and the section logic.
 
 mod common;
 
@@ -88,7 +88,7 @@ fn run(fs: f64, method: WeightingMethod, tol: f64) {
                 }
             }
             if ci == 0 && variant == WbVariant::Iso8041 {
-                // Spec §3.3: ISO 2631-1 comfort a_v = sqrt(0.07149² + 0.13678²) = 0.15434.
+                // docs/ride-indices.md §3.3: ISO 2631-1 comfort a_v = sqrt(0.07149² + 0.13678²) = 0.15434.
                 assert_rel("a_w Wk z", r.iso2631.vertical_wk.a_w_rms, 0.13678, 1e-3);
                 assert_rel("a_v", r.iso2631.a_v_comfort, 0.15434, 1e-3);
             }

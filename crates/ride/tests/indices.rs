@@ -47,7 +47,7 @@ fn compute_reports_every_index_per_direction() {
         1e-9,
     );
     assert_eq!(r.rms.lateral_disp, None);
-    // Sperling filter form, spec §3.1 table: RC vert 0.5@2 = 2.7881, RQ 0.5@2 = 2.7190,
+    // Sperling filter form, docs/ride-indices.md §3.1 table: RC vert 0.5@2 = 2.7881, RQ 0.5@2 = 2.7190,
     // RC lat 0.1@1 = 1.7215, RQ 0.1@1 = 1.8378. Whole record and every 5-s block (integer cycles).
     let s = &r.sperling.filter;
     assert_eq!(s.vertical.ride_comfort.blocks.len(), 12);
@@ -74,7 +74,7 @@ fn compute_reports_every_index_per_direction() {
         1.7483,
         1e-4,
     );
-    // ISO: a_w of a sine = |W|/√2 · A (spec §3.2 a_w column), crest factor √2, MTVV = a_w.
+    // ISO: a_w of a sine = |W|/√2 · A (docs/ride-indices.md §3.2 a_w column), crest factor √2, MTVV = a_w.
     let i = &r.iso2631;
     assert_rel("Wk z", i.vertical_wk.a_w_rms, 0.5 * 0.3758, 2e-4);
     assert_rel("Wb z", i.vertical_wb.a_w_rms, 0.5 * 0.2951, 2e-4);
@@ -131,7 +131,7 @@ fn settling_removes_the_filter_transient() {
     let cfg = RideConfig::default();
     let settled = RideIndices::compute(&SignalSet::new(&z, &y, FS, 5.0), &cfg).expect("settled");
     let raw = RideIndices::compute(&SignalSet::new(&z, &y, FS, 0.0), &cfg).expect("raw");
-    let steady = 0.6287; // spec §3.2 a_w Wb(ISO) at 4 Hz
+    let steady = 0.6287; // docs/ride-indices.md §3.2 a_w Wb(ISO) at 4 Hz
     assert_rel("settled", settled.iso2631.vertical_wb.a_w_rms, steady, 3e-4);
     let bias = (raw.iso2631.vertical_wb.a_w_rms - steady) / steady;
     eprintln!("Wb rms without settling: {bias:+.3e} relative");

@@ -1,4 +1,4 @@
-//! ISO 8041 weightings: reference values and Annex B factors (spec §2.2), the §3.2 magnitude
+//! ISO 8041 weightings: reference values and Annex B factors (docs/ride-indices.md §2.2), the §3.2 magnitude
 //! table, tolerance bands, and the digital (IIR and FFT) implementations.
 
 mod common;
@@ -13,7 +13,7 @@ const WB_EN: Weighting = Weighting::Wb(WbVariant::En12299AsCodedByComfpy);
 
 #[test]
 fn reference_values_at_100_rad_per_s() {
-    // Spec §2.2 (ZETLAB, phonometry; Wk computed) and §3.2 "more reference points".
+    // docs/ride-indices.md §2.2 (ZETLAB, phonometry; Wk computed) and §3.2 "more reference points".
     let f = 100.0 / (2.0 * std::f64::consts::PI);
     let cases = [
         (WB, 0.81256, 1e-4),
@@ -42,7 +42,7 @@ fn reference_values_at_100_rad_per_s() {
 
 #[test]
 fn annex_b_design_goals() {
-    // ISO 8041-1:2017 Annex B at true 1/3-octave centres 10^(n/10) Hz (spec §2.2).
+    // ISO 8041-1:2017 Annex B at true 1/3-octave centres 10^(n/10) Hz (docs/ride-indices.md §2.2).
     // The analog formulas reproduce them within 5e-4 relative.
     let centre = |n: i32| 10f64.powf(n as f64 / 10.0);
     let cols = [0, 3, 6, 8, 10, 12, 20]; // 1, 1.995, 3.981, 6.31, 10, 15.85, 100 Hz
@@ -98,7 +98,7 @@ fn annex_b_design_goals() {
     assert!((Weighting::Wk.magnitude(1.0) - 0.482).abs() < 5e-4);
 }
 
-/// Spec §3.2: f, Wk, Wd, Wc, Wb ISO, Wb EN, a_w Wk, a_w Wd, a_w Wb ISO, a_w Wb EN (1 m/s² peak).
+/// docs/ride-indices.md §3.2: f, Wk, Wd, Wc, Wb ISO, Wb EN, a_w Wk, a_w Wd, a_w Wb ISO, a_w Wb EN (1 m/s² peak).
 const TABLE_3_2: [[f64; 10]; 13] = [
     [
         0.5, 0.4182, 0.8528, 0.8431, 0.3342, 0.3354, 0.2957, 0.6030, 0.2363, 0.2372,
@@ -167,7 +167,7 @@ fn magnitude_table_3_2() {
             );
         }
     }
-    // EN-as-coded relative to ISO Wb: -7.6 % at 4 Hz, +7.6 % at 10 Hz, +13.3 % at 16 Hz (spec §2.1).
+    // EN-as-coded relative to ISO Wb: -7.6 % at 4 Hz, +7.6 % at 10 Hz, +13.3 % at 16 Hz (docs/ride-indices.md §2.1).
     let d = |f: f64| rel(WB_EN.magnitude(f), WB.magnitude(f));
     assert!((d(4.0) + 0.076).abs() < 1e-3, "{}", d(4.0));
     assert!((d(10.0) - 0.076).abs() < 1e-3, "{}", d(10.0));
@@ -238,7 +238,7 @@ fn iir_at_1khz_meets_1_percent_to_30_hz_and_iso_tolerances() {
 
 #[test]
 fn bilinear_error_table_matches_spec_2_5() {
-    // Spec §2.5 measured bilinear error of Wk without prewarping.
+    // docs/ride-indices.md §2.5 measured bilinear error of Wk without prewarping.
     let rows = [
         (
             200.0,
@@ -305,7 +305,7 @@ fn prewarping_trades_low_for_high_frequency_accuracy() {
 
 #[test]
 fn time_domain_weighted_rms_at_1khz() {
-    // Spec §3.2: bilinear SOS at fs = 1 kHz, rms over 10-20 s of a 1 m/s² sine.
+    // docs/ride-indices.md §3.2: bilinear SOS at fs = 1 kHz, rms over 10-20 s of a 1 m/s² sine.
     // Tolerance 1e-4 relative up to 8 Hz, 1e-3 at 16 Hz.
     let fs = 1000.0;
     let cases = [

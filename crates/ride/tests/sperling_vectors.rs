@@ -1,4 +1,4 @@
-//! Sperling test vectors of spec §3.1 (single tones, two tones, off-bin tone) and consistency
+//! Sperling test vectors of docs/ride-indices.md §3.1 (single tones, two tones, off-bin tone) and consistency
 //! checks between the filter and classic forms.
 
 mod common;
@@ -11,7 +11,7 @@ use railcosim_ride::sperling::{
 use Direction::{Lateral, Vertical};
 use SperlingIndex::{RideComfort, RideQuality};
 
-/// Spec §3.1: A [m/s², peak], f [Hz], then RC vert classic, RC vert filter, RC lat classic,
+/// docs/ride-indices.md §3.1: A [m/s², peak], f [Hz], then RC vert classic, RC vert filter, RC lat classic,
 /// RC lat filter, RQ classic, RQ filter.
 const TABLE: [[f64; 8]; 30] = [
     [0.1, 0.5, 1.4907, 1.4392, 1.6312, 1.5389, 1.9161, 1.9793],
@@ -51,7 +51,7 @@ const TOL: f64 = 1e-4;
 
 #[test]
 fn constants_are_exact_unit_conversions() {
-    // Spec §1.2: 4.4173 = (100·√2)^0.3, 0.896 ≈ 2.7·(2π)^-0.6.
+    // docs/ride-indices.md §1.2: 4.4173 = (100·√2)^0.3, 0.896 ≈ 2.7·(2π)^-0.6.
     assert_rel("4.4173", wz_rms_constant(), 4.4173, 1e-5);
     assert_rel(
         "0.896",
@@ -96,7 +96,7 @@ fn closed_form_single_tone_table() {
 
 #[test]
 fn sampled_single_tone_table_fft_energy_and_classic() {
-    // Spec §3.1: sampled signals with integer cycles in the record reproduce both columns.
+    // docs/ride-indices.md §3.1: sampled signals with integer cycles in the record reproduce both columns.
     // 60 s at 1 kHz: every table frequency has an integer number of cycles.
     let fs = 1000.0;
     let n = 60_000;
@@ -133,7 +133,7 @@ fn sampled_single_tone_table_fft_energy_and_classic() {
 
 #[test]
 fn sampled_vectors_at_200_hz() {
-    // Spec §3.1 "sampled-signal checks at fs = 200 Hz over 60 s".
+    // docs/ride-indices.md §3.1 "sampled-signal checks at fs = 200 Hz over 60 s".
     let fs = 200.0;
     let n = 12_000;
     let mut an = SperlingAnalyzer::new(n, fs, [0.5, 30.0]).expect("analyzer");
@@ -155,7 +155,7 @@ fn sampled_vectors_at_200_hz() {
 
 #[test]
 fn two_tone_discriminates_the_algorithms() {
-    // Spec §3.1: 0.1 m/s² at 1 Hz + 0.1 m/s² at 5 Hz, vertical RC.
+    // docs/ride-indices.md §3.1: 0.1 m/s² at 1 Hz + 0.1 m/s² at 5 Hz, vertical RC.
     let fs = 1000.0;
     let n = 60_000;
     let x = tones(&[(0.1, 1.0), (0.1, 5.0)], fs, n);
@@ -179,7 +179,7 @@ fn two_tone_discriminates_the_algorithms() {
 
 #[test]
 fn off_bin_tone_energy_stable_tenth_power_not() {
-    // Spec §3.1: 1.00833 Hz, 0.1 m/s², fs = 200 Hz, 60 s, rectangular window.
+    // docs/ride-indices.md §3.1: 1.00833 Hz, 0.1 m/s², fs = 200 Hz, 60 s, rectangular window.
     let fs = 200.0;
     let n = 12_000;
     let f = 1.00833;
@@ -224,7 +224,7 @@ fn off_bin_tone_energy_stable_tenth_power_not() {
 
 #[test]
 fn filter_and_classic_agree_within_3_percent_1_to_10_hz() {
-    // Spec §1.4: "for a single tone between 1 and 10 Hz, the filter and classic forms agree within
+    // docs/ride-indices.md §1.4: "for a single tone between 1 and 10 Hz, the filter and classic forms agree within
     // about ±3 %". Checked on a 0.25 Hz grid, three amplitudes, all three indices.
     let mut worst = (0.0f64, 0.0, "");
     for a in [0.1, 0.5, 1.0] {
@@ -265,7 +265,7 @@ fn filter_and_classic_agree_within_3_percent_1_to_10_hz() {
 
 #[test]
 fn b_weight_table_and_rational_form() {
-    // Spec §1.4 table columns B_RC,v, B_RC,lat, B_RQ (4 decimals).
+    // docs/ride-indices.md §1.4 table columns B_RC,v, B_RC,lat, B_RQ (4 decimals).
     let table = [
         (0.5, 0.3366, 0.4207, 0.9736),
         (1.0, 0.4891, 0.6114, 0.7603),
@@ -310,7 +310,7 @@ fn b_weight_table_and_rational_form() {
 
 #[test]
 fn energy_form_is_resolution_independent_classic_is_not() {
-    // Spec §1.3: band-limited noise; energy Wz stable with segment length, 10th-power falls.
+    // docs/ride-indices.md §1.3: band-limited noise; energy Wz stable with segment length, 10th-power falls.
     let fs = 200.0;
     let n = 60 * 200;
     let mut rng = common::Rng::new(7);

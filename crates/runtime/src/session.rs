@@ -11,7 +11,7 @@
 //! lease; the default, 10 s, is far too long for a 1 kHz loop. The project default is
 //! 1000 ms with 4 keep-alives per lease (one every 250 ms), so a cut link is detected, and
 //! the liveliness tokens behind it are dropped, about 1 s after its last message
-//! (cosim-architecture.md §6). A killed process closes its TCP connection and is seen at once.
+//! (docs/cosim-protocol.md §6). A killed process closes its TCP connection and is seen at once.
 
 use std::path::{Path, PathBuf};
 use zenoh::{Session, Wait};

@@ -1,5 +1,5 @@
 //! `clipped-optimal`: Dyke et al. (1996) clipped-optimal control (target paper Eq. 26-27,
-//! spec §2.1): full command while the measured damper force has the sign of the desired
+//! docs/damper-and-control.md §2.1): full command while the measured damper force has the sign of the desired
 //! force f_c and is smaller, zero otherwise: `c = H((f_c − f) f)`.
 //!
 //! The desired force comes from the skyhook law (`desired = "skyhook"`, f_c = c_sky z'_c;

@@ -1,4 +1,4 @@
-//! `fuzzy`: the skyhook-emulating fuzzy controller of spec §5.2 (a).
+//! `fuzzy`: the skyhook-emulating fuzzy controller of docs/damper-and-control.md §5.2 (a).
 //!
 //! Inputs z'_c / V_s and x' / V_r, clipped to [−1, 1]; seven triangular MFs per input
 //! (NB, NM, NS, ZE, PS, PM, PB centred at −1, −2/3, …, 1, half-width 1/3); product

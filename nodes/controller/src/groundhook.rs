@@ -1,5 +1,5 @@
 //! `groundhook`: the groundhook desired force F_d = −c_gnd z'_b where it is feasible
-//! (−z'_b · x' > 0), 0 elsewhere (spec §2.2): damps the bogie (wheel-load variation)
+//! (−z'_b · x' > 0), 0 elsewhere (docs/damper-and-control.md §2.2): damps the bogie (wheel-load variation)
 //! rather than the carbody; realised by a [`Realiser`].
 
 use crate::corner::Corner;

@@ -1,4 +1,4 @@
-//! `hybrid`: Ahmadian's skyhook-groundhook blend (spec §2.2),
+//! `hybrid`: Ahmadian's skyhook-groundhook blend (docs/damper-and-control.md §2.2),
 //! F_d = G [α σ_sky + (1 − α) σ_gnd] with σ_sky = z'_c if z'_c x' > 0 else 0 and
 //! σ_gnd = −z'_b if −z'_b x' > 0 else 0; α = 1 is pure skyhook (comfort), α = 0 pure
 //! groundhook. Realised by a [`Realiser`].

@@ -1,5 +1,5 @@
 //! The inverse ANFIS damper model (x, x', F_desired -> command) that Sa-C and the
-//! `inverse-anfis` realisation use (damper-anfis-control.md §2.3).
+//! `inverse-anfis` realisation use (docs/anfis.md §2.3).
 //!
 //! The project ships a model trained by `railcosim anfis identify-damper` on the rail-scale
 //! damper (S = `railcosim_damper::DEFAULT_SCALE`, static preload removed, the damper node's

@@ -1,6 +1,6 @@
 //! The LQR behind `clipped-optimal` with `desired = "lqr"`: a per-corner quarter-car
 //! state-feedback design, computed offline (at strategy build time) from the 2-DOF model
-//! of vehicle-model.md §5 split over the two dampers of a bogie.
+//! of docs/vehicle-model.md §5 split over the two dampers of a bogie.
 //!
 //! **Model** (one corner, MR damper replacing the passive secondary damper, so C_s = 0):
 //! state s = [x_s, x_p, z'_c, z'_b] with x_s = z_c − z_b (stroke), x_p = z_b − z_r (primary
@@ -48,7 +48,7 @@ pub struct QuarterCar {
 }
 
 impl Default for QuarterCar {
-    /// The 2-DOF half vehicle of vehicle-model.md §5 split over two dampers.
+    /// The 2-DOF half vehicle of docs/vehicle-model.md §5 split over two dampers.
     fn default() -> Self {
         Self {
             m_c: 25_250.0 / 2.0,

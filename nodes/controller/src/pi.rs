@@ -1,4 +1,4 @@
-//! `pi`: the PID law of [`crate::pid`] without the derivative term (spec §5.3),
+//! `pi`: the PID law of [`crate::pid`] without the derivative term (docs/damper-and-control.md §5.3),
 //! F_d = K_p z'_c + K_i ∫ z'_c dt, with the same anti-windup and bumpless take-over.
 
 use crate::pid::Pid;

@@ -1,4 +1,4 @@
-//! `pid`: PID regulation of the carbody velocity above each damper (spec §5.3), with
+//! `pid`: PID regulation of the carbody velocity above each damper (docs/damper-and-control.md §5.3), with
 //! anti-windup and a bumpless take-over.
 //!
 //! The error is e = 0 − z'_c. The ideal control force on the carbody is

@@ -3,7 +3,7 @@
 //!
 //! * `clipped`: Dyke, Spencer, Sain & Carlson (1996), `c = H((F_d − f) f)` with the
 //!   measured force f (target paper Eq. 26-27): full command while f has F_d's sign and
-//!   is smaller, else 0; at f = 0 the command is 0 (spec §2.1).
+//!   is smaller, else 0; at f = 0 the command is 0 (docs/damper-and-control.md §2.1).
 //! * `modified-clipped` (default): Yoshida & Dyke (2004), `c = clip(|F_d|/f_max) · H((F_d − f) f)`:
 //!   the same switch with a level proportional to the demand, no bang-bang chattering.
 //! * `inverse-anfis`: `c = clip(ANFIS_inv(x, x', F_d))` when `F_d x' > 0`, else 0

@@ -2,7 +2,7 @@
 //! the absolute carbody velocity above the damper, F_d = c_sky z'_c, realised through the
 //! inverse ANFIS damper model (x, x', F_d -> command) behind Dyke's feasibility switch
 //! (F_d x' ≤ 0 cannot be produced by a semi-active damper: command 0), clipped to [0, 1]
-//! (damper-anfis-control.md §2.2-2.3).
+//! (docs/damper-and-control.md §2.2-2.3).
 
 use crate::corner::Corner;
 use crate::inverse::InverseModel;

@@ -1,5 +1,5 @@
 //! `skyhook-continuous`: the skyhook desired force F_d = c_sky z'_c where it is feasible
-//! (z'_c · x' > 0), 0 (F_min) elsewhere (Karnopp 1974; spec §2.2), realised by a
+//! (z'_c · x' > 0), 0 (F_min) elsewhere (Karnopp 1974; docs/damper-and-control.md §2.2), realised by a
 //! [`Realiser`] (default: the modified clipped-optimal law).
 
 use crate::corner::Corner;

@@ -1,4 +1,4 @@
-//! `skyhook-onoff`: Karnopp's two-state skyhook (spec §2.2): the high command while the
+//! `skyhook-onoff`: Karnopp's two-state skyhook (docs/damper-and-control.md §2.2): the high command while the
 //! carbody velocity above the damper and the stroke rate have the same sign
 //! (z'_c · x' > 0: the damper force that resists the stroke also opposes the carbody
 //! motion), the low command otherwise.

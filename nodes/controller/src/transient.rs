@@ -1,5 +1,5 @@
 //! Transient metrics of a bump response that returns to zero (carbody velocity or
-//! acceleration), spec §5.4 "first-peak" definitions (MATLAB `stepinfo` assumes a
+//! acceleration), docs/damper-and-control.md §5.4 "first-peak" definitions (MATLAB `stepinfo` assumes a
 //! non-zero final value and does not apply):
 //!
 //! * p1: the first local extremum after |y| first exceeds 1 % of max|y|;
@@ -12,7 +12,7 @@ use serde::Serialize;
 
 /// Metric definitions, as printed beside the comparison table.
 pub const DEFINITIONS: &str = "\
-first-peak metrics (damper-anfis-control.md §5.4), on the carbody velocity above the front damper:
+first-peak metrics (docs/damper-and-control.md §5.4), on the carbody velocity above the front damper:
   p1         first local extremum after |y| first exceeds 1 % of max|y|
   rise       t(|y| = 90 % |p1|) - t(|y| = 10 % |p1|) on the edge leading to p1 (interpolated)
   settling   last time |y| > 2 % of max|y|, from the bump onset t0

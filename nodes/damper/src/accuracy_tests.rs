@@ -1,4 +1,4 @@
-//! Model-level acceptance tests: golden values (spec §1.2) through [`hysteresis`], exact
+//! Model-level acceptance tests: golden values (docs/damper-and-control.md §1.2) through [`hysteresis`], exact
 //! scaling, dissipation, the choice of S, and the integration error of every scheme against
 //! a 1 µs RK4 reference.
 
@@ -13,7 +13,7 @@ use railcosim_msgs::{DamperCommand, PlantState, SenderId};
 use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
 use std::f64::consts::PI;
 
-/// Spencer 1997 at 2.5 Hz / 15 mm, spec §1.2: (V, F_max, F_min, F(v_max), F(v_min), E).
+/// Spencer 1997 at 2.5 Hz / 15 mm, docs/damper-and-control.md §1.2: (V, F_max, F_min, F(v_max), F(v_min), E).
 const GOLDEN: [(f64, f64, f64, f64, f64, f64); 4] = [
     (0.0, 478.1, -622.1, 473.2, -617.1, 26.77),
     (0.75, 839.8, -983.8, 835.9, -979.8, 47.82),

@@ -3,7 +3,7 @@
 //! Controllers and messages carry one normalised command `c` in [0, 1] per damper
 //! ([`railcosim_msgs::DamperCommand`]). The Spencer model is driven in volts,
 //! `v = v_max c` (0-2.25 V, Spencer et al. 1997); currents are reported as `i = i_max c`,
-//! which is a linear current driver `i = (i_max / v_max) v` (damper-anfis-control.md §1.3,
+//! which is a linear current driver `i = (i_max / v_max) v` (docs/damper-and-control.md §1.3,
 //! option b).
 //!
 //! **Choice of `i_max` = 3 A.** The target paper trains its ANFIS on 0-3 A and quotes its

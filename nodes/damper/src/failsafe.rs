@@ -1,6 +1,6 @@
 //! Fail-safe logic of the damper node: when the active controller's commands stop (missing
 //! for more than N ticks) or its liveliness token disappears, the dampers fall back to a
-//! fixed safe command until fresh commands return (cosim-architecture.md §6).
+//! fixed safe command until fresh commands return (docs/cosim-protocol.md §6).
 
 use railcosim_msgs::SenderId;
 

@@ -4,7 +4,7 @@
 //! velocity (Spencer 1997's validation plots; the target paper's Fig. 15 at 6.35 mm, 10 Hz,
 //! 0.25 / 0.75 / 1.25 A).
 //!
-//! The stroke x(t) = X sin(2π f t) starts at rest with u(0) = v (spec §1.1); each sample
+//! The stroke x(t) = X sin(2π f t) starts at rest with u(0) = v (docs/damper-and-control.md §1.1); each sample
 //! interval is integrated with the configured scheme (sub-steps no longer than the sample
 //! interval) under the analytic stroke, and the last of `cycles` cycles is reported.
 
@@ -39,7 +39,7 @@ pub struct HysteresisOptions {
 impl Default for HysteresisOptions {
     /// Spencer 1997's test: 15 mm, 2.5 Hz, 0 / 0.75 / 1.5 / 2.25 V, the laboratory damper
     /// (S = 1, static preload included), 5 cycles (2 s), 0.1 ms samples: the golden values
-    /// of spec §1.2.
+    /// of docs/damper-and-control.md §1.2.
     fn default() -> Self {
         Self {
             amplitude: 0.015,

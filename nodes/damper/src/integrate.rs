@@ -1,7 +1,7 @@
 //! Time integration of the Spencer state over one co-simulation tick.
 //!
 //! The z-equation is stiff: explicit RK4 needs sub-steps below about 0.28 ms to be stable
-//! and 50 µs to be accurate (damper-anfis-control.md §1.1, vehicle-model.md §7.2). Two
+//! and 50 µs to be accurate (docs/damper-and-control.md §1.1, docs/vehicle-model.md §7.2). Two
 //! schemes are offered:
 //!
 //! * [`Scheme::Exponential`] (default, 4 sub-steps of 250 µs per 1 ms tick, or a single

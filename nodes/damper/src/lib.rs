@@ -1,6 +1,6 @@
 //! Secondary vertical dampers and the damper actuator node.
 //!
-//! * [`passive`]: the paper's fitted nonlinear damper laws (vehicle-model.md §2.4).
+//! * [`passive`]: the paper's fitted nonlinear damper laws (docs/vehicle-model.md §2.4).
 //! * [`spencer`]: Spencer et al. (1997) modified Bouc-Wen MR damper (target paper Eq. 21-25),
 //!   parameters in SI, exact force scaling, static preload; [`hysteretic`]: the exact
 //!   z(ξ) map; [`integrate`]: the stiff-state integration across a tick; [`mr`]: one

@@ -13,7 +13,7 @@
 //! 0.3 m/s; 9.7 kN at 0.24 m/s, close to the passive 11.45 kN plateau). The spec's
 //! S = 13-15 (20-25 kN at 0.24 m/s) would make the 0 V damper stiffer than the passive one
 //! below about 0.1 m/s, where most secondary strokes are, so a semi-active strategy
-//! could never be softer than passive there; vehicle-model.md §3.7 suggests S = 5-7.
+//! could never be softer than passive there; docs/vehicle-model.md §3.7 suggests S = 5-7.
 
 use crate::command_map::CommandMap;
 use crate::error::DamperError;
@@ -33,7 +33,7 @@ pub enum StaticPreload {
     /// vehicle unchanged (default for the vehicle).
     #[default]
     Remove,
-    /// Keep Spencer's force as published (the golden values of spec §1.2).
+    /// Keep Spencer's force as published (the golden values of docs/damper-and-control.md §1.2).
     Include,
 }
 
@@ -109,7 +109,7 @@ impl MrConfig {
 ///     let (x, v) = stroke(dt);
 ///     fmax = fmax.max(damper.force(&state, x, v));
 /// }
-/// assert!((fmax - 1547.4).abs() < 2.0); // spec §1.2, 2.25 V
+/// assert!((fmax - 1547.4).abs() < 2.0); // docs/damper-and-control.md §1.2, 2.25 V
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MrDamper {

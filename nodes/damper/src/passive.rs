@@ -1,4 +1,4 @@
-//! The paper's nonlinear passive damper laws (Eq. 3-6, Table 1 as read by vehicle-model.md
+//! The paper's nonlinear passive damper laws (Eq. 3-6, Table 1 as read by docs/vehicle-model.md
 //! §2.2-2.4): F = Fmax (sin(clamp(g v + h, -pi/2, pi/2)) - sin h) and the yaw damper's
 //! F = Fmax (tanh(g v + h) - tanh h). Tension (extension-resisting) positive.
 
@@ -8,7 +8,7 @@ use std::f64::consts::FRAC_PI_2;
 /// removed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SineDamper {
-    /// Force scale Fmax [N] (not in the paper; proposed values from spec §2.4).
+    /// Force scale Fmax [N] (not in the paper; proposed values from docs/vehicle-model.md §2.4).
     pub fmax: f64,
     /// Velocity gain g [s/m] (Table 1 "a" column of the damper rows).
     pub g: f64,
@@ -55,7 +55,7 @@ impl SineDamper {
 /// Tanh-law (yaw) damper with the v = 0 offset removed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TanhDamper {
-    /// Force scale Fmax [N] (proposed 10 kN, spec §2.4).
+    /// Force scale Fmax [N] (proposed 10 kN, docs/vehicle-model.md §2.4).
     pub fmax: f64,
     /// Velocity gain g [s/m] (the duplicated Table 1 row: 26.929).
     pub g: f64,
@@ -114,7 +114,7 @@ mod tests {
         }
         assert!((SineDamper::SECONDARY_VERTICAL.force(0.0)).abs() < 1e-12);
         assert_eq!(TanhDamper::YAW.force(0.0), 0.0);
-        // v_sat of the secondary vertical damper is 0.600 m/s (spec §2.4).
+        // v_sat of the secondary vertical damper is 0.600 m/s (docs/vehicle-model.md §2.4).
         let d = SineDamper::SECONDARY_VERTICAL;
         assert!(((FRAC_PI_2 - d.h) / d.g - 0.600).abs() < 1e-3);
     }

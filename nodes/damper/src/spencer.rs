@@ -1,6 +1,6 @@
 //! Spencer's modified Bouc-Wen MR damper model (Spencer, Dyke, Sain & Carlson, "Phenomenological
 //! model for magnetorheological dampers", J. Eng. Mech. 123(3):230-238, 1997), which is
-//! the target paper's Eq. 21-25 (damper-anfis-control.md §1.1, vehicle-model.md §3.7).
+//! the target paper's Eq. 21-25 (docs/damper-and-control.md §1.1, docs/vehicle-model.md §3.7).
 //!
 //! ```text
 //! ż = −γ |ẋ−ẏ| z |z|^(n−1) − β (ẋ−ẏ) |z|^n + A (ẋ−ẏ)
@@ -12,14 +12,14 @@
 //! x is the piston displacement (extension positive) [m], v the command voltage [V], u the
 //! filtered voltage [V], F the force, tension (extension-resisting) positive [N].
 //!
-//! **Scaling (spec §1.3, exact).** [`SpencerParams::scaled`] multiplies c0a, c0b, c1a, c1b,
+//! **Scaling (docs/damper-and-control.md §1.3, exact).** [`SpencerParams::scaled`] multiplies c0a, c0b, c1a, c1b,
 //! k0, k1, αa, αb by S and keeps γ, β, A, n, η, x0: ẏ, y and z are unchanged and F scales
 //! exactly by S.
 //!
 //! **Static preload (`mr_static_preload`).** The accumulator term k1 (x − x0) gives the
 //! constant force k1 (0 − x0) = −71.5 N × S at x = 0 ([`SpencerParams::static_preload`]),
 //! which is why Spencer's loops are asymmetric (|F_min| > F_max by 143 N at S = 1). The
-//! golden values of spec §1.2 include it. In the vehicle the strokes are measured from
+//! golden values of docs/damper-and-control.md §1.2 include it. In the vehicle the strokes are measured from
 //! static equilibrium and the springs carry the load, so the damper node removes it by
 //! default (`static_preload = "remove"`): F_vehicle = F − k1 (0 − x0) = c1 ẏ + k1 x, zero at
 //! rest. `static_preload = "include"` keeps Spencer's force as published.
@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 /// Parameters of the modified Bouc-Wen model, SI units.
 ///
 /// [`Default`] is Spencer et al. (1997), "parameters for the generalized model" table,
-/// converted to SI (damper-anfis-control.md §1.1): a laboratory damper of about ±1.5 kN at
+/// converted to SI (docs/damper-and-control.md §1.1): a laboratory damper of about ±1.5 kN at
 /// 2.25 V.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -112,7 +112,7 @@ pub struct SpencerState {
 }
 
 impl SpencerParams {
-    /// The parameters of a damper S times stronger (exact scaling, spec §1.3).
+    /// The parameters of a damper S times stronger (exact scaling, docs/damper-and-control.md §1.3).
     pub fn scaled(&self, s: f64) -> Self {
         Self {
             c0a: self.c0a * s,

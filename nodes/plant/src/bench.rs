@@ -1,7 +1,7 @@
 //! Step benchmark of the 23-DOF plant node, for `railcosim bench`.
 //!
 //! Times [`PlantNode::step`] (rail input, RK4 with one sub-step, run guards, outputs) at
-//! a 1 ms tick on the paper's Eq. 19 cusp profile (A = 10 mm, both rails, spec §4.1), in
+//! a 1 ms tick on the paper's Eq. 19 cusp profile (A = 10 mm, both rails, docs/vehicle-model.md §4.1), in
 //! `parallel` damper mode (the passive d_sz inside the plant *and* the corner forces
 //! applied: the most expensive configuration). The track and force messages are built
 //! before the clock starts, as a ring of [`RING`] ticks.
@@ -69,7 +69,7 @@ pub(crate) fn eq19(a: f64, x: f64) -> (f64, f64) {
     )
 }
 
-/// Lags of the wheelsets behind the leading one l_j [m] (spec §1).
+/// Lags of the wheelsets behind the leading one l_j [m] (docs/vehicle-model.md §1).
 pub(crate) const LAGS: [f64; WHEELSETS] = [0.0, 2.56, 14.90, 17.46];
 
 /// Track message over [t, t + dt] for the Eq. 19 profile of amplitude `a` [m] on both

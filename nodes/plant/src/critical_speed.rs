@@ -5,7 +5,7 @@
 //! model's minimum speed) to [`SCAN_TO_KMH`] for the first speed where max Re(lambda) over
 //! the oscillatory modes is positive, then bisection to [`TOLERANCE_KMH`]. The mode that
 //! crosses is reported with its frequency; on the spec's vehicle it is the kinematic
-//! (bogie hunting) mode (spec §6.4).
+//! (bogie hunting) mode (docs/vehicle-model.md §6.4).
 
 use crate::modes::{eigenvalues, modes};
 use crate::vehicle::{VehicleError, VehicleParams};

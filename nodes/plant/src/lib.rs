@@ -1,8 +1,8 @@
 //! Vehicle plants and the plant node.
 //!
-//! [`two_dof`] is the paper's §3 model (vehicle-model.md §5): carbody and one bogie in bounce,
+//! [`two_dof`] is the paper's §3 model (docs/vehicle-model.md §5): carbody and one bogie in bounce,
 //! nonlinear springs and primary dampers per element, the secondary vertical damper force
-//! from the damper node. [`vehicle`] is the 23-DOF nonlinear vehicle (spec §1-3) with four
+//! from the damper node. [`vehicle`] is the 23-DOF nonlinear vehicle (docs/vehicle-model.md §1-3) with four
 //! MR damper corners; [`linear`], [`modes`] and [`critical_speed`] analyse its linearisation.
 //! Both plants sit behind the same [`node::PlantNode`] and messages.
 

@@ -1,5 +1,5 @@
 //! Eigen-analysis of the linearised passive vehicle (secondary vertical damper d_sz
-//! internal, as in spec §6.2).
+//! internal, as in docs/vehicle-model.md §6.2).
 //!
 //! For each eigenvalue lambda of the 46 x 46 state matrix (Schur decomposition; one of
 //! each complex-conjugate pair): undamped frequency f_n = |lambda| / 2 pi, damped frequency
@@ -22,7 +22,7 @@ use std::fmt;
 /// A DOF's share of a mode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DofShare {
-    /// DOF name (spec §1).
+    /// DOF name (docs/vehicle-model.md §1).
     pub dof: &'static str,
     /// Kinetic-energy share [-] (0..1).
     pub share: f64,
@@ -159,7 +159,7 @@ fn rk4_amplification(z: Complex<f64>) -> f64 {
 }
 
 /// Largest RK4 step [s] that is linearly stable for every eigenvalue of the linearised
-/// vehicle at `speed_mps` [m/s] (|R(h lambda)| <= 1, by bisection), spec §6.3: about
+/// vehicle at `speed_mps` [m/s] (|R(h lambda)| <= 1, by bisection), docs/vehicle-model.md §6.3: about
 /// 1.07 ms at 20 km/h (the over-damped creep modes, whose |lambda| grows as 1/V), 3.45 ms at
 /// 60 km/h and 9.3 ms at 300 km/h (wheelset and bogie yaw). Eigenvalues with Re >= 0
 /// (hunting above the critical speed) are left out: they are the physics, not the step.

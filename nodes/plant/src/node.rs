@@ -10,7 +10,7 @@
 //! damper_mode = "replaces"     # "replaces" | "parallel" | "internal"
 //! conicity = 0.15              # optional override of params.wheel_rail.lambda
 //! initial = { z_c = 0.01 }     # optional initial displacements by DOF name ("z_c'" for a rate)
-//! [params.dampers]             # optional overrides of any VehicleParams key (spec §8 names)
+//! [params.dampers]             # optional overrides of any VehicleParams key (docs/vehicle-model.md §8 names)
 //! szd = { Fmax = 20000.0 }
 //! ```
 
@@ -29,7 +29,7 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum PlantModelConfig {
-    /// The paper's 2-DOF half vehicle (vehicle-model.md §5).
+    /// The paper's 2-DOF half vehicle (docs/vehicle-model.md §5).
     TwoDof {
         /// Per-element nonlinear springs and primary dampers (true) or linear equivalents.
         #[serde(default = "yes")]
@@ -48,7 +48,7 @@ pub enum PlantModelConfig {
         #[serde(default)]
         internal_damper: bool,
     },
-    /// The 23-DOF nonlinear vehicle (vehicle-model.md §1-3) with four MR damper corners.
+    /// The 23-DOF nonlinear vehicle (docs/vehicle-model.md §1-3) with four MR damper corners.
     Vehicle {
         /// RK4 sub-steps per tick (1..=1000); the rail input is sampled at each stage.
         #[serde(default = "one")]
@@ -62,7 +62,7 @@ pub enum PlantModelConfig {
         /// Equivalent conicity override (else `params.wheel_rail.lambda`, 0.10).
         #[serde(default)]
         conicity: Option<f64>,
-        /// Parameter overrides (any key of [`VehicleParams`], spec §8 names).
+        /// Parameter overrides (any key of [`VehicleParams`], docs/vehicle-model.md §8 names).
         #[serde(default)]
         params: Box<VehicleParams>,
         /// Initial state by name: DOF names of the spec ("z_c", "y_w1", ...) for
@@ -287,7 +287,7 @@ impl Node for PlantNode {
             if h > *h_max {
                 return Err(NodeError::Config(format!(
                     "RK4 sub-step {:.3} ms is above the stability limit of {:.3} ms of the vehicle at {:.1} km/h \
-                     (creep modes stiffen as 1/V, spec §6.3): set substeps >= {}",
+                     (creep modes stiffen as 1/V, docs/vehicle-model.md §6.3): set substeps >= {}",
                     h * 1e3,
                     *h_max * 1e3,
                     m.speed() * 3.6,

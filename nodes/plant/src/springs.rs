@@ -1,5 +1,5 @@
 //! The paper's fitted spring laws (Eq. 1-2, Table 1) in the incremental form about static
-//! equilibrium (vehicle-model.md §2.3, "Option A"): F(x) = c1 (e^{-c2 x} - 1) + c3 x^2,
+//! equilibrium (docs/vehicle-model.md §2.3, "Option A"): F(x) = c1 (e^{-c2 x} - 1) + c3 x^2,
 //! tension positive, x = extension from equilibrium. Gravity is dropped: it balances the
 //! preload.
 
@@ -53,7 +53,7 @@ mod tests {
         let s = ExpQuadSpring::SECONDARY;
         assert!((p.stiffness(0.0) - 602_283.0).abs() < 1.0);
         assert!((s.stiffness(0.0) - 1_111_618.0).abs() < 1.0);
-        // vehicle-model.md §2.2 table (x = +-10, +-20 mm).
+        // docs/vehicle-model.md §2.2 table (x = +-10, +-20 mm).
         for (x, kp, fp, ks, fs) in [
             (-0.020, 668e3, -12.67e3, 1.723e6, -27.6e3),
             (-0.010, 633e3, -6.17e3, 1.363e6, -12.3e3),

@@ -1,4 +1,4 @@
-//! Acceptance tests of the 23-DOF vehicle against the spec (vehicle-model.md §6) and of its
+//! Acceptance tests of the 23-DOF vehicle against the spec (docs/vehicle-model.md §6) and of its
 //! plant node.
 
 use crate::critical_speed::critical_speed;
@@ -30,7 +30,7 @@ fn vehicle_cfg(mode: DamperMode) -> PlantModelConfig {
     }
 }
 
-/// Eq. 19 (spec §4.1), re-implemented here: Z(x) = (4A/pi)[cos(W x)/3 - cos(2W x)/15
+/// Eq. 19 (docs/vehicle-model.md §4.1), re-implemented here: Z(x) = (4A/pi)[cos(W x)/3 - cos(2W x)/15
 /// + cos(3W x)/35], W = 2 pi / 25 m, with a linear fade-in over the first 50 m of travel.
 fn eq19(a: f64, x: f64, travelled: f64) -> (f64, f64) {
     let w = 2.0 * PI / 25.0;
@@ -87,7 +87,7 @@ fn stamped<T>(k: u64, body: T) -> Stamped<T> {
 
 #[test]
 fn carbody_and_bogie_modes_match_spec_table() {
-    // Spec §6.2 at 300 km/h, lambda = 0.10, kappa = 1: compared on f_n (the table's
+    // docs/vehicle-model.md §6.2 at 300 km/h, lambda = 0.10, kappa = 1: compared on f_n (the table's
     // undamped column; bounce 1.066 is the bold anchor).
     let r = ModesReport::new(&VehicleParams::default(), 300.0 / 3.6).unwrap();
     for (name, f_n, zeta, tol) in [
@@ -556,7 +556,7 @@ fn benchmark_runs_and_counts_transcendentals() {
 #[test]
 fn rk4_step_limit_matches_spec_and_guards_the_node() {
     let p = VehicleParams::default();
-    // Spec §6.3: h_max = 1.07 ms at 20 km/h, 3.45 ms at 60 km/h, 9.27 ms at 300 km/h.
+    // docs/vehicle-model.md §6.3: h_max = 1.07 ms at 20 km/h, 3.45 ms at 60 km/h, 9.27 ms at 300 km/h.
     for (kmh, h_ms) in [(20.0, 1.07), (60.0, 3.45), (300.0, 9.27)] {
         let h = crate::modes::rk4_step_limit(&p, kmh / 3.6).unwrap();
         assert!(

@@ -1,4 +1,4 @@
-//! The paper's 2-DOF model (§3, Eq. 32-33) in the consistent form of vehicle-model.md §5:
+//! The paper's 2-DOF model (§3, Eq. 32-33) in the consistent form of docs/vehicle-model.md §5:
 //!
 //! ```text
 //! M_c z''_c = -F_s(x) - F_d                       x = z_c - z_b (extension positive)
@@ -12,7 +12,7 @@
 use crate::springs::ExpQuadSpring;
 use railcosim_damper::SineDamper;
 
-/// Parameters of the half vehicle (vehicle-model.md §5 table).
+/// Parameters of the half vehicle (docs/vehicle-model.md §5 table).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDofParams {
     /// Carbody mass share M_c = m_c / 2 [kg].

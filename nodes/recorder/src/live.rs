@@ -123,7 +123,7 @@ mod tests {
         let w = got.last().unwrap();
         assert_eq!(w.points[0].point, "cg");
         assert!((w.points[0].indices.sperling_vertical.ride_comfort - 1.6100).abs() < 2e-3);
-        // Spec §3.1: lateral ride comfort, filter form, 0.1 m/s^2 at 4 Hz = 1.9747.
+        // docs/ride-indices.md §3.1: lateral ride comfort, filter form, 0.1 m/s^2 at 4 Hz = 1.9747.
         assert!((w.points[1].indices.sperling_lateral.ride_comfort - 1.9747).abs() < 2e-3);
         assert_eq!(w.points[2].indices.rms_vertical, 0.0);
         let json = serde_json::to_value(w).unwrap();

@@ -120,7 +120,7 @@ impl RecorderNode {
     ///     }
     /// }
     /// let summary = rec.finish().unwrap();
-    /// // Spec §3.1: vertical ride comfort of 0.1 m/s^2 at 1 Hz, filter form, = 1.6100.
+    /// // docs/ride-indices.md §3.1: vertical ride comfort of 0.1 m/s^2 at 1 Hz, filter form, = 1.6100.
     /// let wz = summary["ride"][0]["headline"]["wz_comfort_vertical"].as_f64().unwrap();
     /// assert!((wz - 1.61).abs() < 2e-3);
     /// assert!(dir.join("timeseries.csv").exists() && dir.join("run.mcap").exists());

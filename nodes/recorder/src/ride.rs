@@ -129,7 +129,7 @@ mod tests {
 
     #[test]
     fn single_tone_at_the_point_matches_the_spec_vector() {
-        // Spec §3.1: 0.1 m/s^2 peak at 1 Hz, vertical ride comfort filter form = 1.6100.
+        // docs/ride-indices.md §3.1: 0.1 m/s^2 peak at 1 Hz, vertical ride comfort filter form = 1.6100.
         let fs = 1000.0;
         let n = 20_000;
         let az: Vec<f64> = (0..n)

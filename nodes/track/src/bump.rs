@@ -1,4 +1,4 @@
-//! The paper's Eq. 34 bump, in the general form of vehicle-model.md §5.
+//! The paper's Eq. 34 bump, in the general form of docs/vehicle-model.md §5.
 
 use crate::profile::{Profile, ProfileSample};
 use std::f64::consts::PI;

@@ -1,5 +1,5 @@
 //! The paper's deterministic input, Eq. 19-20: a three-harmonic cusp ("dipped joint")
-//! profile with a 25 m period (vehicle-model.md §4.1).
+//! profile with a 25 m period (docs/vehicle-model.md §4.1).
 
 use crate::profile::{Profile, ProfileSample};
 use std::f64::consts::PI;
@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 /// identical on both rails, faded in linearly over `fade_in` from x = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HarmonicProfile {
-    /// Amplitude A [m]; peak-to-peak is 0.922 A and rms 0.307 A. Default 10 mm (spec §4.1
+    /// Amplitude A [m]; peak-to-peak is 0.922 A and rms 0.307 A. Default 10 mm (docs/vehicle-model.md §4.1
     /// proposal; the paper does not give A).
     pub amplitude: f64,
     /// Period [m] (paper: 25 m).

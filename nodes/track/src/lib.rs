@@ -2,14 +2,14 @@
 //!
 //! A [`Profile`] gives the rail geometry as a function of track position x [m]; the
 //! [`TrackNode`] samples it under every wheelset at x_j = x0 + V t - l_j (exact lags at any
-//! speed, spec vehicle-model.md §4.1) at the three RK4 stage times of each tick.
+//! speed, docs/vehicle-model.md §4.1) at the three RK4 stage times of each tick.
 //!
 //! Generators:
-//! * [`HarmonicProfile`]: the paper's Eq. 19-20 cusp (spec §4.1);
-//! * [`Bump`]: the paper's Eq. 34 event (spec §5);
+//! * [`HarmonicProfile`]: the paper's Eq. 19-20 cusp (docs/vehicle-model.md §4.1);
+//! * [`Bump`]: the paper's Eq. 34 event (docs/vehicle-model.md §5);
 //! * [`RandomTrack`]: vertical profile, cross-level and alignment from the FRA class 1-6 or
-//!   German low/high interference spectra ([`Spectrum`], spec §4.2), synthesised in space by
-//!   the spectral method (spec §4.3);
+//!   German low/high interference spectra ([`Spectrum`], docs/vehicle-model.md §4.2), synthesised in space by
+//!   the spectral method (docs/vehicle-model.md §4.3);
 //! * [`MeasuredProfile`]: a measured profile read from CSV (`x,z_left,z_right,y_align`).
 //!
 //! [`write_profile_csv`] and [`profile_from_spec`] serve `railcosim track <spec> --length <m>

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// Distance of wheelset j behind the leading axle, l = (0, 2D, 2L, 2L + 2D) [m] with
-/// 2D = 2.56 m and 2L = 14.90 m (vehicle-model.md §1).
+/// 2D = 2.56 m and 2L = 14.90 m (docs/vehicle-model.md §1).
 pub const WHEELSET_OFFSETS: [f64; WHEELSETS] = [0.0, 2.56, 14.90, 17.46];
 
 /// Profile choice and parameters, as written in a launch file's `[nodes.<name>.config]`.
@@ -62,7 +62,7 @@ pub enum ProfileConfig {
         #[serde(default = "default_sign")]
         sign: f64,
     },
-    /// Random irregularities from a spec §4.2 spectrum, synthesised as in §4.3 (see
+    /// Random irregularities from a docs/vehicle-model.md §4.2 spectrum, synthesised as in §4.3 (see
     /// [`RandomTrack`]).
     Random {
         /// `fra-1` .. `fra-6`, `german-low`, `german-high` (default).

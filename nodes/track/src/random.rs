@@ -1,5 +1,5 @@
 //! Random track irregularities synthesised in space by the spectral method
-//! (vehicle-model.md §4.3) and sampled by cubic Hermite interpolation.
+//! (docs/vehicle-model.md §4.3) and sampled by cubic Hermite interpolation.
 //!
 //! # Method
 //!
@@ -28,7 +28,7 @@
 //! of two), values and derivatives together, by one complex inverse FFT per process:
 //! value + i·slope has spectrum (1 − Ω_k) X_k at bin k and (1 + Ω_k) X_k* at bin M − k with
 //! X_k = A_k e^{iφ_k}/2. dx = 1/16 m, or finer (a power of two ≤ λ_min/16) for bands below 1 m.
-//! The rails are stored premixed, z_L = z_v + d, z_R = z_v − d, y = y_t (spec §4.3 step 2),
+//! The rails are stored premixed, z_L = z_v + d, z_R = z_v − d, y = y_t (docs/vehicle-model.md §4.3 step 2),
 //! each with its slope, so [`Profile::sample`] is one cubic Hermite interpolation per rail
 //! channel: no allocation, no libm call, about 15-20 ns. Its value error is
 //! ≈ (Ω dx)⁴/384 of a line's amplitude (6e-5 at λ = 1 m); the slope returned is the derivative
@@ -46,7 +46,7 @@ use rustfft::num_complex::Complex;
 use rustfft::FftPlannerScalar;
 use std::f64::consts::PI;
 
-/// Default minimum number of spectral lines in the band (spec §4.3: N ≥ 2 000-3 000).
+/// Default minimum number of spectral lines in the band (docs/vehicle-model.md §4.3: N ≥ 2 000-3 000).
 pub const DEFAULT_N_FREQ: usize = 3000;
 /// Default linear fade-in from x = 0 [m] (as for Eq. 19).
 pub const DEFAULT_FADE_IN: f64 = 50.0;
@@ -115,7 +115,7 @@ impl Components {
 /// Everything that defines a random track. The track is a pure function of these fields.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RandomTrackSpec {
-    /// Spectrum (spec §4.2).
+    /// Spectrum (docs/vehicle-model.md §4.2).
     pub spectrum: Spectrum,
     /// Seed of the phases.
     pub seed: u64,

@@ -1,4 +1,4 @@
-//! Track irregularity power spectral densities (vehicle-model.md §4.2).
+//! Track irregularity power spectral densities (docs/vehicle-model.md §4.2).
 //!
 //! All densities here are **one-sided**, in m²/(rad/m), of the wavenumber Ω [rad/m]
 //! (wavelength λ = 2π/Ω), so that the variance in a band is ∫ S(Ω) dΩ over it.
@@ -16,7 +16,7 @@
 //!   S_c = A_v b⁻² Ω_c² Ω² / ((Ω² + Ω_r²)(Ω² + Ω_c²)(Ω² + Ω_s²)) [rad²/(rad/m)].
 //!   Used over about 1-120 m.
 //!
-//! The generator needs three processes (spec §4.3): the mean vertical profile z_v, the
+//! The generator needs three processes (docs/vehicle-model.md §4.3): the mean vertical profile z_v, the
 //! **half** cross-level d = (z_L − z_R)/2 and the alignment y_t. For the FRA spectra
 //! S_d = S_c/4 (S_c is the PSD of the height difference); for the German spectra
 //! S_d = b² S_c (S_c is the PSD of the angle (z_L − z_R)/(2b)). The FRA vertical spectrum is
@@ -29,7 +29,7 @@ use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
 
-/// FRA parameters, spec §4.2.
+/// FRA parameters, docs/vehicle-model.md §4.2.
 const FRA_K: f64 = 0.25;
 const FRA_OMEGA_C: f64 = 0.8245;
 const FRA_OMEGA_S: f64 = 0.4380;
@@ -40,7 +40,7 @@ const FRA_AA: [f64; 6] = [3.3634, 1.2107, 0.4128, 0.3027, 0.0762, 0.0339];
 /// cm² to m².
 const CM2: f64 = 1e-4;
 
-/// German parameters, spec §4.2.
+/// German parameters, docs/vehicle-model.md §4.2.
 const GER_OMEGA_C: f64 = 0.8246;
 const GER_OMEGA_R: f64 = 0.0206;
 const GER_OMEGA_S: f64 = 0.4380;
@@ -50,7 +50,7 @@ pub const GERMAN_SEMI_SPACING: f64 = 0.75;
 const GER_LOW: (f64, f64) = (4.032e-7, 2.119e-7);
 const GER_HIGH: (f64, f64) = (1.080e-6, 6.125e-7);
 
-/// A track-quality spectrum of spec §4.2. In TOML and spec strings: `fra-1` .. `fra-6`,
+/// A track-quality spectrum of docs/vehicle-model.md §4.2. In TOML and spec strings: `fra-1` .. `fra-6`,
 /// `german-low`, `german-high`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Spectrum {
@@ -80,7 +80,7 @@ pub enum Spectrum {
     GermanHigh,
 }
 
-/// One of the three independent processes of spec §4.3.
+/// One of the three independent processes of docs/vehicle-model.md §4.3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Component {
@@ -151,7 +151,7 @@ impl Spectrum {
     }
 
     /// Default wavelength band (λ_min, λ_max) [m]: 1.524-304.8 m for FRA (the range of the
-    /// FRA fits), 1-120 m for the German spectra (spec §4.2).
+    /// FRA fits), 1-120 m for the German spectra (docs/vehicle-model.md §4.2).
     pub fn default_band(self) -> (f64, f64) {
         match self.fra_class() {
             Some(_) => (1.524, 304.8),
@@ -262,7 +262,7 @@ mod tests {
         assert!((Spectrum::GermanHigh.psd(Component::CrossLevel, 1.0) / gh_d - 1.0).abs() < 1e-14);
     }
 
-    /// Spec §4.3 item 5 (3 significant figures, so 0.6 % covers the rounding).
+    /// docs/vehicle-model.md §4.3 item 5 (3 significant figures, so 0.6 % covers the rounding).
     #[test]
     fn band_variance_matches_spec_table() {
         use Component::*;

@@ -1,4 +1,4 @@
-//! Statistical checks of the random-track generator against spec vehicle-model.md §4.2-4.3:
+//! Statistical checks of the random-track generator against docs/vehicle-model.md §4.2-4.3:
 //! band rms against the PSD integral and the §4.3 table, PSD slope, reproducibility and exact
 //! wheelset lags. Run with `--nocapture` to see the figures.
 
@@ -56,7 +56,7 @@ fn sampled_rms(t: &RandomTrack) -> [f64; 3] {
     ss.map(|v| (v / n as f64).sqrt())
 }
 
-/// Band rms within 3 % of the PSD integral, and against the spec §4.3 table.
+/// Band rms within 3 % of the PSD integral, and against the docs/vehicle-model.md §4.3 table.
 #[test]
 fn band_rms_matches_psd_integral_and_spec_table() {
     use Component::*;

@@ -1,8 +1,8 @@
-//! The suspension element list (spec §3.3-3.4), built once at construction.
+//! The suspension element list (docs/vehicle-model.md §3.3-3.4), built once at construction.
 //!
 //! Each element is a deflection (a [`Row`]: upper-body point minus lower-body point along
 //! the element axis, extension positive) and a force law F(Delta, dDelta) (tension
-//! positive), applied to both bodies as the generalised force -F J^T (spec §3 "general
+//! positive), applied to both bodies as the generalised force -F J^T (docs/vehicle-model.md §3 "general
 //! rule"). Adding an element is one `push` line in [`build`]; nothing else changes: the
 //! time-domain model, the linearisation and the energy all read the same list.
 
@@ -16,12 +16,12 @@ use railcosim_msgs::BOGIES;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
-/// How the secondary vertical damping is provided (spec §3.7).
+/// How the secondary vertical damping is provided (docs/vehicle-model.md §3.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DamperMode {
     /// The external (MR) damper force replaces the passive d_sz: the plant has no
-    /// internal secondary vertical damping (default, spec §3.7 recommendation).
+    /// internal secondary vertical damping (default, docs/vehicle-model.md §3.7 recommendation).
     #[default]
     Replaces,
     /// The external force acts in parallel with the passive d_sz.
@@ -263,7 +263,7 @@ pub struct ElementList {
     pub corner_element: [usize; 4],
 }
 
-/// Builds the 42 elements of the vehicle (spec §2.1 counts, §3.3 deflections).
+/// Builds the 42 elements of the vehicle (docs/vehicle-model.md §2.1 counts, §3.3 deflections).
 pub fn build(p: &VehicleParams, mode: DamperMode) -> ElementList {
     let g = &p.geometry;
     let lin = &p.linear;

@@ -1,10 +1,10 @@
 //! Degrees of freedom, track inputs, and the small-rotation kinematics of body-fixed points
-//! (spec §1): every suspension element's deflection is built here as a sparse linear form
+//! (docs/vehicle-model.md §1): every suspension element's deflection is built here as a sparse linear form
 //! Delta = J q + P u (P = -U of the spec's Delta_e = J_e q - U_e u).
 
 use railcosim_msgs::{BOGIES, WHEELSETS};
 
-/// Mechanical degrees of freedom (spec §1 table).
+/// Mechanical degrees of freedom (docs/vehicle-model.md §1 table).
 pub const NDOF: usize = 23;
 /// First-order states: q then q'.
 pub const NSTATE: usize = 2 * NDOF;
@@ -274,7 +274,7 @@ impl Body {
 
     /// Longitudinal displacement of the body point at y_p: dx = -y_p psi. The z_p theta term
     /// of the full kinematics is dropped: no body has a longitudinal DOF, so keeping it
-    /// would tie pitch to ground through the longitudinal springs (spec §3.3 deflections).
+    /// would tie pitch to ground through the longitudinal springs (docs/vehicle-model.md §3.3 deflections).
     pub fn longitudinal_at(&self, y_p: f64) -> Row {
         Row::default().add(self.psi, -y_p)
     }

@@ -1,8 +1,8 @@
-//! The 23-DOF nonlinear passenger vehicle (vehicle-model.md §1-3): carbody and two bogies in
+//! The 23-DOF nonlinear passenger vehicle (docs/vehicle-model.md §1-3): carbody and two bogies in
 //! lateral, bounce, roll, pitch and yaw, four wheelsets in lateral and yaw (their vertical
 //! and roll follow the rails), built element by element.
 //!
-//! - [`params`]: every parameter with the spec's §8 values and sources.
+//! - [`params`]: every parameter with the docs/vehicle-model.md §8 values and sources.
 //! - [`geometry`]: DOF layout and body-point kinematics (element Jacobians).
 //! - [`elements`]: the suspension element list.
 //! - [`wheel_rail`]: linear Kalker creep forces.

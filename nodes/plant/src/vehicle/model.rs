@@ -1,9 +1,9 @@
 //! The 23-DOF nonlinear vehicle: state, derivative, RK4 step, outputs and run guards.
 //!
-//! Newton-Euler about static equilibrium (spec §3, Option A). The mass matrix is diagonal
+//! Newton-Euler about static equilibrium (docs/vehicle-model.md §3, Option A). The mass matrix is diagonal
 //! (principal axes, no products of inertia), so q'' = M^-1 Q with the generalised force
 //! Q = -sum_e F_e J_e^T (suspension elements), plus the preload geometric stiffness
-//! (spec §3.6), plus the wheel-rail forces (spec §3.5). The four corner forces of the
+//! (docs/vehicle-model.md §3.6), plus the wheel-rail forces (docs/vehicle-model.md §3.5). The four corner forces of the
 //! external (MR) damper add to the secondary vertical elements (tension positive: carbody
 //! -F, bogie +F).
 //!
@@ -26,7 +26,7 @@ use railcosim_msgs::{PlantState, TrackIrregularity, BOGIES, CORNERS, POINTS, WHE
 /// Generalised-force scratch: the 23 DOFs, then one sink per unused element term slot.
 const GF_LEN: usize = NDOF + MAX_TERMS;
 
-/// State vector: q (23 DOF, [m] and [rad]) then q' ([m/s], [rad/s]), spec §1 order.
+/// State vector: q (23 DOF, [m] and [rad]) then q' ([m/s], [rad/s]), docs/vehicle-model.md §1 order.
 pub type State = [f64; NSTATE];
 
 /// Errors of the vehicle model and its analyses.
@@ -35,7 +35,7 @@ pub enum VehicleError {
     /// The run speed is below [`crate::vehicle::Limits::min_speed`].
     #[error(
         "speed {speed} m/s ({:.1} km/h) is below the vehicle model's minimum of {min} m/s ({:.1} km/h): \
-         the creep damping grows as 1/V and the model is not valid near standstill (spec §7.1); start at speed",
+         the creep damping grows as 1/V and the model is not valid near standstill (docs/vehicle-model.md §7.1); start at speed",
         speed * 3.6, min * 3.6
     )]
     SpeedTooLow {
@@ -89,7 +89,7 @@ pub enum VehicleError {
     },
 }
 
-/// Track inputs at one instant (spec §3.2): per wheelset j, `u[3j]` = z_wj = (z_L + z_R)/2
+/// Track inputs at one instant (docs/vehicle-model.md §3.2): per wheelset j, `u[3j]` = z_wj = (z_L + z_R)/2
 /// [m], `u[3j+1]` = phi_wj = (z_L - z_R)/(2a) [rad], `u[3j+2]` = y_tj [m]; `ud` their rates.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TrackInput {
@@ -454,7 +454,7 @@ impl VehicleModel {
 
     /// Outputs at time `t` [s] (see [`PlantState`]): carbody accelerations and
     /// displacements at the CG (x = 0) and above each bogie (x = +-L), lateral ones at floor
-    /// level `geometry.h_floor` (dy = y_c + x psi_c + (h_c - h_floor) phi_c from spec §1's
+    /// level `geometry.h_floor` (dy = y_c + x psi_c + (h_c - h_floor) phi_c from docs/vehicle-model.md §1's
     /// dy = y + x_p psi - z_p phi with z_p = h_floor - h_c); corner strokes and rates, the
     /// carbody's absolute vertical motion above each corner and the bogie's at each corner.
     pub fn outputs(&self, t: f64, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> PlantState {

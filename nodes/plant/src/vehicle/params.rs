@@ -1,7 +1,7 @@
-//! Every parameter of the 23-DOF vehicle, with the values of vehicle-model.md §8 ("Rust-ready
+//! Every parameter of the 23-DOF vehicle, with the values of docs/vehicle-model.md §8 ("Rust-ready
 //! parameter block") as defaults.
 //!
-//! Source tags as in the spec: **[P]** the paper, **[S]** a retrieved source (spec §9),
+//! Source tags as in the spec: **[P]** the paper, **[S]** a retrieved source (docs/vehicle-model.md §9),
 //! **[K]** textbook knowledge, **[C]** computed by the spec's reference model, **[A]** an
 //! assumption of this crate (documented where it is made).
 //!
@@ -42,7 +42,7 @@ pub struct BodyInertia {
     pub iz: f64,
 }
 
-/// Vehicle geometry (spec §2.1). Heights are above the rail top unless stated.
+/// Vehicle geometry (docs/vehicle-model.md §2.1). Heights are above the rail top unless stated.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Geometry {
@@ -73,7 +73,7 @@ pub struct Geometry {
     /// Primary lateral plane above the axle h_wp = p_wp [m] [P].
     pub h_wp: f64,
     /// Primary lateral plane above the bogie CG h_bp [m] (= r0 + h_wp - h_b; the paper's
-    /// -0.452 is rejected, spec §2.1).
+    /// -0.452 is rejected, docs/vehicle-model.md §2.1).
     pub h_bp: f64,
     /// Floor level above rail h_floor [m] where the lateral accelerations and displacements
     /// of [`railcosim_msgs::PlantState`] are taken [A: typical coach floor 1.2 m; not in the
@@ -108,7 +108,7 @@ impl Default for Geometry {
     }
 }
 
-/// Primary vertical spring, per axle-box (8), Eq. 1 in the incremental form (spec §2.3,
+/// Primary vertical spring, per axle-box (8), Eq. 1 in the incremental form (docs/vehicle-model.md §2.3,
 /// Option A): F(x) = a1 (e^{-a2 x} - 1) + a3 x^2, tension positive, x = extension from
 /// static equilibrium. Tangent at equilibrium -a1 a2 = 602 kN/m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -179,10 +179,10 @@ impl SecondarySpring {
     }
 }
 
-/// Sine-law damper F = Fmax (sin(clamp(g v + h, -pi/2, pi/2)) - sin h) (spec §2.4).
+/// Sine-law damper F = Fmax (sin(clamp(g v + h, -pi/2, pi/2)) - sin h) (docs/vehicle-model.md §2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SineLaw {
-    /// Force scale Fmax [N] (not in the paper; proposed in spec §2.4).
+    /// Force scale Fmax [N] (not in the paper; proposed in docs/vehicle-model.md §2.4).
     #[serde(rename = "Fmax")]
     pub fmax: f64,
     /// Velocity gain g [s/m] [P, Table 1].
@@ -212,14 +212,14 @@ impl From<SineDamper> for SineLaw {
     }
 }
 
-/// Tanh-law (yaw) damper F = Fmax (tanh(g v + h) - tanh h) (spec §2.4).
+/// Tanh-law (yaw) damper F = Fmax (tanh(g v + h) - tanh h) (docs/vehicle-model.md §2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TanhLaw {
-    /// Force scale Fmax [N] (proposed 10 kN, spec §2.4).
+    /// Force scale Fmax [N] (proposed 10 kN, docs/vehicle-model.md §2.4).
     #[serde(rename = "Fmax")]
     pub fmax: f64,
-    /// Velocity gain g [s/m] (the duplicated Table 1 row, spec §2.2) [P].
+    /// Velocity gain g [s/m] (the duplicated Table 1 row, docs/vehicle-model.md §2.2) [P].
     pub g: f64,
     /// Phase h [rad] [P].
     pub h: f64,
@@ -247,7 +247,7 @@ impl TanhLaw {
     }
 }
 
-/// The nonlinear dampers (spec §2.2 reading of Table 1, §2.4 Fmax).
+/// The nonlinear dampers (docs/vehicle-model.md §2.2 reading of Table 1, §2.4 Fmax).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Dampers {
@@ -277,7 +277,7 @@ impl Default for Dampers {
     }
 }
 
-/// Linear suspension elements (spec §2.5).
+/// Linear suspension elements (docs/vehicle-model.md §2.5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Linear {
@@ -316,7 +316,7 @@ impl Default for Linear {
     }
 }
 
-/// Wheel-rail contact: linear Kalker creep on conical wheels (spec §2.5, §3.5), in
+/// Wheel-rail contact: linear Kalker creep on conical wheels (docs/vehicle-model.md §2.5, §3.5), in
 /// descriptive names (never the paper's shuffled f11/f22/f33).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -338,10 +338,10 @@ pub struct WheelRail {
     /// = 153 458 N, so it follows mass overrides.
     #[serde(rename = "W_axle")]
     pub w_axle: Option<f64>,
-    /// Include the wheelset gyroscopic yaw moment -I_wy (V/r0) dphi_w (optional in spec
+    /// Include the wheelset gyroscopic yaw moment -I_wy (V/r0) dphi_w (optional in docs/vehicle-model.md
     /// §3.5; off by default like the reference model).
     pub gyroscopic: bool,
-    /// Flange contact: lateral play |y_w - y_t| before the flange touches [m] (spec §3.5
+    /// Flange contact: lateral play |y_w - y_t| before the flange touches [m] (docs/vehicle-model.md §3.5
     /// note and §7.4: about 8-10 mm [K]).
     pub flange_gap: f64,
     /// Flange contact stiffness beyond the gap [N/m] (spec: 10-15 MN/m [K]; 0 disables the
@@ -370,7 +370,7 @@ impl Default for WheelRail {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Limits {
-    /// Lowest speed the model accepts [m/s] (creep damping grows as 1/V; spec §7.1: never
+    /// Lowest speed the model accepts [m/s] (creep damping grows as 1/V; docs/vehicle-model.md §7.1: never
     /// run at V -> 0). Default 5 m/s = 18 km/h, where RK4 at 1 ms is still stable (§6.3:
     /// h_max = 0.53 ms at 10 km/h, 1.07 ms at 20 km/h; below 25 km/h use 2 sub-steps).
     pub min_speed: f64,
@@ -393,7 +393,7 @@ impl Default for Limits {
     }
 }
 
-/// All parameters of the 23-DOF vehicle (spec §8), defaults = the spec's values.
+/// All parameters of the 23-DOF vehicle (docs/vehicle-model.md §8), defaults = the spec's values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleParams {
@@ -471,7 +471,7 @@ impl VehicleParams {
     }
 
     /// Bogie preload geometric stiffness G_b = g [(m_c/2) h_bs - (m_c/2 + m_b) h_bp]
-    /// [N m/rad] (spec §3.6; positive = destabilising), about 43.6 kN m/rad.
+    /// [N m/rad] (docs/vehicle-model.md §3.6; positive = destabilising), about 43.6 kN m/rad.
     pub fn bogie_preload_stiffness(&self) -> f64 {
         let half = 0.5 * self.carbody.m;
         self.g * (half * self.geometry.h_bs - (half + self.bogie.m) * self.geometry.h_bp)

@@ -1,5 +1,5 @@
 //! Wheel-rail forces on one wheelset: conical wheels, linear Kalker creep, tangent track
-//! (spec §3.5), in the descriptive creep names f_lat, f_long, f_ls, f_spin.
+//! (docs/vehicle-model.md §3.5), in the descriptive creep names f_lat, f_long, f_ls, f_spin.
 //!
 //! ```text
 //! y_r   = y_w - y_t
