@@ -171,7 +171,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let dampers_ns = railcosim_damper::bench_four_dampers(20_000);
     let comp_plan = plans(&a, &[format!("run.duration={}", a.duration)])?
         .pop()
-        .context("no launch file to time")?;
+        .ok_or_else(|| anyhow::anyhow!("no launch file to time"))?;
     let comps = components::measure(&comp_plan, &tmp.join("components"))?;
     let doc = json!({
         "simulated_s_per_run": a.duration,

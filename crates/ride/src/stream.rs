@@ -9,7 +9,7 @@
 //!   [`EXACT_RECORD_MAX`] samples after settling (131 s at 1 kHz) the record is kept and
 //!   transformed at the end (bit-identical). Past it the record is dropped and the
 //!   whole-record value is the energy mean of the 5-s blocks: filter form
-//!   Wz = (2·10⁴·mean(a_w,rms²))^0.15 over the complete blocks (energy-consistent, spec §1.1;
+//!   Wz = (2·10⁴·mean(a_w,rms²))^0.15 over the complete blocks (energy-consistent, docs/ride-indices.md §1.1;
 //!   it differs from the whole-record FFT by the 0.2-Hz line spacing at the band edges and
 //!   the dropped trailing part-block), classic form 0.896·(mean Σ b³F/f)^0.1;
 //! - the block series are exact up to [`SERIES_MAX`] blocks (1.4 h of 5-s blocks); past it
