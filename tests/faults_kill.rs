@@ -161,9 +161,15 @@ fn killed_controller_is_respawned_and_resumes() {
         exit_after_join,
         "the damper never left fail-safe for the new controller"
     );
+    // The recorder's record of the active controller (the damper's done report can trail
+    // the process exit under load, so the launcher's copy of it is not relied on here).
+    let active = s["active_controllers"]
+        .as_array()
+        .expect("active controllers");
     assert_eq!(
-        v["distributed"]["nodes"]["damper"]["summary"]["active_controller"],
-        "controller"
+        active.last().and_then(|a| a[0].as_str()),
+        Some("controller"),
+        "{active:?}"
     );
     eprintln!(
         "kill -9 controller: commands stopped at tick {g0}, token loss seen at {lost_at} ({} ms), fail-safe {f0}..{f1}, \

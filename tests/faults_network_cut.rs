@@ -110,8 +110,7 @@ fn cut_controller_link_failsafe_and_resume() {
     };
     let enter = of_damper("fail-safe-enter")
         .into_iter()
-        .filter(|e| tick(e, "tick") <= f0 + 1)
-        .next_back()
+        .rfind(|e| tick(e, "tick") <= f0 + 1)
         .unwrap_or_else(|| {
             panic!("no fail-safe-enter event of the damper by tick {f0}: {events:?}")
         });

@@ -256,7 +256,7 @@ fn strip_field(f: &str) -> &str {
         .trim()
 }
 
-fn split_fields<'a>(line: &'a str, delim: Option<char>) -> Vec<&'a str> {
+fn split_fields(line: &str, delim: Option<char>) -> Vec<&str> {
     let mut v = Vec::new();
     split_fields_into(line, delim, &mut v);
     v
