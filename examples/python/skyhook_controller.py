@@ -110,6 +110,9 @@ def main(argv=None):
     pub = session.declare_publisher(f"{root}/{a.id}/command", congestion_control=zenoh.CongestionControl.BLOCK, express=True)
     done = threading.Event()
     stats = {"states": 0, "commands": 0, "rejected": 0}
+    # A state and its command are counted together: the final report never sees a state
+    # whose command is still being sent on Zenoh's callback thread.
+    count_lock = threading.Lock()
     reported = set()
 
     def on_state(sample):
@@ -121,9 +124,10 @@ def main(argv=None):
                 reported.add(str(e))
                 print(f"{a.id}: rejected plant state: {e}", file=sys.stderr, flush=True)
             return
-        stats["states"] += 1
-        pub.put(encode_command(tick + 1, a.id, skyhook_onoff(state, a.high, a.low)))
-        stats["commands"] += 1
+        with count_lock:
+            stats["states"] += 1
+            pub.put(encode_command(tick + 1, a.id, skyhook_onoff(state, a.high, a.low)))
+            stats["commands"] += 1
 
     def on_done(sample):
         key = str(sample.key_expr)
@@ -138,7 +142,9 @@ def main(argv=None):
     token = session.liveliness().declare_token(f"{root}/alive/{a.id}")
     print("ready", flush=True)
     finished = done.wait(a.max_seconds)
-    print(json.dumps({"controller": a.id, "finished": finished, **stats}), flush=True)
+    with count_lock:
+        counts = dict(stats)
+    print(json.dumps({"controller": a.id, "finished": finished, **counts}), flush=True)
     token.undeclare()
     for s in subs:
         s.undeclare()
