@@ -209,12 +209,7 @@ fn killed_is_named_in(
         !msg.contains("were killed"),
         "every other node must end on the stop request: {msg}"
     );
-    // 3x the launcher's stop grace (2 s): the exit status names the victim at once and the
-    // others end on the stop within milliseconds; only a node ignoring the stop takes longer.
-    assert!(
-        took < Duration::from_secs(6),
-        "{victim}: the run took {took:?} to end"
-    );
+    assert!(took < STOP_BOUND, "{victim}: the run took {took:?} to end");
     eprintln!("kill -9 {victim} ({mode}): run ended {took:?} after the signal, naming it");
     (out, msg, took)
 }

@@ -57,8 +57,7 @@ fn sigint_stops_every_node() {
         "every node must end on the stop request: {}",
         text(&o)
     );
-    // 3x the launcher's stop grace (2 s).
-    assert!(took < Duration::from_secs(6), "took {took:?}");
+    assert!(took < STOP_BOUND, "took {took:?}");
     for (name, pid) in pids.as_object().unwrap() {
         assert!(
             !alive(pid.as_u64().unwrap()),

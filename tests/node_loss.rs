@@ -12,10 +12,6 @@ use common::*;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// 3x the launcher's stop grace (2 s): a kill is seen at once from the exit status, the
-/// stop takes tens of milliseconds; only a node that ignored the stop would take the grace.
-const STOP_BOUND: Duration = Duration::from_secs(6);
-
 fn pids(out: &std::path::Path) -> serde_json::Value {
     let deadline = Instant::now() + Duration::from_secs(30);
     loop {

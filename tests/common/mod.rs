@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::time::Duration;
 
 /// The `railcosim` binary under test.
 pub fn bin() -> &'static str {
@@ -51,3 +52,9 @@ pub fn free_port() -> u16 {
         .map(|a| a.port())
         .expect("free port")
 }
+
+/// Longest a run may take to end after a node is killed or the launcher is interrupted:
+/// 3x the launcher's stop grace (2 s, `src/launcher.rs` `STOP_GRACE`). The death is seen at
+/// once from the exit status and the other nodes end on the stop within milliseconds; only
+/// a node that ignored the stop would need the grace (and the tests assert none did).
+pub const STOP_BOUND: Duration = Duration::from_secs(6);
