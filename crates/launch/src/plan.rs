@@ -361,6 +361,67 @@ impl LaunchPlan {
     }
 }
 
+/// Shortest tick a run may have [s]: 10 us. The ride-index analyses hold buffers of a few
+/// seconds of samples (5-s Sperling blocks, 10-s PSD segments, the live window), so their
+/// memory scales with 1/dt; at 10 us that is about 100 MB, the most a recorder may need.
+pub const DT_MIN_S: f64 = 1e-5;
+/// Longest tick [s]: 0.1 s (10 Hz, below which no carbody mode is resolved).
+pub const DT_MAX_S: f64 = 0.1;
+/// Longest simulated duration [s]: 7 days, beyond any endurance or controller-in-the-loop
+/// test; memory does not grow with it, output does (see README).
+pub const DURATION_MAX_S: f64 = 7.0 * 86_400.0;
+/// Most ticks of a run: 2^32, so that tick numbers stay exact in every f64 time, MCAP
+/// sequence numbers (u32) stay unique and tick x dt in nanoseconds fits a u64.
+pub const TICKS_MAX: u64 = 1 << 32;
+
+/// Checks that a run of `duration` [s] at tick `dt` [s] can be run; the error names the
+/// key, both values and the limit.
+///
+/// ```
+/// use railcosim_launch::plan::check_duration;
+/// assert!(check_duration(1e-3, 3600.0).is_ok());
+/// let (key, msg) = check_duration(1e-3, 1e7).unwrap_err();
+/// assert_eq!(key, "duration");
+/// assert!(msg.contains("1e7") || msg.contains("10000000"));
+/// assert!(check_duration(1e-9, 1e9).unwrap_err().1.contains("0.00001"));
+/// ```
+pub fn check_duration(dt: f64, duration: f64) -> Result<(), (&'static str, String)> {
+    if !(dt.is_finite() && (DT_MIN_S..=DT_MAX_S).contains(&dt)) {
+        return Err((
+            "dt",
+            format!(
+                "tick must be in [{DT_MIN_S:.5}, {DT_MAX_S}] s, got dt = {dt} s (duration = {duration} s)"
+            ),
+        ));
+    }
+    if !(duration.is_finite() && duration > 0.0 && duration <= DURATION_MAX_S) {
+        return Err((
+            "duration",
+            format!(
+                "must be in (0, {DURATION_MAX_S}] s (7 days), got duration = {duration} s (dt = {dt} s)"
+            ),
+        ));
+    }
+    let ticks = (duration / dt).round();
+    if ticks < 1.0 {
+        return Err((
+            "duration",
+            format!("duration = {duration} s is shorter than one tick of dt = {dt} s"),
+        ));
+    }
+    if ticks > TICKS_MAX as f64 {
+        return Err((
+            "duration",
+            format!(
+                "duration = {duration} s at dt = {dt} s is {ticks:e} ticks, more than the limit of \
+                 {TICKS_MAX} (2^32) ticks: at most {:.0} s at this dt",
+                TICKS_MAX as f64 * dt
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check_run(file: &str, r: &RunSection) -> Result<(), LaunchError> {
     let bad = |key: &str, msg: String| LaunchError {
         file: file.to_owned(),
@@ -368,18 +429,7 @@ fn check_run(file: &str, r: &RunSection) -> Result<(), LaunchError> {
         key: Some(format!("run.{key}")),
         message: msg,
     };
-    if !(r.dt > 0.0 && r.dt <= 0.1) {
-        return Err(bad(
-            "dt",
-            format!("tick must be in (0, 0.1] s, got {}", r.dt),
-        ));
-    }
-    if !(r.duration > 0.0 && r.duration.is_finite()) {
-        return Err(bad(
-            "duration",
-            format!("must be > 0 s, got {}", r.duration),
-        ));
-    }
+    check_duration(r.dt, r.duration).map_err(|(key, msg)| bad(key, msg))?;
     if !(r.speed_kmh >= 0.0 && r.speed_kmh < 1000.0) {
         return Err(bad(
             "speed_kmh",

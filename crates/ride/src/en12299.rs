@@ -88,7 +88,7 @@ pub fn block_rms(weighted: &[f64], block_len: usize) -> Vec<f64> {
 }
 
 /// N_MV of one section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NmvSection {
     /// Mean comfort N_MV \[-\].
     pub n_mv: f64,

@@ -139,8 +139,17 @@ pub struct WzSeries {
     pub block_max: f64,
     /// Mean of the block Wz.
     pub block_mean: f64,
-    /// Wz of every complete block, in time order.
+    /// Wz of every complete block, in time order; for very long streamed records (more than
+    /// [`crate::stream::SERIES_MAX`] blocks) each entry is the largest Wz of
+    /// `blocks_per_entry` consecutive blocks.
     pub blocks: Vec<f64>,
+    /// Blocks behind each entry of `blocks` (1 unless a streamed record was thinned).
+    #[serde(default = "one")]
+    pub blocks_per_entry: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl WzSeries {
@@ -152,6 +161,7 @@ impl WzSeries {
             block_max,
             block_mean,
             blocks,
+            blocks_per_entry: 1,
         }
     }
 }
@@ -229,7 +239,7 @@ pub struct RideIndices {
     pub iir_max_error_pct: Option<f64>,
 }
 
-fn sperling_set(
+pub(crate) fn sperling_set(
     v_whole: SperlingWz,
     l_whole: SperlingWz,
     v_blocks: &[SperlingWz],
@@ -380,24 +390,7 @@ impl RideIndices {
         };
         let en12299 = n_mv(x_wd.as_deref(), &y_wd, &z_en, fs, &cfg.en12299)?;
 
-        let iir_max_error_pct = match iso.method {
-            WeightingMethod::Fft => None,
-            WeightingMethod::Iir => {
-                let hi = IIR_ERROR_BAND_HZ[1].min(0.45 * fs);
-                let mut worst: f64 = 0.0;
-                for w in [Weighting::Wk, Weighting::Wd, wb_iso, wb_en] {
-                    let d = w.digital(fs, iso.discretization)?;
-                    worst = worst.max(max_relative_error(
-                        &w.analog(),
-                        &d,
-                        IIR_ERROR_BAND_HZ[0],
-                        hi,
-                        200,
-                    ));
-                }
-                Some(100.0 * worst)
-            }
-        };
+        let iir_max_error_pct = iir_max_error_pct(iso, wb_en, fs)?;
 
         Ok(RideIndices {
             fs_hz: fs,
@@ -411,4 +404,29 @@ impl RideIndices {
             iir_max_error_pct,
         })
     }
+}
+
+/// Largest |H_digital/H_analog − 1| over [`IIR_ERROR_BAND_HZ`] of the IIR weightings used \[%\]
+/// (Wk, Wd, the ISO Wb and the EN 12299 Wb); `None` with the FFT method.
+pub(crate) fn iir_max_error_pct(
+    iso: &IsoConfig,
+    wb_en: Weighting,
+    fs: f64,
+) -> Result<Option<f64>, RideError> {
+    if iso.method == WeightingMethod::Fft {
+        return Ok(None);
+    }
+    let hi = IIR_ERROR_BAND_HZ[1].min(0.45 * fs);
+    let mut worst: f64 = 0.0;
+    for w in [Weighting::Wk, Weighting::Wd, Weighting::Wb(iso.wb), wb_en] {
+        let d = w.digital(fs, iso.discretization)?;
+        worst = worst.max(max_relative_error(
+            &w.analog(),
+            &d,
+            IIR_ERROR_BAND_HZ[0],
+            hi,
+            200,
+        ));
+    }
+    Ok(Some(100.0 * worst))
 }

@@ -12,6 +12,7 @@
 //! - [`psd`]: Welch PSD;
 //! - [`indices`]: [`RideIndices::compute`] over a whole record;
 //! - [`monitor`]: [`RideMonitor`], the incremental form for live windows;
+//! - [`stream`]: [`RideStream`], the whole-record indices in O(1) memory (long runs);
 //! - [`csv`]: [`ride_index_csv`] for `railcosim ride-index <file.csv>`;
 //! - [`report`]: `Display` tables and [`PriTable`].
 //!
@@ -52,9 +53,13 @@ pub mod iso2631;
 pub mod monitor;
 pub mod psd;
 pub mod report;
+pub mod series;
 pub mod sperling;
 pub mod stats;
+pub mod stream;
+mod stream_parts;
 pub mod weighting;
+pub mod welch_stream;
 
 pub use csv::{ride_index_csv, ColumnSpec, CsvOptions, CsvReport};
 pub use en12299::{En12299Config, NmvResult};
@@ -66,4 +71,7 @@ pub use monitor::{MonitorConfig, RideMonitor, WindowIndices};
 pub use report::PriTable;
 pub use sperling::{Direction, SperlingConfig, SperlingIndex};
 pub use stats::{pri, PercentileMethod};
+pub use stream::RideStream;
+pub use stream_parts::SECTIONS_MAX;
 pub use weighting::{WbVariant, Weighting};
+pub use welch_stream::WelchStream;

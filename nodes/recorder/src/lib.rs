@@ -8,8 +8,9 @@
 //! | `summary.json` | rms values and ride indices (Sperling, ISO 2631, EN 12299) at the CG and above each bogie, gaps, fail-safe intervals, events and their counts, the launch file and the software version |
 //! | `acceleration.svg`, `displacement.svg`, `psd.svg` | time histories (cf. the paper's Fig. 16-17) and acceleration spectra with the weighting curves |
 //!
-//! `step` only copies the tick's inputs into preallocated storage and pushes them into the
-//! live monitors (no allocation); the CSV rows and MCAP chunks are written in
+//! Memory does not grow with the run: `step` feeds the tick into streaming accumulators
+//! (ride indices: [`railcosim_ride::RideStream`]; rms and peaks; plot data thinned on the
+//! fly: [`plot_data::PlotData`]) and keeps the row until the next flush; the CSV rows and MCAP chunks are written in
 //! [`railcosim_runtime::Node::flush`], which the shell calls every 1000 ticks, each with a
 //! single `write`, so a recorder killed mid-run leaves both files readable up to the last
 //! flushed tick. The live window (every flush, over the last `window_s` = 5 s) is handed to
@@ -22,6 +23,7 @@ pub mod live;
 pub mod mcap;
 pub mod node;
 pub mod options;
+pub mod plot_data;
 pub mod plots;
 pub mod ride;
 pub mod summary;

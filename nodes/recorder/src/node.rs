@@ -4,15 +4,17 @@ use crate::channels::{Row, ANY_STALE};
 use crate::csv::CsvWriter;
 use crate::live::{LiveIndices, LiveWindow};
 use crate::mcap::McapWriter;
-use crate::options::RecorderOptions;
+use crate::options::{RecorderOptions, Timeseries};
+use crate::plot_data::PlotData;
 use crate::plots::{self, PlotInput};
-use crate::ride::{point_ride, PointSignals, POINT_NAMES};
+use crate::ride::{PointRide, POINT_NAMES};
 use crate::summary::{Gap, Interval, PointStats, RunSummary};
 use crate::topics;
 use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::force::STATUS_FAILSAFE;
 use railcosim_msgs::{MsgKind, SenderId, POINTS};
-use railcosim_ride::RideConfig;
+use railcosim_ride::stream::FFT_RECORD_MAX;
+use railcosim_ride::{RideConfig, RideStream, WeightingMethod};
 use railcosim_runtime::inproc::FLUSH_EVERY;
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
 use std::path::PathBuf;
@@ -24,7 +26,7 @@ pub struct RecorderConfig {
     pub out_dir: PathBuf,
     /// Time discarded before computing statistics and indices [s].
     pub settle_s: f64,
-    /// Last tick of the run (sizes the buffers).
+    /// Last tick of the run (sizes the plot thinning; memory does not depend on it).
     pub end_tick: u64,
     /// Inputs wired to the recorder (gaps are looked for on these).
     pub inputs: Vec<MsgKind>,
@@ -47,28 +49,58 @@ impl Default for RecorderConfig {
     }
 }
 
-/// Channels kept for the whole run: vertical/lateral acceleration and displacement at the
-/// three points.
+/// Online rms and peak values after settling at the three points: sums of squares of
+/// vertical/lateral acceleration and displacement, largest |vertical acceleration|.
 #[derive(Debug, Clone, Copy, Default)]
-struct IndexSample {
-    acc_v: [f64; POINTS],
-    acc_l: [f64; POINTS],
-    disp_v: [f64; POINTS],
-    disp_l: [f64; POINTS],
+struct OnlineStats {
+    n: u64,
+    sum2: [[f64; 4]; POINTS],
+    peak: [f64; POINTS],
 }
 
-/// Keeps every tick and writes the run's files: `timeseries.csv` and `run.mcap` at every
+impl OnlineStats {
+    fn push(&mut self, q: [&[f64; POINTS]; 4]) {
+        self.n += 1;
+        for p in 0..POINTS {
+            for (i, v) in q.iter().enumerate() {
+                self.sum2[p][i] += v[p].powi(2);
+            }
+            self.peak[p] = self.peak[p].max(q[0][p].abs());
+        }
+    }
+
+    fn result(&self) -> [PointStats; 3] {
+        let n = self.n.max(1) as f64;
+        std::array::from_fn(|p| {
+            let rms = |i: usize| (self.sum2[p][i] / n).sqrt();
+            PointStats {
+                rms_acc_vertical: rms(0),
+                rms_acc_lateral: rms(1),
+                rms_disp_vertical: rms(2),
+                rms_disp_lateral: rms(3),
+                peak_acc_vertical: self.peak[p],
+            }
+        })
+    }
+}
+
+/// Records every tick and writes the run's files: `timeseries.csv` and `run.mcap` at every
 /// flush, `summary.json` and the SVG plots at the end.
 ///
-/// `step` copies the tick's inputs into preallocated storage and feeds the live monitors
-/// (no allocation, no I/O); [`Node::flush`] writes the pending rows (one `write` per file)
+/// `step` feeds the tick into the streaming ride indices, statistics and plot data and
+/// keeps its row until the next flush (no I/O; memory independent of the run's length:
+/// O(1) in simulated time); [`Node::flush`] writes the pending rows (one `write` per file)
 /// and evaluates the live window, which [`Node::publications`] hands to the shell.
 pub struct RecorderNode {
     cfg: RecorderConfig,
     ride: RideConfig,
     dt: f64,
     pending: Vec<Row>,
-    samples: Vec<IndexSample>,
+    timeseries: Timeseries,
+    first_stat_tick: u64,
+    stats: OnlineStats,
+    streams: Result<Vec<RideStream>, String>,
+    plot: Option<PlotData>,
     csv: Option<CsvWriter>,
     mcap: Option<McapWriter>,
     mcap_error: Option<String>,
@@ -134,8 +166,19 @@ impl RecorderNode {
             )));
         }
         let ride = cfg.options.ride_config().map_err(NodeError::Config)?;
+        if ride.iso.method == WeightingMethod::Fft && cfg.end_tick > FFT_RECORD_MAX {
+            return Err(NodeError::Config(format!(
+                "weighting = \"fft\" keeps the whole record in memory: at most {FFT_RECORD_MAX} ticks, \
+                 this run has {}; use weighting = \"iir\" (streamed) for long runs",
+                cfg.end_tick
+            )));
+        }
+        let timeseries = cfg.options.timeseries_mode().map_err(NodeError::Config)?;
         std::fs::create_dir_all(&cfg.out_dir)?;
-        let csv = CsvWriter::create(&cfg.out_dir.join("timeseries.csv"))?;
+        let csv = match timeseries {
+            Timeseries::Off => None,
+            _ => Some(CsvWriter::create(&cfg.out_dir.join("timeseries.csv"))?),
+        };
         let mcap = if cfg.options.mcap {
             let lib = format!("railcosim {}", env!("CARGO_PKG_VERSION"));
             Some(McapWriter::create(
@@ -146,7 +189,6 @@ impl RecorderNode {
         } else {
             None
         };
-        let n = cfg.end_tick as usize + 1;
         let mut summary = RunSummary {
             version: env!("CARGO_PKG_VERSION").to_owned(),
             settle_s: cfg.settle_s,
@@ -167,8 +209,12 @@ impl RecorderNode {
             ride,
             dt: 0.0,
             pending: Vec::with_capacity(2 * FLUSH_EVERY as usize),
-            samples: Vec::with_capacity(n),
-            csv: Some(csv),
+            timeseries,
+            first_stat_tick: 0,
+            stats: OnlineStats::default(),
+            streams: Err("the recorder was not initialised".into()),
+            plot: None,
+            csv,
             mcap,
             mcap_error: None,
             live: None,
@@ -222,24 +268,6 @@ impl RecorderNode {
         }
     }
 
-    fn stats(&self) -> [PointStats; 3] {
-        let first = (self.cfg.settle_s / self.dt.max(1e-12)).round() as usize;
-        let xs = self.samples.get(first..).unwrap_or(&[]);
-        let n = xs.len().max(1) as f64;
-        let mut out = [PointStats::default(); 3];
-        for (p, o) in out.iter_mut().enumerate() {
-            let rms = |f: &dyn Fn(&IndexSample) -> f64| {
-                (xs.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt()
-            };
-            o.rms_acc_vertical = rms(&|s| s.acc_v[p]);
-            o.rms_acc_lateral = rms(&|s| s.acc_l[p]);
-            o.rms_disp_vertical = rms(&|s| s.disp_v[p]);
-            o.rms_disp_lateral = rms(&|s| s.disp_l[p]);
-            o.peak_acc_vertical = xs.iter().map(|s| s.acc_v[p].abs()).fold(0.0, f64::max);
-        }
-        out
-    }
-
     /// Recorder-side events of the last flush period (gaps and fail-safe intervals that
     /// closed), published on `recorder/events`.
     fn note_closed_intervals(&mut self) {
@@ -280,7 +308,11 @@ impl RecorderNode {
         let Some(m) = self.mcap.as_mut() else { return };
         let dt_ns = (self.dt * 1e9).round() as u64;
         let text = &mut self.text;
-        for r in &self.pending {
+        for r in self
+            .pending
+            .iter()
+            .filter(|r| self.timeseries.keeps(r.tick))
+        {
             let at = r.tick * dt_ns;
             for (ch, f) in [
                 (topics::CARBODY, topics::carbody as fn(&mut String, &Row)),
@@ -305,19 +337,6 @@ impl RecorderNode {
             first_error(&mut self.mcap_error, format!("run.mcap: {e}"));
             self.mcap = None;
         }
-    }
-
-    fn point_signals(&self) -> Vec<[Vec<f64>; 4]> {
-        (0..POINTS)
-            .map(|p| {
-                [
-                    self.samples.iter().map(|s| s.acc_v[p]).collect(),
-                    self.samples.iter().map(|s| s.acc_l[p]).collect(),
-                    self.samples.iter().map(|s| s.disp_v[p]).collect(),
-                    self.samples.iter().map(|s| s.disp_l[p]).collect(),
-                ]
-            })
-            .collect()
     }
 
     fn label(&self) -> String {
@@ -357,6 +376,19 @@ impl Node for RecorderNode {
         )
         .map_err(|e| NodeError::Config(format!("live ride indices: {e}")))?;
         self.live = Some(live);
+        let fs = 1.0 / ctx.dt;
+        self.first_stat_tick = (self.cfg.settle_s / ctx.dt.max(1e-12)).round() as u64;
+        self.streams = (0..POINTS)
+            .map(|_| RideStream::new(fs, self.cfg.settle_s, &self.ride))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string());
+        if self.cfg.options.plots {
+            self.plot = Some(PlotData::new(
+                self.cfg.end_tick as usize,
+                ctx.dt,
+                self.cfg.settle_s,
+            ));
+        }
         Ok(())
     }
     fn step(&mut self, ctx: &TickCtx, inbox: &Inbox, _out: &mut Outbox) -> Result<(), NodeError> {
@@ -415,14 +447,24 @@ impl Node for RecorderNode {
         if let Some(live) = self.live.as_mut() {
             live.push(&s.acc_vertical, &s.acc_lateral);
         }
-        // Both are preallocated: `samples` for every tick of the run, `pending` for two
-        // flush periods (the shells flush every 1000 ticks).
-        self.samples.push(IndexSample {
-            acc_v: s.acc_vertical,
-            acc_l: s.acc_lateral,
-            disp_v: s.disp_vertical,
-            disp_l: s.disp_lateral,
-        });
+        let q = [
+            &s.acc_vertical,
+            &s.acc_lateral,
+            &s.disp_vertical,
+            &s.disp_lateral,
+        ];
+        if self.summary.ticks_recorded >= self.first_stat_tick {
+            self.stats.push(q);
+        }
+        if let Ok(streams) = self.streams.as_mut() {
+            for (p, st) in streams.iter_mut().enumerate() {
+                st.push(q[0][p], q[1][p], Some((q[2][p], q[3][p])));
+            }
+        }
+        if let Some(plot) = self.plot.as_mut() {
+            plot.push(q);
+        }
+        // Preallocated for two flush periods (the shells flush every 1000 ticks).
         self.pending.push(row);
         self.summary.ticks_recorded += 1;
         Ok(())
@@ -438,7 +480,11 @@ impl Node for RecorderNode {
     }
     fn flush(&mut self) -> Result<(), NodeError> {
         if let Some(csv) = self.csv.as_mut() {
-            for r in &self.pending {
+            for r in self
+                .pending
+                .iter()
+                .filter(|r| self.timeseries.keeps(r.tick))
+            {
                 csv.push(r);
             }
             csv.write_block()?;
@@ -513,45 +559,35 @@ impl Node for RecorderNode {
         }
         self.close_failsafe(end);
         self.summary.complete = self.summary.ticks_recorded == self.cfg.end_tick;
-        self.summary.points = self.stats();
-        let fs = 1.0 / self.dt.max(1e-12);
-        let n0 = ((self.cfg.settle_s * fs).round() as usize).min(self.samples.len());
-        self.summary.record_s = (self.samples.len() - n0) as f64 * self.dt;
-        let sig = self.point_signals();
-        self.summary.ride = sig
-            .iter()
-            .zip(POINT_NAMES)
-            .map(|(s, name)| {
-                let ps = PointSignals {
-                    acc_vertical: &s[0],
-                    acc_lateral: &s[1],
-                    disp_vertical: &s[2],
-                    disp_lateral: &s[3],
-                };
-                point_ride(name, &ps, fs, self.cfg.settle_s, &self.ride)
-            })
-            .collect();
+        self.summary.points = self.stats.result();
+        let recorded = self.summary.ticks_recorded;
+        self.summary.record_s = recorded.saturating_sub(self.first_stat_tick) as f64 * self.dt;
+        self.summary.ride = match &self.streams {
+            Ok(streams) => streams
+                .iter()
+                .zip(POINT_NAMES)
+                .map(|(st, name)| PointRide::of(name, st.finish()))
+                .collect(),
+            Err(e) => POINT_NAMES
+                .iter()
+                .map(|name| PointRide::from_text(name, Err(e.clone())))
+                .collect(),
+        };
         let dir = self.cfg.out_dir.clone();
-        let mut files = vec!["timeseries.csv".to_owned()];
+        let mut files = Vec::new();
+        if self.csv.is_some() {
+            files.push("timeseries.csv".to_owned());
+        }
         if let Some(m) = self.mcap.take() {
             match m.finish() {
                 Ok(_) => files.push("run.mcap".into()),
                 Err(e) => first_error(&mut self.mcap_error, format!("run.mcap: {e}")),
             }
         }
-        if self.cfg.options.plots && !self.samples.is_empty() {
-            let t: Vec<f64> = (0..self.samples.len())
-                .map(|k| k as f64 * self.dt)
-                .collect();
+        if let Some(data) = self.plot.as_ref().filter(|p| !p.is_empty()) {
             let label = self.label();
             let input = PlotInput {
-                t: &t,
-                acc_vertical: [&sig[0][0], &sig[1][0], &sig[2][0]],
-                acc_lateral: [&sig[0][1], &sig[1][1], &sig[2][1]],
-                disp_vertical: [&sig[0][2], &sig[1][2], &sig[2][2]],
-                disp_lateral: [&sig[0][3], &sig[1][3], &sig[2][3]],
-                fs,
-                settle_s: self.cfg.settle_s,
+                data,
                 label: &label,
             };
             let written = plots::write_all(&dir, &input).map_err(|e| io_error("plots", e))?;

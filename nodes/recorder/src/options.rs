@@ -14,6 +14,8 @@ use serde::{Deserialize, Serialize};
 /// iso_wb = "iso8041"        # Wb set of the ISO 2631-4 vertical value
 /// weighting = "iir"         # "iir" (bilinear biquads) or "fft" (exact)
 /// mcap = true               # write run.mcap
+/// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
+/// rotate_s = 0.0            # start new timeseries/run files every this many simulated seconds (0: one file) [s]
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -34,6 +36,14 @@ pub struct RecorderOptions {
     pub weighting: String,
     /// Write `run.mcap`; default `true`.
     pub mcap: bool,
+    /// Per-tick rows of `timeseries.csv` and of the tick channels of `run.mcap`: `every`
+    /// (default), `decimate:N` (ticks divisible by N) or `off` (no CSV; the MCAP file keeps
+    /// events and live indices only). Indices and statistics always use every tick.
+    pub timeseries: String,
+    /// Rotation of the per-tick files [s of simulated time]: every `rotate_s` a new
+    /// `timeseries-NNNN.csv` / `run-NNNN.mcap` pair is started; 0 (default) writes one
+    /// `timeseries.csv` and one `run.mcap`.
+    pub rotate_s: f64,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
     /// Process runs: keep answering summary queries with the final summary this long after
@@ -51,6 +61,8 @@ impl Default for RecorderOptions {
             iso_wb: "iso8041".into(),
             weighting: "iir".into(),
             mcap: true,
+            timeseries: "every".into(),
+            rotate_s: 0.0,
             plots: true,
             linger_s: 0.0,
         }
@@ -72,6 +84,46 @@ pub fn wb_by_name(name: &str) -> Result<WbVariant, String> {
         other => Err(format!(
             "unknown Wb parameter set {other:?} (use \"iso8041\" or \"en12299\")"
         )),
+    }
+}
+
+/// Which ticks are written to the per-tick outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Timeseries {
+    /// Every tick.
+    Every,
+    /// Ticks divisible by N (N >= 1).
+    Decimate(u64),
+    /// None.
+    Off,
+}
+
+impl Timeseries {
+    /// Parses `every`, `decimate:N` or `off`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t = text.trim().to_ascii_lowercase();
+        let bad = || {
+            format!(
+                "timeseries must be \"every\", \"decimate:N\" (N >= 1) or \"off\", got {text:?}"
+            )
+        };
+        match t.as_str() {
+            "every" => Ok(Self::Every),
+            "off" => Ok(Self::Off),
+            _ => match t.strip_prefix("decimate:").map(|n| n.trim().parse::<u64>()) {
+                Some(Ok(n)) if n >= 1 => Ok(Self::Decimate(n)),
+                _ => Err(bad()),
+            },
+        }
+    }
+
+    /// Whether tick `tick` is written.
+    pub fn keeps(self, tick: u64) -> bool {
+        match self {
+            Self::Every => true,
+            Self::Decimate(n) => tick % n == 0,
+            Self::Off => false,
+        }
     }
 }
 
@@ -113,7 +165,19 @@ impl RecorderOptions {
                 self.linger_s
             ));
         }
+        if !(self.rotate_s.is_finite() && self.rotate_s >= 0.0) {
+            return Err(format!(
+                "rotate_s must be >= 0 s (0: no rotation), got {}",
+                self.rotate_s
+            ));
+        }
+        self.timeseries_mode()?;
         self.ride_config().map(|_| ())
+    }
+
+    /// The parsed `timeseries` option.
+    pub fn timeseries_mode(&self) -> Result<Timeseries, String> {
+        Timeseries::parse(&self.timeseries)
     }
 }
 
@@ -139,5 +203,18 @@ mod tests {
             toml::from_str("sperling_classic = true\nmcap = false").unwrap();
         assert!(parsed.sperling_classic && !parsed.mcap && parsed.plots);
         assert!(toml::from_str::<RecorderOptions>("windw_s = 1").is_err());
+        assert_eq!(
+            Timeseries::parse("decimate:10"),
+            Ok(Timeseries::Decimate(10))
+        );
+        assert!(Timeseries::Decimate(10).keeps(20) && !Timeseries::Decimate(10).keeps(21));
+        assert!(!Timeseries::Off.keeps(0) && Timeseries::Every.keeps(7));
+        for bad in ["decimate:0", "decimate:x", "sometimes"] {
+            o.timeseries = bad.into();
+            assert!(o.validate().unwrap_err().contains("timeseries"), "{bad}");
+        }
+        o.timeseries = "off".into();
+        o.rotate_s = -1.0;
+        assert!(o.validate().unwrap_err().contains("rotate_s"));
     }
 }

@@ -10,9 +10,10 @@
 //! Long records are thinned for drawing by keeping each bucket's first, smallest and
 //! largest sample, so peaks stay visible.
 
+use crate::plot_data::PlotData;
 use crate::ride::POINT_NAMES;
 use railcosim_plot::{Chart, Figure, LegendPosition, PlotError, Series};
-use railcosim_ride::psd::{welch, WelchConfig};
+use railcosim_ride::psd::Psd;
 use railcosim_ride::sperling::{b_weight, Direction, SperlingIndex};
 use railcosim_ride::{WbVariant, Weighting};
 use std::path::{Path, PathBuf};
@@ -60,37 +61,34 @@ pub fn thin(t: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (xt, xy)
 }
 
-/// The signals the plots need, one vector per point (CG, front, rear).
+/// What the plots draw: the run's thinned histories and PSDs ([`PlotData`]) and a label.
 #[derive(Debug, Clone, Copy)]
 pub struct PlotInput<'a> {
-    /// Sample times [s].
-    pub t: &'a [f64],
-    /// Vertical acceleration per point [m/s^2].
-    pub acc_vertical: [&'a [f64]; 3],
-    /// Lateral acceleration per point [m/s^2].
-    pub acc_lateral: [&'a [f64]; 3],
-    /// Vertical displacement per point [m].
-    pub disp_vertical: [&'a [f64]; 3],
-    /// Lateral displacement per point [m].
-    pub disp_lateral: [&'a [f64]; 3],
-    /// Sample rate [Hz].
-    pub fs: f64,
-    /// Settling time (the PSD uses the samples after it) [s].
-    pub settle_s: f64,
+    /// Thinned histories and acceleration PSDs.
+    pub data: &'a PlotData,
     /// Run label for titles (e.g. `vehicle-eq19, 120 km/h`).
     pub label: &'a str,
 }
 
-fn excited(sig: &[&[f64]; 3]) -> bool {
-    sig.iter().any(|s| s.iter().any(|v| *v != 0.0))
+/// Quantities of [`PlotData::traces`].
+const ACC_V: usize = 0;
+const ACC_L: usize = 1;
+const DISP_V: usize = 2;
+const DISP_L: usize = 3;
+
+fn excited(i: &PlotInput<'_>, q: usize) -> bool {
+    i.data.traces[q].iter().any(|t| t.excited)
 }
 
-fn history(title: &str, y_label: &str, t: &[f64], sig: &[&[f64]; 3], scale: f64) -> Chart {
+fn history(title: &str, y_label: &str, i: &PlotInput<'_>, q: usize, scale: f64) -> Chart {
     let mut c = Chart::new(title).x_label("t [s]").y_label(y_label);
     for (p, name) in POINT_NAMES.iter().enumerate() {
-        let y: Vec<f64> = sig[p].iter().map(|v| v * scale).collect();
-        let (xt, xy) = thin(t, &y);
-        c.push(Series::line(*name, xt, xy));
+        let (xt, xy) = i.data.traces[q][p].points(i.data.dt);
+        c.push(Series::line(
+            *name,
+            xt,
+            xy.into_iter().map(|v| v * scale).collect(),
+        ));
     }
     c
 }
@@ -103,16 +101,16 @@ pub fn acceleration_figure(i: &PlotInput<'_>) -> Figure {
         .panel(history(
             "Vertical acceleration",
             "a_z [m/s^2]",
-            i.t,
-            &i.acc_vertical,
+            i,
+            ACC_V,
             1.0,
         ));
-    if excited(&i.acc_lateral) {
+    if excited(i, ACC_L) {
         f.push(history(
             "Lateral acceleration",
             "a_y [m/s^2]",
-            i.t,
-            &i.acc_lateral,
+            i,
+            ACC_L,
             1.0,
         ));
     }
@@ -124,21 +122,9 @@ pub fn displacement_figure(i: &PlotInput<'_>) -> Figure {
     let mut f = Figure::new()
         .title(format!("Carbody displacement, {}", i.label))
         .panel_size(900.0, 300.0)
-        .panel(history(
-            "Vertical displacement",
-            "z [mm]",
-            i.t,
-            &i.disp_vertical,
-            1e3,
-        ));
-    if excited(&i.disp_lateral) {
-        f.push(history(
-            "Lateral displacement",
-            "y [mm]",
-            i.t,
-            &i.disp_lateral,
-            1e3,
-        ));
+        .panel(history("Vertical displacement", "z [mm]", i, DISP_V, 1e3));
+    if excited(i, DISP_L) {
+        f.push(history("Lateral displacement", "y [mm]", i, DISP_L, 1e3));
     }
     f
 }
@@ -150,8 +136,7 @@ fn log_freqs() -> Vec<f64> {
         .collect()
 }
 
-fn psd_chart(title: &str, sig: &[&[f64]; 3], i: &PlotInput<'_>) -> Option<Chart> {
-    let n0 = ((i.settle_s * i.fs).round() as usize).min(i.t.len());
+fn psd_chart(title: &str, psds: &[Option<Psd>]) -> Option<Chart> {
     let mut c = Chart::new(title)
         .x_label("f [Hz]")
         .y_label("PSD [(m/s^2)^2/Hz]")
@@ -160,23 +145,15 @@ fn psd_chart(title: &str, sig: &[&[f64]; 3], i: &PlotInput<'_>) -> Option<Chart>
         .x_range(0.1, 100.0)
         .legend(LegendPosition::BottomLeft);
     let mut any = false;
-    for (p, name) in POINT_NAMES.iter().enumerate() {
-        let x = &sig[p][n0.min(sig[p].len())..];
-        let seg = (x.len() as f64 / i.fs / 2.0).clamp(0.5, 10.0);
-        let cfg = WelchConfig {
-            segment_s: seg,
-            ..WelchConfig::default()
-        };
-        let Ok(psd) = welch(x, i.fs, &cfg) else {
-            continue;
-        };
+    for (psd, name) in psds.iter().zip(POINT_NAMES) {
+        let Some(psd) = psd else { continue };
         let keep: Vec<usize> = (0..psd.freq.len())
             .filter(|&k| psd.freq[k] >= 0.1 && psd.freq[k] <= 100.0)
             .collect();
         let f: Vec<f64> = keep.iter().map(|&k| psd.freq[k]).collect();
         let g: Vec<f64> = keep.iter().map(|&k| psd.density[k]).collect();
         any |= g.iter().any(|v| *v > 0.0);
-        c.push(Series::line(*name, f, g));
+        c.push(Series::line(name, f, g));
     }
     // Nine decades below the highest line: the interesting range, not the FFT noise floor.
     let top = c
@@ -202,16 +179,14 @@ pub fn psd_figure(i: &PlotInput<'_>) -> Figure {
         .panel_size(900.0, 340.0);
     if let Some(c) = psd_chart(
         "Vertical acceleration PSD (after settling)",
-        &i.acc_vertical,
-        i,
+        &i.data.psd(ACC_V),
     ) {
         f.push(c);
     }
-    if excited(&i.acc_lateral) {
+    if excited(i, ACC_L) {
         if let Some(c) = psd_chart(
             "Lateral acceleration PSD (after settling)",
-            &i.acc_lateral,
-            i,
+            &i.data.psd(ACC_L),
         ) {
             f.push(c);
         }
@@ -315,15 +290,13 @@ mod tests {
             .iter()
             .map(|t| 0.2 * (2.0 * std::f64::consts::PI * 1.5 * t).sin())
             .collect();
-        let z = vec![0.0; n];
+        let mut data = PlotData::new(n, 1.0 / fs, 2.0);
+        for (k, &v) in a.iter().enumerate() {
+            let _ = t[k];
+            data.push([&[v; 3], &[0.0; 3], &[v, 0.0, 0.0], &[0.0; 3]]);
+        }
         let i = PlotInput {
-            t: &t,
-            acc_vertical: [&a, &a, &a],
-            acc_lateral: [&z, &z, &z],
-            disp_vertical: [&a, &z, &z],
-            disp_lateral: [&z, &z, &z],
-            fs,
-            settle_s: 2.0,
+            data: &data,
             label: "test",
         };
         assert_eq!(

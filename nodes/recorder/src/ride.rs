@@ -1,7 +1,9 @@
 //! Ride indices of a whole run at the three carbody points (CG, floor above the front and
-//! the rear bogie), computed at the end with [`railcosim_ride::RideIndices::compute`].
+//! the rear bogie): streamed tick by tick by the recorder ([`railcosim_ride::RideStream`],
+//! bit-identical to [`railcosim_ride::RideIndices::compute`] on runs up to its exact-record
+//! limit), or computed over stored signals with [`point_ride`].
 
-use railcosim_ride::{RideConfig, RideIndices, SignalSet};
+use railcosim_ride::{RideConfig, RideError, RideIndices, SignalSet};
 use serde::{Deserialize, Serialize};
 
 /// Names of the carbody points, in [`railcosim_msgs::POINTS`] order.
@@ -106,19 +108,31 @@ pub fn point_ride(
 ) -> PointRide {
     let set = SignalSet::new(s.acc_vertical, s.acc_lateral, fs, settle_s)
         .with_displacements(Some(s.disp_vertical), Some(s.disp_lateral));
-    match RideIndices::compute(&set, cfg) {
-        Ok(r) => PointRide {
-            point: name.to_owned(),
-            headline: Some(Headline::of(&r)),
-            indices: Some(r),
-            error: None,
-        },
-        Err(e) => PointRide {
-            point: name.to_owned(),
-            headline: None,
-            indices: None,
-            error: Some(e.to_string()),
-        },
+    PointRide::of(name, RideIndices::compute(&set, cfg))
+}
+
+impl PointRide {
+    /// The indices of point `name`, or the reason they are missing.
+    pub fn of(name: &str, r: Result<RideIndices, RideError>) -> Self {
+        Self::from_text(name, r.map_err(|e| e.to_string()))
+    }
+
+    /// As [`PointRide::of`] with the reason as text.
+    pub fn from_text(name: &str, r: Result<RideIndices, String>) -> Self {
+        match r {
+            Ok(r) => PointRide {
+                point: name.to_owned(),
+                headline: Some(Headline::of(&r)),
+                indices: Some(r),
+                error: None,
+            },
+            Err(e) => PointRide {
+                point: name.to_owned(),
+                headline: None,
+                indices: None,
+                error: Some(e),
+            },
+        }
     }
 }
 
