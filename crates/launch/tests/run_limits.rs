@@ -18,7 +18,10 @@ fn eq19() -> String {
 }
 
 fn plan(text: &str, dt: f64, duration: f64) -> Result<LaunchPlan, railcosim_launch::LaunchError> {
-    let sets = [format!("run.dt={dt:e}"), format!("run.duration={duration:e}")];
+    let sets = [
+        format!("run.dt={dt:e}"),
+        format!("run.duration={duration:e}"),
+    ];
     LaunchPlan::from_text("limits.toml", text, &sets)
 }
 
@@ -46,7 +49,10 @@ fn the_reported_abort_and_panic_are_launch_errors() {
     for (dt, duration, key) in [(1e-3, 1e7, "duration"), (1e-9, 1e9, "dt")] {
         let e = plan(&text, dt, duration).expect_err("refused").to_string();
         assert!(e.contains(&format!("run.{key}")), "{e}");
-        assert!(e.contains(&format!("{dt}")) && e.contains(&format!("{duration}")), "{e}");
+        assert!(
+            e.contains(&format!("{dt}")) && e.contains(&format!("{duration}")),
+            "{e}"
+        );
     }
     // Past the tick limit at a short tick: the message gives the limit and the longest run.
     let e = plan(&text, 1e-5, 50_000.0).unwrap_err().to_string();
@@ -54,7 +60,10 @@ fn the_reported_abort_and_panic_are_launch_errors() {
     // The limits themselves are accepted.
     assert!(plan(&text, 1e-3, DURATION_MAX_S).is_ok());
     assert!(plan(&text, DT_MAX_S, 1.0).is_ok());
-    assert!(plan(&text, 1e-3, 1e-4).unwrap_err().to_string().contains("one tick"));
+    assert!(plan(&text, 1e-3, 1e-4)
+        .unwrap_err()
+        .to_string()
+        .contains("one tick"));
 }
 
 #[test]

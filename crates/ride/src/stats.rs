@@ -43,7 +43,9 @@ pub fn percentile(values: &mut [f64], p: f64, method: PercentileMethod) -> Optio
     if n == 0 || !(0.0..=100.0).contains(&p) {
         return None;
     }
-    values.sort_by(f64::total_cmp);
+    // Unstable sort: no buffer allocated, and the order of equal (bit-identical under
+    // total_cmp) values does not matter.
+    values.sort_unstable_by(f64::total_cmp);
     match method {
         PercentileMethod::Linear => {
             let r = p / 100.0 * (n - 1) as f64;

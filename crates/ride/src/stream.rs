@@ -6,16 +6,26 @@
 //! to [`RideIndices::compute`] over the same record, with one bounded exception:
 //!
 //! - the whole-record Sperling Wz is an FFT of the whole record. Up to
-//!   [`EXACT_RECORD_MAX`] samples after settling (131 s at 1 kHz) the record is kept and
-//!   transformed at the end (bit-identical). Past it the record is dropped and the
-//!   whole-record value is the energy mean of the 5-s blocks: filter form
-//!   Wz = (2·10⁴·mean(a_w,rms²))^0.15 over the complete blocks (energy-consistent, docs/ride-indices.md §1.1;
-//!   it differs from the whole-record FFT by the 0.2-Hz line spacing at the band edges and
-//!   the dropped trailing part-block), classic form 0.896·(mean Σ b³F/f)^0.1;
+//!   [`EXACT_RECORD_MAX`] samples after settling (131 s at 1 kHz) the record is kept (in a
+//!   buffer allocated at the start) and transformed at the end (bit-identical). Past it the
+//!   record is dropped and the filter-form whole-record value comes from a streaming Welch
+//!   PSD of the record (Hann, [`WHOLE_SEGMENT_S`] segments, 50 % overlap) weighted with the
+//!   exact B(f) on its lines inside the band: Wz = (2·10⁴ ∫ B² G df)^0.15
+//!   (docs/ride-indices.md §1.8). The energy mean of the 5-s blocks is **not** used for it:
+//!   a 5-s rectangular block has 0.2-Hz lines, so a component between two lines leaks
+//!   into neighbouring lines of other weights and out of the band (a 0.7-Hz tone lies
+//!   half-way between 0.6 and 0.8 Hz and leaks about 7 % of its energy below the 0.5-Hz
+//!   edge); that was 2.3 % off the whole-record FFT on the test signal of
+//!   `tests/stream.rs`, the Welch form reads within 0.1 %.
+//!   The classic form has no energy-consistent whole-record value (it depends on the line
+//!   spacing, docs/ride-indices.md §1.3); past the limit it is 0.896·(mean Σ b³F/f)^0.1
+//!   over the 5-s blocks;
 //! - the block series are exact up to [`SERIES_MAX`] blocks (1.4 h of 5-s blocks); past it
 //!   each entry is the largest Wz of `blocks_per_entry` consecutive blocks (block max and
 //!   mean stay exact), and EN 12299 sections past [`crate::stream_parts::SECTIONS_MAX`] are
 //!   merged likewise.
+//!
+//! Nothing grows per sample: every buffer is allocated in [`RideStream::new`].
 //!
 //! The FFT weighting method needs the whole record and is not streamed: with it
 //! [`RideStream`] keeps every sample and calls [`RideIndices::compute`] at the end (callers
@@ -28,15 +38,23 @@ use crate::indices::{
     SperlingResult, WzSeries,
 };
 use crate::iso2631::{vibration_total_value, WeightingMethod};
+use crate::psd::{WelchConfig, Window};
 use crate::series::Thinned;
-use crate::sperling::{check_band, Direction, SperlingAnalyzer, SperlingWz, WZ_CLASSIC_CONSTANT};
+use crate::sperling::{
+    check_band, Direction, SperlingAnalyzer, SperlingIndex, SperlingWz, WZ_CLASSIC_CONSTANT,
+};
 use crate::stream_parts::{AxisStream, NmvStream};
 use crate::weighting::Weighting;
+use crate::welch_stream::WelchStream;
 use crate::RideError;
 
 /// Samples after settling up to which the whole-record Sperling Wz is the exact FFT of the
 /// whole record (2^17: 131 s at 1 kHz, 1 MB per signal kept).
 pub const EXACT_RECORD_MAX: usize = 1 << 17;
+/// Segment of the streaming Welch PSD behind the whole-record filter-form Wz of records past
+/// [`EXACT_RECORD_MAX`] [s]: 16 s, 1/16-Hz lines, so the Hann main lobe (±2 lines) of a
+/// component at 0.7 Hz stays inside the 0.5-Hz band edge.
+pub const WHOLE_SEGMENT_S: f64 = 16.0;
 /// Most entries of a Sperling block series (1024 x 5 s = 85 min).
 pub const SERIES_MAX: usize = 1024;
 /// Longest record (samples, settling included) the FFT weighting method may be asked for:
@@ -87,18 +105,30 @@ impl BlockSums {
         self.energy[3] += c3(w.ride_comfort_classic);
     }
 
-    /// Whole-record Wz from the block energies (records past [`EXACT_RECORD_MAX`]).
-    fn whole(&self, blocks: usize) -> SperlingWz {
+    /// Whole-record Wz of a record past [`EXACT_RECORD_MAX`]: the filter form from the
+    /// streamed Welch PSD `welch` (direction `dir`), the classic form from the block sums.
+    fn whole(
+        &self,
+        blocks: usize,
+        welch: &WelchStream,
+        dir: Direction,
+        band: [f64; 2],
+    ) -> Result<SperlingWz, RideError> {
         let n = blocks.max(1) as f64;
         let e = self.energy.map(|s| s / n);
-        SperlingWz {
-            ride_quality: (2.0e4 * e[0]).powf(0.15),
-            ride_comfort: (2.0e4 * e[1]).powf(0.15),
+        let psd = welch.psd()?;
+        let rq = psd.sperling(SperlingIndex::RideQuality, dir, band);
+        let rc = psd.sperling(SperlingIndex::RideComfort, dir, band);
+        // Wz = (2·10⁴ a_w²)^0.15, so a_w = sqrt(Wz^(1/0.15) / 2·10⁴).
+        let a_w = |wz: f64| (wz.powf(1.0 / 0.15) / 2.0e4).sqrt();
+        Ok(SperlingWz {
+            ride_quality: rq,
+            ride_comfort: rc,
             ride_quality_classic: WZ_CLASSIC_CONSTANT * e[2].powf(0.1),
             ride_comfort_classic: WZ_CLASSIC_CONSTANT * e[3].powf(0.1),
-            a_w_rms_quality: e[0].sqrt(),
-            a_w_rms_comfort: e[1].sqrt(),
-        }
+            a_w_rms_quality: a_w(rq),
+            a_w_rms_comfort: a_w(rc),
+        })
     }
 }
 
@@ -110,7 +140,10 @@ struct SperlingStream {
     series: [Thinned<SperlingWz>; 2],
     sums: [BlockSums; 2],
     blocks: usize,
+    /// The record while it is at most [`EXACT_RECORD_MAX`] samples (capacity allocated once).
     whole: Option<[Vec<f64>; 2]>,
+    /// Welch PSDs of the record (vertical, lateral), for records past the limit.
+    welch: [WelchStream; 2],
 }
 
 impl SperlingStream {
@@ -123,6 +156,8 @@ impl SperlingStream {
                 self.whole = None;
             }
         }
+        self.welch[0].push(v);
+        self.welch[1].push(l);
         self.bv.push(v);
         self.bl.push(l);
         if self.bv.len() == self.an.len() {
@@ -168,6 +203,21 @@ struct Filters {
     wd: DigitalFilter,
     /// EN 12299's Wb when it differs from the ISO one.
     wb_en: Option<DigitalFilter>,
+}
+
+/// Longest segment of that Welch PSD [samples]: 2^16 (1 MB per signal), half of
+/// [`EXACT_RECORD_MAX`] so a record past the limit always holds a segment; it shortens the
+/// segment below [`WHOLE_SEGMENT_S`] only above 4096 Hz.
+pub const WHOLE_SEGMENT_MAX: usize = 1 << 16;
+
+/// The streaming Welch PSD of the whole-record filter-form Wz past [`EXACT_RECORD_MAX`].
+fn welch(fs: f64) -> Result<WelchStream, RideError> {
+    let cfg = WelchConfig {
+        segment_s: WHOLE_SEGMENT_S.min(WHOLE_SEGMENT_MAX as f64 / fs),
+        overlap: 0.5,
+        window: Window::Hann,
+    };
+    WelchStream::new(fs, &cfg)
 }
 
 /// Everything accumulated after settling.
@@ -288,7 +338,11 @@ impl RideStream {
                 series: [Thinned::new(SERIES_MAX), Thinned::new(SERIES_MAX)],
                 sums: [BlockSums::default(); 2],
                 blocks: 0,
-                whole: Some([Vec::new(), Vec::new()]),
+                whole: Some([
+                    Vec::with_capacity(EXACT_RECORD_MAX),
+                    Vec::with_capacity(EXACT_RECORD_MAX),
+                ]),
+                welch: [welch(fs)?, welch(fs)?],
             },
         })
     }
@@ -417,7 +471,10 @@ impl RideStream {
                     an.analyze(&w[1], Direction::Lateral)?,
                 )
             }
-            None => (sp.sums[0].whole(sp.blocks), sp.sums[1].whole(sp.blocks)),
+            None => (
+                sp.sums[0].whole(sp.blocks, &sp.welch[0], Direction::Vertical, band)?,
+                sp.sums[1].whole(sp.blocks, &sp.welch[1], Direction::Lateral, band)?,
+            ),
         };
         // The block series and their statistics come from the stream; `sperling_set` only
         // arranges the forms, so it is given no blocks and they are filled in after.

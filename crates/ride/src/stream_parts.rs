@@ -91,6 +91,8 @@ pub(crate) struct NmvStream {
     sum_z: f64,
     sec_y: Vec<f64>,
     sec_z: Vec<f64>,
+    /// Sorting space of the percentiles, allocated once (a section closes inside `push`).
+    scratch: Vec<f64>,
     blocks: usize,
     full: usize,
     sections: Thinned<NmvSection>,
@@ -101,6 +103,24 @@ fn worse(a: NmvSection, b: NmvSection) -> NmvSection {
         b
     } else {
         a
+    }
+}
+
+/// The section of the block rms values `y`, `z` [m/s^2]; `scratch` (capacity >= the
+/// section's blocks) is the sorting space, so nothing is allocated.
+fn section(cfg: &En12299Config, y: &[f64], z: &[f64], scratch: &mut Vec<f64>) -> NmvSection {
+    let mut p95 = |v: &[f64]| {
+        scratch.clear();
+        scratch.extend_from_slice(v);
+        percentile(scratch, cfg.percentile, cfg.estimator).unwrap_or(0.0)
+    };
+    let (ay, az) = (p95(y), p95(z));
+    NmvSection {
+        n_mv: n_mv_from_percentiles(0.0, ay, az),
+        blocks: z.len(),
+        a_x_p95: 0.0,
+        a_y_p95: ay,
+        a_z_p95: az,
     }
 }
 
@@ -115,6 +135,7 @@ impl NmvStream {
             sum_z: 0.0,
             sec_y: Vec::with_capacity(cfg.blocks_per_section),
             sec_z: Vec::with_capacity(cfg.blocks_per_section),
+            scratch: Vec::with_capacity(cfg.blocks_per_section),
             blocks: 0,
             full: 0,
             sections: Thinned::new(SECTIONS_MAX),
@@ -137,26 +158,11 @@ impl NmvStream {
         (self.sum_y, self.sum_z, self.in_block) = (0.0, 0.0, 0);
         self.blocks += 1;
         if self.sec_z.len() == self.cfg.blocks_per_section {
-            let s = self.section();
+            let s = section(&self.cfg, &self.sec_y, &self.sec_z, &mut self.scratch);
             self.sections.push(s, worse);
             self.full += 1;
             self.sec_y.clear();
             self.sec_z.clear();
-        }
-    }
-
-    fn section(&self) -> NmvSection {
-        let p95 = |v: &[f64]| {
-            let mut v = v.to_vec();
-            percentile(&mut v, self.cfg.percentile, self.cfg.estimator).unwrap_or(0.0)
-        };
-        let (ay, az) = (p95(&self.sec_y), p95(&self.sec_z));
-        NmvSection {
-            n_mv: n_mv_from_percentiles(0.0, ay, az),
-            blocks: self.sec_z.len(),
-            a_x_p95: 0.0,
-            a_y_p95: ay,
-            a_z_p95: az,
         }
     }
 
@@ -172,7 +178,8 @@ impl NmvStream {
         let sections = if self.full > 0 {
             self.sections.to_vec()
         } else {
-            vec![self.section()]
+            let mut scratch = Vec::with_capacity(self.sec_z.len());
+            vec![section(&self.cfg, &self.sec_y, &self.sec_z, &mut scratch)]
         };
         Ok(NmvResult {
             n_mv: sections.iter().map(|s| s.n_mv).fold(0.0, f64::max),

@@ -24,6 +24,8 @@ pub struct WelchStream {
     n: usize,
     acc: Vec<f64>,
     buf: Vec<Complex64>,
+    /// FFT scratch, allocated once (so `push` never allocates).
+    scratch: Vec<Complex64>,
     segments: usize,
 }
 
@@ -55,6 +57,7 @@ impl WelchStream {
         };
         let u: f64 = w.iter().map(|v| v * v).sum();
         let fft = FftPlanner::<f64>::new().plan_fft_forward(l);
+        let scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         Ok(Self {
             fs,
             l,
@@ -66,6 +69,7 @@ impl WelchStream {
             n: 0,
             acc: vec![0.0; l / 2 + 1],
             buf: vec![Complex64::new(0.0, 0.0); l],
+            scratch,
             segments: 0,
         })
     }
@@ -86,7 +90,8 @@ impl WelchStream {
         for ((b, &v), &wi) in self.buf.iter_mut().zip(ordered()).zip(&self.w) {
             *b = Complex64::new((v - m) * wi, 0.0);
         }
-        self.fft.process(&mut self.buf);
+        self.fft
+            .process_with_scratch(&mut self.buf, &mut self.scratch);
         for (k, a) in self.acc.iter_mut().enumerate() {
             let one_sided = if k == 0 || 2 * k == l { 1.0 } else { 2.0 };
             *a += one_sided * self.buf[k].norm_sqr() / (self.fs * self.u);

@@ -57,7 +57,7 @@ fn streamed_equals_batch_bit_for_bit() {
 }
 
 #[test]
-fn long_records_use_block_energy_and_stay_close() {
+fn long_records_use_the_welch_form_and_stay_close() {
     // 300 s at 500 Hz after 5 s settling: 150 000 samples, past the exact limit.
     let fs = 500.0;
     let n = 305 * 500;
@@ -72,6 +72,10 @@ fn long_records_use_block_energy_and_stay_close() {
     assert_eq!(a.ride_comfort.blocks, b.ride_comfort.blocks);
     assert_eq!(a.ride_comfort.block_mean, b.ride_comfort.block_mean);
     let rel = (a.ride_comfort.whole_record / b.ride_comfort.whole_record - 1.0).abs();
+    eprintln!(
+        "whole-record RC Wz: streamed {} batch {} (rel {rel:e})",
+        a.ride_comfort.whole_record, b.ride_comfort.whole_record
+    );
     assert!(rel < 5e-3, "whole-record Wz differs by {rel}");
     assert!(a.ride_comfort.whole_record != b.ride_comfort.whole_record);
     // Everything else is still bit-identical.
@@ -82,9 +86,10 @@ fn long_records_use_block_energy_and_stay_close() {
 
 #[test]
 fn block_series_are_bounded_and_keep_the_worst_block() {
-    // 2.5 x SERIES_MAX blocks of 5 s at 50 Hz.
-    let fs = 50.0;
-    let n = (SERIES_MAX * 5 * 50) * 5 / 2;
+    // 2.5 x SERIES_MAX blocks of 5 s at 100 Hz (the lowest round rate above twice the
+    // Sperling band's 30 Hz).
+    let fs = 100.0;
+    let n = (SERIES_MAX * 5 * 100) * 5 / 2;
     let mut v = signal(n, fs, 7);
     v[n / 3] = 40.0; // one violent block
     let l = vec![0.0; n];
@@ -104,4 +109,17 @@ fn block_series_are_bounded_and_keep_the_worst_block() {
     assert!(a.blocks.contains(&b.block_max));
     assert!(((a.block_mean - b.block_mean) / b.block_mean).abs() < 1e-12);
     assert_eq!(s.en12299.n_mv, batch.en12299.n_mv);
+}
+
+#[test]
+fn a_rate_below_twice_the_sperling_band_is_a_clear_error() {
+    // 50 Hz cannot resolve the 0.5-30 Hz band: refused up front, naming the edge and fs/2.
+    let e = RideStream::new(50.0, 0.0, &RideConfig::default())
+        .expect_err("50 Hz refused")
+        .to_string();
+    assert!(
+        e.contains("upper edge") && e.contains("30") && e.contains("fs/2"),
+        "{e}"
+    );
+    assert!(RideStream::new(61.0, 0.0, &RideConfig::default()).is_ok());
 }

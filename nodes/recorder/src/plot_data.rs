@@ -37,8 +37,9 @@ impl Trace {
         };
         Self {
             per,
-            k: Vec::with_capacity(MAX_DRAWN + 3),
-            y: Vec::with_capacity(MAX_DRAWN + 3),
+            // Room for the most points kept before halving: nothing grows per tick.
+            k: Vec::with_capacity(2 * MAX_DRAWN + 4),
+            y: Vec::with_capacity(2 * MAX_DRAWN + 4),
             ..Default::default()
         }
     }
@@ -81,10 +82,15 @@ impl Trace {
         self.start = self.n;
     }
 
+    /// Keeps every other point, in place (no allocation).
     fn halve(&mut self) {
-        let keep: Vec<usize> = (0..self.k.len()).step_by(2).collect();
-        self.k = keep.iter().map(|&i| self.k[i]).collect();
-        self.y = keep.iter().map(|&i| self.y[i]).collect();
+        let kept = self.k.len().div_ceil(2);
+        for i in 0..kept {
+            self.k[i] = self.k[2 * i];
+            self.y[i] = self.y[2 * i];
+        }
+        self.k.truncate(kept);
+        self.y.truncate(kept);
         self.per *= 2;
     }
 
