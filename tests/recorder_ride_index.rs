@@ -260,3 +260,53 @@ fn bad_files_get_clear_errors() {
         &["--en12299-wb", "\"wk\""],
     );
 }
+
+/// Forty equal tones from 0.5 to 40 Hz with scattered phases: a broadband record [m/s^2].
+fn broadband(t: f64) -> f64 {
+    (0..40)
+        .map(|i| {
+            let f = 0.5 + i as f64;
+            0.05 * (2.0 * PI * f * t + (i * i) as f64 * 0.7).sin()
+        })
+        .sum()
+}
+
+#[test]
+fn weighting_auto_is_exact_below_500_hz_and_says_so() {
+    let wk = |v: &serde_json::Value| {
+        v["indices"]["iso2631"]["vertical_wk"]["a_w_rms"]
+            .as_f64()
+            .unwrap()
+    };
+    let p = tone_csv("ri-auto-200", 200.0, 65.0, broadband, broadband);
+    let f = p.to_str().unwrap();
+    let auto = json_of(&["ride-index", f, "--json"]);
+    let fft = json_of(&["ride-index", f, "--weighting", "fft", "--json"]);
+    let iir = json_of(&["ride-index", f, "--weighting", "iir", "--json"]);
+    assert!(auto["indices"]["iir_max_error_pct"].is_null(), "{auto}");
+    assert_eq!(wk(&auto), wk(&fft));
+    // The bilinear Wk reads low at 200 Hz on this record: what `auto` avoids.
+    let low = 1.0 - wk(&iir) / wk(&fft);
+    eprintln!(
+        "200 Hz broadband: IIR Wk a_w {} vs exact {} ({:.3} % low)",
+        wk(&iir),
+        wk(&fft),
+        100.0 * low
+    );
+    assert!(low > 0.002, "IIR {} vs FFT {}", wk(&iir), wk(&fft));
+    let o = railcosim(&["ride-index", f]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("weighting: exact frequency-domain (FFT)"),
+        "{}",
+        text(&o)
+    );
+    // At 1 kHz `auto` keeps the streaming IIR weighting, and the report says so.
+    let p = tone_csv("ri-auto-1k", 1000.0, 20.0, broadband, broadband);
+    let o = railcosim(&["ride-index", p.to_str().unwrap()]);
+    assert!(
+        text(&o).contains("weighting: IIR (bilinear)"),
+        "{}",
+        text(&o)
+    );
+}

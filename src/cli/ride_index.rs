@@ -39,8 +39,10 @@ pub struct RideIndexArgs {
     /// Wb parameter set of the ISO 2631-4 vertical a_w: `iso8041` or `en12299`.
     #[arg(long, default_value = "iso8041")]
     pub iso_wb: String,
-    /// ISO weighting method: `iir` (bilinear biquads) or `fft` (exact).
-    #[arg(long, default_value = "iir")]
+    /// ISO weighting method: `auto` (exact frequency-domain weighting below 500 Hz, where the
+    /// bilinear biquads warp, IIR above), `iir` (bilinear biquads) or `fft` (exact). The
+    /// report names the method used.
+    #[arg(long, default_value = "auto")]
     pub weighting: String,
     /// Print JSON instead of the table.
     #[arg(long)]
@@ -113,14 +115,18 @@ pub fn run(a: RideIndexArgs) -> anyhow::Result<ExitCode> {
     config.iso.wb = wb_by_name(&a.iso_wb)
         .map_err(anyhow::Error::msg)
         .context("--iso-wb")?;
-    config.iso.method = method_by_name(&a.weighting)
-        .map_err(anyhow::Error::msg)
-        .context("--weighting")?;
+    let auto = a.weighting.trim().eq_ignore_ascii_case("auto");
+    if !auto {
+        config.iso.method = method_by_name(&a.weighting)
+            .map_err(anyhow::Error::msg)
+            .context("--weighting (auto, iir or fft)")?;
+    }
     let opts = CsvOptions {
         fs,
         columns,
         settle_s,
         config,
+        fft_below_hz: auto.then_some(railcosim_ride::csv::AUTO_FFT_BELOW_HZ),
         ..CsvOptions::default()
     };
     let report = ride_index_csv(&a.file, &opts)?;

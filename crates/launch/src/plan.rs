@@ -300,6 +300,7 @@ impl LaunchPlan {
                 }
             }
         }
+        check_settle(file, &launch.run, &nodes)?;
         Ok(Self {
             file: file.to_owned(),
             resolved_toml,
@@ -418,6 +419,36 @@ pub fn check_duration(dt: f64, duration: f64) -> Result<(), (&'static str, Strin
                 TICKS_MAX as f64 * dt
             ),
         ));
+    }
+    Ok(())
+}
+
+/// A settling time given in the file (the recorder's `settle_s`, else `run.settle_s`) must
+/// leave part of the run to evaluate: with `settle_s >= duration` every statistic and ride
+/// index would cover no sample, so the file is refused, naming both values. The default
+/// settling time (the track fade-in at the run speed) is not checked here; a run shorter
+/// than it gets its reason in the recorder's summary instead.
+fn check_settle(file: &str, r: &RunSection, nodes: &[PlannedNode]) -> Result<(), LaunchError> {
+    let rec = nodes.iter().find_map(|n| match &n.config {
+        NodeConfig::Recorder(o) => o.settle_s.map(|s| (n.name.as_str(), s)),
+        _ => None,
+    });
+    let (key, settle) = match (rec, r.settle_s) {
+        (Some((name, s)), _) => (format!("nodes.{name}.config.settle_s"), s),
+        (None, Some(s)) => ("run.settle_s".to_owned(), s),
+        (None, None) => return Ok(()),
+    };
+    if settle >= r.duration {
+        return Err(LaunchError {
+            file: file.to_owned(),
+            node: None,
+            key: Some(key.clone()),
+            message: format!(
+                "{key} = {settle} s is not shorter than run.duration = {} s: the statistics and \
+                 ride indices would cover no sample (shorten the settling time or lengthen the run)",
+                r.duration
+            ),
+        });
     }
     Ok(())
 }

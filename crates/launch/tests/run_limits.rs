@@ -94,3 +94,22 @@ fn every_accepted_duration_and_dt_builds_and_steps_without_panic() {
         })
         .expect("no panic, every refusal names the key");
 }
+
+#[test]
+fn a_settling_time_not_shorter_than_the_run_is_refused_naming_both() {
+    let text = eq19();
+    for (key, set) in [
+        ("run.settle_s", "run.settle_s=30"),
+        ("nodes.recorder.config.settle_s", "recorder.settle_s=40"),
+    ] {
+        let sets = ["run.duration=30".to_owned(), set.to_owned()];
+        let e = LaunchPlan::from_text("settle.toml", &text, &sets)
+            .expect_err("empty statistics window refused")
+            .to_string();
+        assert!(e.contains(key), "{e}");
+        assert!(e.contains("run.duration = 30 s"), "{e}");
+        assert!(e.contains(&set[set.len() - 2..]), "{e}");
+    }
+    let ok = ["run.duration=30".to_owned(), "run.settle_s=29.9".to_owned()];
+    assert!(LaunchPlan::from_text("settle.toml", &text, &ok).is_ok());
+}

@@ -142,7 +142,21 @@ pub struct CsvOptions {
     pub time_tolerance: f64,
     /// Index settings.
     pub config: RideConfig,
+    /// Below this sample rate \[Hz\] the ISO/EN weightings are applied exactly in the
+    /// frequency domain whatever `config.iso.method` says; `None` (default) keeps the
+    /// configured method. `railcosim ride-index --weighting auto` (its default) sets
+    /// [`AUTO_FFT_BELOW_HZ`]. The report says which method was used.
+    #[serde(default)]
+    pub fft_below_hz: Option<f64>,
 }
+
+/// Sample rate below which `--weighting auto` uses the exact frequency-domain weighting
+/// \[Hz\]: the bilinear IIR weightings warp as tan(π f/fs) (−1.6 % at 16 Hz for Wk at
+/// 200 Hz, docs/ride-indices.md §2.5). Measured a_w of IIR against exact on forty equal
+/// tones 0.5-40 Hz: Wk −1.9 %, Wb −2.0 %, Wd −0.35 % at 200 Hz; −0.30 %, −0.32 %, −0.06 %
+/// at 500 Hz; −0.08 %, −0.08 %, −0.01 % at 1 kHz (issue 14 saw −0.57 % at 200 Hz on a
+/// carbody record). A CSV record is in memory anyway, so the FFT costs no memory there.
+pub const AUTO_FFT_BELOW_HZ: f64 = 500.0;
 
 impl Default for CsvOptions {
     fn default() -> Self {
@@ -152,6 +166,7 @@ impl Default for CsvOptions {
             settle_s: 5.0,
             time_tolerance: 0.01,
             config: RideConfig::default(),
+            fft_below_hz: None,
         }
     }
 }
@@ -442,6 +457,11 @@ pub fn read_acceleration_csv(
         }
         line_numbers.push(line_no);
     }
+    if line_numbers.is_empty() {
+        return Err(RideError::NoDataRows {
+            path: PathBuf::from(path),
+        });
+    }
 
     let (fs_hz, fs_source) = match (fs, time) {
         (Some(f), _) => {
@@ -528,7 +548,11 @@ pub fn ride_index_csv(path: impl AsRef<Path>, opts: &CsvOptions) -> Result<CsvRe
     if let Some(x) = &d.longitudinal {
         set = set.with_longitudinal(x);
     }
-    let indices = RideIndices::compute(&set, &opts.config)?;
+    let mut config = opts.config.clone();
+    if opts.fft_below_hz.is_some_and(|f| d.fs_hz < f) {
+        config.iso.method = crate::WeightingMethod::Fft;
+    }
+    let indices = RideIndices::compute(&set, &config)?;
     Ok(CsvReport {
         file: path.display().to_string(),
         data_rows: d.vertical.len(),

@@ -29,6 +29,12 @@ pub enum RideError {
         /// Path as given.
         path: PathBuf,
     },
+    /// The CSV file holds a header but no data row.
+    #[error("{}: no data rows (the file holds only the header)", path.display())]
+    NoDataRows {
+        /// Path as given.
+        path: PathBuf,
+    },
     /// A requested column is not in the header.
     #[error("column '{column}' not found; available columns: {}", available.join(", "))]
     MissingColumn {

@@ -376,3 +376,18 @@ fn other_format_errors() {
         Err(RideError::InvalidParameter { name: "fs", .. })
     ));
 }
+
+#[test]
+fn header_only_file_says_no_data_rows() {
+    // A header (and comments) but no sample: named as such, with or without --fs.
+    let p = temp_file("header-only.csv", "# exported\nt,az_cg,ay_cg\n\n");
+    for fs in [None, Some(200.0)] {
+        let opts = CsvOptions {
+            fs,
+            ..CsvOptions::default()
+        };
+        let e = ride_index_csv(&p, &opts).expect_err("must fail");
+        assert!(matches!(e, RideError::NoDataRows { .. }), "{e:?}");
+        assert!(e.to_string().contains("no data rows"), "{e}");
+    }
+}

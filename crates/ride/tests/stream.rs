@@ -1,5 +1,5 @@
 //! The streamed ride indices equal the batch ones: bit-identical below the whole-record
-//! limit, the block-energy whole-record Wz close to the FFT one past it, bounded series.
+//! limit, the Welch-form whole-record Wz close to the FFT one past it, bounded series.
 
 use railcosim_ride::stream::{EXACT_RECORD_MAX, SERIES_MAX};
 use railcosim_ride::{RideConfig, RideIndices, RideStream, SignalSet, WbVariant};
@@ -76,7 +76,8 @@ fn long_records_use_the_welch_form_and_stay_close() {
         "whole-record RC Wz: streamed {} batch {} (rel {rel:e})",
         a.ride_comfort.whole_record, b.ride_comfort.whole_record
     );
-    assert!(rel < 5e-3, "whole-record Wz differs by {rel}");
+    // The Welch form reads 1.2e-4 off here (the 5-s block energy mean was 2.3e-2 off).
+    assert!(rel < 1e-3, "whole-record Wz differs by {rel}");
     assert!(a.ride_comfort.whole_record != b.ride_comfort.whole_record);
     // Everything else is still bit-identical.
     assert_eq!(s.iso2631, batch.iso2631);

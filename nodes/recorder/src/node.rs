@@ -339,6 +339,19 @@ impl RecorderNode {
         }
     }
 
+    /// Why the point statistics cover no sample (settling time not shorter than the
+    /// recorded run), naming both values; their zeros are then no measurement.
+    fn empty_window_error(&self) -> Option<String> {
+        (self.stats.n == 0).then(|| {
+            format!(
+                "settle_s = {} s is not shorter than the recorded run of {} s: the statistics \
+                 cover no sample",
+                self.cfg.settle_s,
+                self.summary.ticks_recorded as f64 * self.dt
+            )
+        })
+    }
+
     fn label(&self) -> String {
         let m = &self.cfg.meta;
         match (m["run"].as_str(), m["speed_kmh"].as_f64()) {
@@ -604,6 +617,9 @@ impl Node for RecorderNode {
             serde_json::to_value(&self.summary).map_err(|e| NodeError::Model(e.to_string()))?;
         if let (Some(e), Some(o)) = (&self.mcap_error, v.as_object_mut()) {
             o.insert("mcap_error".into(), e.clone().into());
+        }
+        if let (Some(e), Some(o)) = (self.empty_window_error(), v.as_object_mut()) {
+            o.insert("points_error".into(), e.into());
         }
         let text = serde_json::to_string_pretty(&v).map_err(|e| NodeError::Model(e.to_string()))?;
         std::fs::write(dir.join("summary.json"), text)?;
