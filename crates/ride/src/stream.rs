@@ -165,9 +165,9 @@ impl SperlingStream {
                 self.an.analyze(&self.bv, Direction::Vertical)?,
                 self.an.analyze(&self.bl, Direction::Lateral)?,
             ];
-            for d in 0..2 {
-                self.series[d].push(r[d], field_max);
-                self.sums[d].add(&r[d]);
+            for (d, w) in r.iter().enumerate() {
+                self.series[d].push(*w, field_max);
+                self.sums[d].add(w);
             }
             self.blocks += 1;
             self.bv.clear();

@@ -44,7 +44,7 @@ impl WelchStream {
         check_fs(fs)?;
         // The batch form checks the settings; one segment of zeros passes them.
         let l = ((cfg.segment_s * fs).round() as usize).max(2);
-        if !(cfg.segment_s.is_finite() && cfg.segment_s > 0.0) || !(0.0..1.0).contains(&cfg.overlap)
+        if !(cfg.segment_s.is_finite() && cfg.segment_s > 0.0 && (0.0..1.0).contains(&cfg.overlap))
         {
             crate::psd::welch(&[], fs, cfg)?;
         }
@@ -78,7 +78,7 @@ impl WelchStream {
     pub fn push(&mut self, x: f64) {
         self.ring[self.n % self.l] = x;
         self.n += 1;
-        if self.n >= self.l && (self.n - self.l) % self.step == 0 {
+        if self.n >= self.l && (self.n - self.l).is_multiple_of(self.step) {
             self.segment();
         }
     }

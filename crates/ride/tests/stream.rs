@@ -97,8 +97,8 @@ fn block_series_are_bounded_and_keep_the_worst_block() {
     let cfg = RideConfig::default();
     let batch = RideIndices::compute(&SignalSet::new(&v, &l, fs, 0.0), &cfg).unwrap();
     let mut s = RideStream::new(fs, 0.0, &cfg).unwrap();
-    for k in 0..n {
-        s.push(v[k], 0.0, None);
+    for &x in &v {
+        s.push(x, 0.0, None);
     }
     let s = s.finish().unwrap();
     let (a, b) = (

@@ -121,7 +121,7 @@ impl Timeseries {
     pub fn keeps(self, tick: u64) -> bool {
         match self {
             Self::Every => true,
-            Self::Decimate(n) => tick % n == 0,
+            Self::Decimate(n) => tick.is_multiple_of(n),
             Self::Off => false,
         }
     }
