@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// weighting = "iir"         # "iir" (bilinear biquads) or "fft" (exact)
 /// mcap = true               # write run.mcap
 /// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
-/// rotate_s = 0.0            # start new timeseries/run files every this many simulated seconds (0: one file) [s]
+/// rotate_s = 0.0            # reserved: file rotation is not implemented yet, only 0 (one file) is accepted [s]
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -40,9 +40,9 @@ pub struct RecorderOptions {
     /// (default), `decimate:N` (ticks divisible by N) or `off` (no CSV; the MCAP file keeps
     /// events and live indices only). Indices and statistics always use every tick.
     pub timeseries: String,
-    /// Rotation of the per-tick files [s of simulated time]: every `rotate_s` a new
-    /// `timeseries-NNNN.csv` / `run-NNNN.mcap` pair is started; 0 (default) writes one
-    /// `timeseries.csv` and one `run.mcap`.
+    /// Rotation of the per-tick files [s of simulated time]. Reserved: rotation is not
+    /// implemented yet, so only 0 (default: one `timeseries.csv` and one `run.mcap`) is
+    /// accepted; any other value is refused rather than silently ignored.
     pub rotate_s: f64,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
@@ -165,9 +165,9 @@ impl RecorderOptions {
                 self.linger_s
             ));
         }
-        if !(self.rotate_s.is_finite() && self.rotate_s >= 0.0) {
+        if self.rotate_s != 0.0 {
             return Err(format!(
-                "rotate_s must be >= 0 s (0: no rotation), got {}",
+                "rotate_s = {} s: file rotation is not implemented yet, only 0 (one file) is accepted",
                 self.rotate_s
             ));
         }
@@ -214,7 +214,9 @@ mod tests {
             assert!(o.validate().unwrap_err().contains("timeseries"), "{bad}");
         }
         o.timeseries = "off".into();
-        o.rotate_s = -1.0;
-        assert!(o.validate().unwrap_err().contains("rotate_s"));
+        for r in [-1.0, 600.0, f64::NAN] {
+            o.rotate_s = r;
+            assert!(o.validate().unwrap_err().contains("rotate_s"), "{r}");
+        }
     }
 }
