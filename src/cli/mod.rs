@@ -12,6 +12,7 @@ pub mod ride_index;
 pub mod router;
 pub mod study;
 pub mod track;
+pub mod tune;
 pub mod vehicle;
 
 use clap::{Parser, Subcommand};
@@ -52,8 +53,11 @@ pub enum Command {
     BenchPeer(bench::transport::PeerArgs),
     /// Every ride index (Sperling, ISO 2631, EN 12299) of an acceleration CSV.
     RideIndex(ride_index::RideIndexArgs),
-    /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables.
+    /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables;
+    /// `controllers` = every control law against passive, ranked.
     Study(study::StudyArgs),
+    /// Tune a control law's gains for a ride objective (held-out seed evaluation).
+    Tune(tune::TuneArgs),
     /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
     Router(router::RouterArgs),
     /// Write the router configs and users file of a multi-host run, with the access
@@ -79,6 +83,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::BenchPeer(a) => bench::transport::peer(a),
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
+        Command::Tune(a) => tune::run(a),
         Command::Router(a) => router::run(a),
         Command::Acl(a) => acl::run(a),
         Command::Anfis(a) => anfis::run(a),

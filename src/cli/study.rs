@@ -21,6 +21,7 @@
 //! with `--keep-timeseries`). The cases run in parallel, one per core (`--jobs`), with the
 //! same tables as a sequential run (see [`jobs`]).
 
+pub mod controllers;
 mod jobs;
 
 use crate::{launcher, run_dir};
@@ -42,6 +43,8 @@ use std::time::Instant;
 pub enum StudyName {
     /// The seed paper's Tables 4-7: PSS, Sa-L, Sa-H, Sa-C against speed.
     Paper,
+    /// Every control law of the controller against PSS, ranked ([`controllers`]).
+    Controllers,
 }
 
 /// Arguments of `study`.
@@ -56,8 +59,17 @@ pub struct StudyArgs {
     /// Tracks: `eq19` (the paper's Eq. 19 periodic input), `german-high` (random,
     /// seeded), another random spectrum name (`german-low`, `fra-1`..`fra-6`: the German-high
     /// launch file with that spectrum), or a launch file path; comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "eq19,german-high")]
+    #[arg(
+        long,
+        visible_alias = "tracks",
+        value_delimiter = ',',
+        default_value = "eq19,german-high"
+    )]
     pub track: Vec<String>,
+    /// `study controllers`: the laws to compare, comma-separated (default: every law of
+    /// the controller).
+    #[arg(long, value_delimiter = ',')]
+    pub laws: Vec<String>,
     /// Study folder (default: a new folder under runs/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -163,17 +175,17 @@ pub fn parse_case(spec: &str) -> anyhow::Result<Case> {
 
 /// A track of the study: where its base launch file comes from.
 #[derive(Debug, Clone)]
-struct TrackBase {
-    name: String,
-    file: String,
-    text: String,
-    sets: Vec<String>,
+pub(crate) struct TrackBase {
+    pub(crate) name: String,
+    pub(crate) file: String,
+    pub(crate) text: String,
+    pub(crate) sets: Vec<String>,
 }
 
 const EQ19: &str = include_str!("../../launch/vehicle-eq19.toml");
 const GERMAN_HIGH: &str = include_str!("../../launch/vehicle-german-high.toml");
 
-fn track_base(name: &str) -> anyhow::Result<TrackBase> {
+pub(crate) fn track_base(name: &str) -> anyhow::Result<TrackBase> {
     let base = |file: &str, text: &str, sets: Vec<String>| TrackBase {
         name: name.to_owned(),
         file: file.to_owned(),
@@ -625,7 +637,9 @@ fn track_figure(
 
 /// Runs the study.
 pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
-    let StudyName::Paper = a.study;
+    if a.study == StudyName::Controllers {
+        return controllers::run(a);
+    }
     let point = POINT_NAMES
         .iter()
         .position(|p| *p == a.point)
