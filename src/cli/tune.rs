@@ -419,36 +419,29 @@ fn held_out(
     })
 }
 
-/// The launch-file fragment of the tuned gains, checked to build as the controller's
-/// strategy.
+/// The launch-file fragment of the tuned gains: `strategy` first, then the fixed keys, then
+/// the gains (a dotted key `lqr.q_stroke` goes into an inline `lqr = { ... }` table).
 fn fragment(p: &Problem, a: &TuneArgs, tuned: &[f64], t: Score, d: Score) -> String {
-    let mut cfg = toml::Table::new();
-    cfg.insert("strategy".into(), toml::Value::String(p.law.clone()));
+    let mut body = format!("[nodes.controller.config]\nstrategy = \"{}\"\n", p.law);
     for (k, v) in &p.fixed {
-        cfg.insert((*k).into(), toml::Value::String(v.trim_matches('"').into()));
+        let _ = writeln!(body, "{k} = {v}");
     }
+    let mut tables: Vec<(&str, Vec<String>)> = Vec::new();
     for (g, v) in p.gains.iter().zip(tuned) {
-        let mut t = &mut cfg;
-        let mut segs: Vec<&str> = g.key.split('.').collect();
-        let last = segs.pop().unwrap_or(g.key);
-        for s in segs {
-            t = match t
-                .entry(s)
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            {
-                toml::Value::Table(x) => x,
-                _ => unreachable!("only tables are inserted"),
-            };
+        let value = format!("{:?}", significant(*v));
+        match g.key.split_once('.') {
+            None => {
+                let _ = writeln!(body, "{} = {value}", g.key);
+            }
+            Some((table, key)) => match tables.iter_mut().find(|(n, _)| *n == table) {
+                Some((_, kv)) => kv.push(format!("{key} = {value}")),
+                None => tables.push((table, vec![format!("{key} = {value}")])),
+            },
         }
-        t.insert(last.into(), toml::Value::Float(significant(*v)));
     }
-    let mut doc = toml::Table::new();
-    let mut controller = toml::Table::new();
-    controller.insert("config".into(), toml::Value::Table(cfg));
-    let mut nodes = toml::Table::new();
-    nodes.insert("controller".into(), toml::Value::Table(controller));
-    doc.insert("nodes".into(), toml::Value::Table(nodes));
-    let body = toml::to_string(&doc).unwrap_or_default();
+    for (table, kv) in tables {
+        let _ = writeln!(body, "{table} = {{ {} }}", kv.join(", "));
+    }
     format!(
         "# railcosim tune {}: objective {} on {} at {} km/h ({}), tuned on seed {};\n\
          # held-out seed {}: J = {:.4} (default gains {:.4}; J = 1 is passive)\n{body}",
@@ -474,6 +467,10 @@ fn significant(v: f64) -> f64 {
     (v / s).round() * s
 }
 
+fn limit(l: Option<f64>, unit: &str) -> String {
+    l.map_or("none".into(), |x| format!("<= {x} {unit}"))
+}
+
 fn write_outputs(
     a: &TuneArgs,
     out: &Path,
@@ -484,10 +481,22 @@ fn write_outputs(
     let frag: String = results.iter().map(|t| t.fragment.clone() + "\n").collect();
     std::fs::write(out.join("tuned.toml"), &frag)?;
     let mut md = format!(
-        "# railcosim tune {}\n\nObjective {} ({:?}), tracks {}, points {}, {} s runs, tuned on seed {}, evaluated on held-out seed {}; limits {:?}.\n\n\
+        "# railcosim tune {}\n\nObjective {} (weights acc {}, Sperling {}, N_MV {}), tracks {}, points {}, {} s runs, tuned on seed {}, evaluated on held-out seed {}; limits: stroke {}, force {}, command rate {}.\n\n\
          | speeds [km/h] | gains | default | tuned | evals | J tuning seed (default -> tuned) | J held-out (default -> tuned) | held-out PRI vs passive, default -> tuned [%] | held-out PRI tuned vs default [%] |\n\
          |---|---|---|---|---:|---|---|---|---:|\n",
-        a.law, a.objective, objective, a.track.join(", "), a.points.join(", "), a.duration, a.seed, a.eval_seed, limits
+        a.law,
+        a.objective,
+        objective.acc,
+        objective.sperling,
+        objective.n_mv,
+        a.track.join(", "),
+        a.points.join(", "),
+        a.duration,
+        a.seed,
+        a.eval_seed,
+        limit(limits.stroke_m, "m"),
+        limit(limits.force_n, "N"),
+        limit(limits.command_rate_per_s, "1/s"),
     );
     for t in results {
         let v = |x: &[f64]| {
