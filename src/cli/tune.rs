@@ -564,7 +564,12 @@ mod tests {
     #[test]
     fn simplex_starts_at_the_defaults_inside_the_box() {
         let s = simplex(&[0.5, 0.95]);
-        assert_eq!(s, vec![vec![0.5, 0.95], vec![0.65, 0.95], vec![0.5, 0.8]]);
+        assert_eq!(s.len(), 3);
+        assert_eq!(s[0], vec![0.5, 0.95]);
+        assert_eq!(s[1], vec![0.65, 0.95]);
+        // A step that would leave the box goes the other way.
+        assert_eq!(s[2][0], 0.5);
+        assert!((s[2][1] - 0.8).abs() < 1e-12);
         assert_eq!(significant(81234.567), 81235.0);
         assert_eq!(significant(4.0e-8), 4.0e-8);
     }
