@@ -99,7 +99,7 @@ pub struct TuneArgs {
 struct Problem {
     law: String,
     gains: Vec<Gain>,
-    fixed: Vec<(&'static str, &'static str)>,
+    fixed: gains::Fixed,
     objective: Objective,
     limits: Limits,
     points: Vec<usize>,

@@ -50,8 +50,11 @@ const C_HI: f64 = 4e5;
 const F_LO: f64 = 1e3;
 const F_HI: f64 = 3e4;
 
+/// Keys fixed while tuning, with their TOML values.
+pub type Fixed = Vec<(&'static str, &'static str)>;
+
 /// The tuned parameters of `law`, and the keys fixed while tuning (`desired = "lqr"`).
-pub fn gains_of(law: &str) -> anyhow::Result<(Vec<Gain>, Vec<(&'static str, &'static str)>)> {
+pub fn gains_of(law: &str) -> anyhow::Result<(Vec<Gain>, Fixed)> {
     let g = match law {
         "passive" => vec![lin("command", 0.0, 1.0)],
         "sa-low" => vec![lin("level", 0.0, 1.0)],
@@ -117,7 +120,7 @@ pub fn default_of(law: &str, key: &str) -> anyhow::Result<f64> {
 
 impl Gain {
     /// Coordinate u in [0, 1] of `value`.
-    pub fn to_u(&self, value: f64) -> f64 {
+    pub fn to_u(self, value: f64) -> f64 {
         let v = value.clamp(self.lo, self.hi);
         if self.log {
             (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
@@ -127,7 +130,7 @@ impl Gain {
     }
 
     /// Value of coordinate `u` (clamped to [0, 1]).
-    pub fn value(&self, u: f64) -> f64 {
+    pub fn value(self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
         if self.log {
             (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()

@@ -206,7 +206,7 @@ pub fn damper_peaks(csv: &str, settle_s: f64) -> Option<DamperPeaks> {
                 .unwrap_or(f64::NAN)
         };
         let time = num(t);
-        if !(time >= settle_s) {
+        if time.is_nan() || time < settle_s {
             continue;
         }
         let c = command.map(num);
