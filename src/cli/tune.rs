@@ -457,14 +457,13 @@ fn fragment(p: &Problem, a: &TuneArgs, tuned: &[f64], t: Score, d: Score) -> Str
     )
 }
 
-/// `v` rounded to 5 significant digits (a gain's tuning does not resolve more).
+/// `v` rounded to 5 significant digits (a gain's tuning does not resolve more), through
+/// its decimal text so that the fragment prints it short.
 fn significant(v: f64) -> f64 {
     if v == 0.0 || !v.is_finite() {
         return v;
     }
-    let e = v.abs().log10().floor() as i32 - 4;
-    let s = 10f64.powi(e);
-    (v / s).round() * s
+    format!("{v:.4e}").parse().unwrap_or(v)
 }
 
 fn limit(l: Option<f64>, unit: &str) -> String {
@@ -572,5 +571,6 @@ mod tests {
         assert!((s[2][1] - 0.8).abs() < 1e-12);
         assert_eq!(significant(81234.567), 81235.0);
         assert_eq!(significant(4.0e-8), 4.0e-8);
+        assert_eq!(format!("{:?}", significant(4.394_550_1)), "4.3946");
     }
 }
