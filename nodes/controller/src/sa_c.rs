@@ -9,9 +9,32 @@ use crate::inverse::InverseModel;
 use crate::strategy::{Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
-/// Default Sa-C skyhook gain per corner [N s/m].
+/// Default Sa-C skyhook gain per corner [N s/m] (docs/damper-and-control.md §2.2:
+/// 50 kN s/m; `railcosim tune sa-c` finds about twice that best over both tracks,
+/// docs/controller-study.md §3).
 pub const DEFAULT_C_SKY: f64 = 50_000.0;
+
+/// Sa-C's parameters: the keys of the controller's config with `strategy = "sa-c"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Skyhook gain per corner c_sky [N s/m].
+    pub c_sky: f64,
+    /// Inverse model file (default: the shipped model).
+    pub model: Option<PathBuf>,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            c_sky: DEFAULT_C_SKY,
+            model: None,
+        }
+    }
+}
 
 /// Skyhook through the inverse ANFIS.
 #[derive(Debug, Clone)]
@@ -29,6 +52,11 @@ impl SaC {
             )));
         }
         Ok(Self { c_sky, model })
+    }
+
+    /// The law of `p` (reads the inverse model file; never called inside `step`).
+    pub fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.c_sky, InverseModel::shipped_or(p.model.as_deref())?)
     }
 
     /// Command for one corner.

@@ -28,7 +28,6 @@ use crate::clipped_optimal::{ClippedOptimal, DesiredForce, Nominal};
 use crate::fuzzy::{Fuzzy, DEFAULT_V_R, DEFAULT_V_S};
 use crate::groundhook::{Groundhook, DEFAULT_C_GND};
 use crate::hybrid::{Hybrid, DEFAULT_ALPHA, DEFAULT_GAIN};
-use crate::inverse::InverseModel;
 use crate::lqr::{design, LqrWeights, QuarterCar};
 use crate::passive::Passive;
 use crate::pi::Pi;
@@ -106,9 +105,6 @@ fn threshold() -> f64 {
 fn c_sky() -> f64 {
     DEFAULT_C_SKY
 }
-fn sa_c_sky() -> f64 {
-    crate::sa_c::DEFAULT_C_SKY
-}
 fn c_gnd() -> f64 {
     DEFAULT_C_GND
 }
@@ -175,14 +171,7 @@ pub enum StrategyConfig {
         command_map: CommandMap,
     },
     /// The paper's Sa-C: skyhook through the inverse ANFIS.
-    SaC {
-        /// Skyhook gain per corner [N s/m].
-        #[serde(default = "sa_c_sky")]
-        c_sky: f64,
-        /// Inverse model file (default: the shipped model).
-        #[serde(default)]
-        model: Option<PathBuf>,
-    },
+    SaC(crate::sa_c::Params),
     /// Two-state skyhook.
     SkyhookOnoff {
         /// Command while z'_c x' > 0.
@@ -334,7 +323,7 @@ impl StrategyConfig {
             StrategyConfig::Passive { .. } => "passive",
             StrategyConfig::SaLow { .. } => "sa-low",
             StrategyConfig::SaHigh { .. } => "sa-high",
-            StrategyConfig::SaC { .. } => "sa-c",
+            StrategyConfig::SaC(_) => "sa-c",
             StrategyConfig::SkyhookOnoff { .. } => "skyhook-onoff",
             StrategyConfig::SkyhookContinuous { .. } => "skyhook-continuous",
             StrategyConfig::Groundhook { .. } => "groundhook",
@@ -366,10 +355,7 @@ impl StrategyConfig {
                 resolve(command_map, *low)?,
                 *threshold,
             )?),
-            StrategyConfig::SaC { c_sky, model } => Box::new(SaC::new(
-                *c_sky,
-                InverseModel::shipped_or(model.as_deref())?,
-            )?),
+            StrategyConfig::SaC(p) => Box::new(SaC::from_params(p)?),
             StrategyConfig::SkyhookOnoff {
                 high,
                 low,
@@ -523,6 +509,30 @@ mod tests {
         .unwrap();
         let e = bad.build().err().unwrap().to_string();
         assert!(e.contains("/nonexistent.json"), "{e}");
+    }
+
+    #[test]
+    fn sa_c_params_are_its_keys_with_their_defaults() {
+        let cfg: StrategyConfig =
+            serde_json::from_str(r#"{"strategy": "sa-c", "c_sky": 80000.0}"#).unwrap();
+        assert_eq!(
+            cfg,
+            StrategyConfig::SaC(crate::sa_c::Params {
+                c_sky: 80_000.0,
+                model: None
+            })
+        );
+        assert_eq!(
+            StrategyConfig::defaults("sa-c").unwrap(),
+            StrategyConfig::SaC(crate::sa_c::Params::default())
+        );
+        let e = serde_json::from_str::<StrategyConfig>(r#"{"strategy": "sa-c", "gain": 1.0}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("gain"), "{e}");
+        let v = serde_json::to_value(StrategyConfig::defaults("sa-c").unwrap()).unwrap();
+        assert_eq!(v["strategy"], "sa-c");
+        assert_eq!(v["c_sky"], crate::sa_c::DEFAULT_C_SKY);
     }
 
     #[test]
