@@ -640,6 +640,9 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     if a.study == StudyName::Controllers {
         return controllers::run(a);
     }
+    if !a.laws.is_empty() {
+        bail!("--laws is for `study controllers`; `study paper` takes --case");
+    }
     let point = POINT_NAMES
         .iter()
         .position(|p| *p == a.point)
