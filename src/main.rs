@@ -1,5 +1,6 @@
 //! `railcosim`: real-time co-simulation of a rail vehicle with MR dampers over Zenoh.
 
+mod baseline;
 mod cli;
 mod compare;
 mod inprocess;

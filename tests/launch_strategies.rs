@@ -33,6 +33,9 @@ fn run(file: &str, out: &Path, sets: &[String]) -> serde_json::Value {
         "--json".into(),
         "--out".into(),
         out.display().to_string(),
+        // The passive baseline the file names is tested in tests/launch_baseline.rs.
+        "--set".into(),
+        "run.baseline=none".into(),
     ];
     for s in sets {
         args.push("--set".into());

@@ -126,6 +126,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
         )
     };
     let wall = started.elapsed().as_secs_f64();
+    let comparison = crate::baseline::run(&plan, &out)?;
     let clock = plan.clock();
     let recorder = summaries
         .iter()
@@ -142,11 +143,15 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
         "ticks_per_s": clock.end_tick as f64 / wall.max(1e-9),
         "recorder": recorder,
         "distributed": extra,
+        "baseline": comparison,
     });
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print_summary(&doc);
+        if let Some(c) = &comparison {
+            crate::baseline::print(c);
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

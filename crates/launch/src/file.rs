@@ -55,6 +55,31 @@ pub struct RunSection {
     /// `SCHED_FIFO` priority for realtime tick threads (needs root or CAP_SYS_NICE).
     #[serde(default)]
     pub rt_priority: Option<i32>,
+    /// Reference suspension run in-process after the run, on the same track and seed, for
+    /// the PRI table (`baseline = "passive"`; see [`crate::baseline`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<Baseline>,
+}
+
+/// The reference suspension of `[run] baseline`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Baseline {
+    /// The passive secondary vertical dampers (`model = "passive"` in every damper node,
+    /// `strategy = "passive"` in every controller node).
+    Passive,
+    /// No baseline (`--set run.baseline=none` switches off the one a file names).
+    None,
+}
+
+impl Baseline {
+    /// Name as written in a launch file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Baseline::Passive => "passive",
+            Baseline::None => "none",
+        }
+    }
 }
 
 fn default_name() -> String {

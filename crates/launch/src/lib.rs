@@ -8,6 +8,7 @@
 //! process of the distributed run ([`build::build_node`]).
 
 pub mod acl;
+pub mod baseline;
 pub mod build;
 pub mod describe;
 pub mod error;
@@ -19,6 +20,6 @@ pub mod plan;
 pub use build::{build_node, BuildContext};
 pub use describe::describe;
 pub use error::LaunchError;
-pub use file::{LaunchFile, NodeSection, RunSection};
+pub use file::{Baseline, LaunchFile, NodeSection, RunSection};
 pub use kinds::NodeKind;
 pub use plan::{LaunchPlan, PlannedNode};

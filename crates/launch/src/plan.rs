@@ -43,7 +43,8 @@ pub struct DamperOptions {
 }
 
 /// Keys of the damper config that are node options, not model keys.
-const DAMPER_OPTION_KEYS: [&str; 3] = ["active", "failsafe_after_ticks", "failsafe_command"];
+pub(crate) const DAMPER_OPTION_KEYS: [&str; 3] =
+    ["active", "failsafe_after_ticks", "failsafe_command"];
 
 /// A node's parsed configuration.
 #[derive(Debug, Clone, PartialEq)]

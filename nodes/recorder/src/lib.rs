@@ -30,4 +30,7 @@ pub mod topics;
 pub use node::{RecorderConfig, RecorderNode};
 pub use options::RecorderOptions;
 pub use ride::{Headline, PointRide, POINT_NAMES};
-pub use summary::{merge_node_reports, Counts, PointStats, RunSummary};
+pub use summary::{
+    merge_node_reports, read_summary, write_summary, BaselineComparison, ComparedValue, Counts,
+    PointStats, RunSummary,
+};

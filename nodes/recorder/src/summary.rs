@@ -148,6 +148,58 @@ pub struct RunSummary {
     pub files: Vec<String>,
     /// Run metadata from the launcher (launch file, seed, speed, ...).
     pub meta: serde_json::Value,
+    /// The run against its baseline (`[run] baseline`): added by the launcher after the
+    /// recorder wrote the summary; absent without a baseline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<BaselineComparison>,
+    /// Keys other writers add to `summary.json` (the launcher's `nodes`, `mcap_error`),
+    /// kept as they are when the summary is read and written back.
+    #[serde(flatten)]
+    pub extra: BTreeMap<String, serde_json::Value>,
+}
+
+/// The ride of a run against its baseline suspension on the same track and seed.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BaselineComparison {
+    /// Baseline name (`passive`).
+    pub baseline: String,
+    /// What the run itself is (`mr/sa-c`: damper model / controller strategy).
+    pub run: String,
+    /// Folder of the baseline run, relative to the run folder.
+    pub folder: String,
+    /// One row per point and index.
+    pub rows: Vec<ComparedValue>,
+}
+
+/// One index at one point, in the run and in the baseline, with its PRI.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ComparedValue {
+    /// Point (`cg`, `front`, `rear`).
+    pub point: String,
+    /// Index key, as in the ride headline (`rms_acc_vertical`, `n_mv`, ...).
+    pub index: String,
+    /// Unit of the values.
+    pub unit: String,
+    /// Value in the run (absent when it could not be computed).
+    pub run: Option<f64>,
+    /// Value in the baseline.
+    pub baseline: Option<f64>,
+    /// PRI = (baseline - run) / baseline x 100 [%], positive when the run is better
+    /// (docs/ride-indices.md §4).
+    pub pri: Option<f64>,
+}
+
+/// Reads `<out_dir>/summary.json`.
+pub fn read_summary(out_dir: &Path) -> std::io::Result<RunSummary> {
+    let text = std::fs::read_to_string(out_dir.join("summary.json"))?;
+    serde_json::from_str(&text).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))
+}
+
+/// Writes `summary` to `<out_dir>/summary.json`.
+pub fn write_summary(out_dir: &Path, summary: &RunSummary) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(summary)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    std::fs::write(out_dir.join("summary.json"), text)
 }
 
 /// Replaces the counts in `<out_dir>/summary.json` by the exact totals of the nodes'
