@@ -1,11 +1,11 @@
 //! `--in-process`: every node of a plan in this process, through the in-memory bus.
 
+use crate::progress::Progress;
 use crate::run_dir;
 use anyhow::Context;
 use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
 use railcosim_msgs::MsgKind;
 use railcosim_runtime::inproc::{self, InprocNode, ScheduledAdmin};
-use std::io::Write;
 use std::path::Path;
 
 /// Parses a `--swap K:node/what=JSON` option into a scheduled admin request.
@@ -85,16 +85,9 @@ pub fn run(
         });
     }
     let clock = plan.clock();
-    let mut progress = |k: u64| {
-        if show_progress {
-            let pct = 100.0 * k as f64 / clock.end_tick.max(1) as f64;
-            eprint!("\r  in-process: tick {k}/{} ({pct:5.1} %)", clock.end_tick);
-            let _ = std::io::stderr().flush();
-        }
-    };
+    let bar = Progress::new("in-process", clock.end_tick, "ticks", show_progress);
+    let mut progress = |k: u64| bar.set(k);
     let result = inproc::run(&mut nodes, clock, admin, &mut |_| {}, &mut progress);
-    if show_progress {
-        eprintln!();
-    }
+    bar.finish();
     Ok(result?)
 }

@@ -21,6 +21,7 @@
 //! lost node ends the run with an error naming it.
 
 use crate::local_link::{self, LinkKind, SocketDir};
+use crate::progress::Progress;
 use crate::secure::{self, RunSecrets};
 use anyhow::{anyhow, bail, Context};
 use railcosim_launch::{LaunchPlan, NodeKind};
@@ -727,7 +728,7 @@ impl Supervision<'_> {
         }
         let started = Instant::now();
         let end = self.plan.clock().end_tick;
-        let mut last_print = Instant::now();
+        let bar = Progress::new("processes", end, "ticks", show_progress);
         loop {
             if INTERRUPTED.load(Ordering::SeqCst) {
                 bail!("interrupted (Ctrl-C): stopping every node");
@@ -736,19 +737,10 @@ impl Supervision<'_> {
             if exited == procs.len() {
                 break;
             }
-            if show_progress && last_print.elapsed() > Duration::from_millis(500) {
-                let k = self.progress_tick.load(Ordering::Relaxed);
-                eprint!(
-                    "\r  processes: tick {k}/{end} ({:5.1} %)",
-                    100.0 * k as f64 / end.max(1) as f64
-                );
-                last_print = Instant::now();
-            }
+            bar.set(self.progress_tick.load(Ordering::Relaxed));
             std::thread::sleep(Duration::from_millis(5));
         }
-        if show_progress {
-            eprintln!();
-        }
+        bar.finish();
         let wall = started.elapsed().as_secs_f64();
         // Reports may trail the exit by a moment.
         let wait_until = Instant::now() + Duration::from_secs(2);

@@ -32,7 +32,6 @@ use railcosim_recorder::format::number;
 use railcosim_recorder::{Headline, POINT_NAMES};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -712,24 +711,14 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     }
 
     let started = Instant::now();
-    let progress = std::sync::Mutex::new(jobs::Progress {
-        total: jobs.len(),
-        done: 0,
-        failed: 0,
-        started,
-        show: !a.quiet,
-        tty: std::io::stderr().is_terminal(),
-    });
+    let progress = jobs::Progress::new(jobs.len(), !a.quiet);
     let opts = jobs::RunOptions {
         in_process: a.in_process,
         keep_timeseries: a.keep_timeseries,
         jobs: a.jobs,
     };
     let results = jobs::run_all(jobs, opts, &progress)?;
-    if let Ok(p) = progress.lock() {
-        p.draw("done");
-        p.end();
-    }
+    progress.end();
     let wall = started.elapsed().as_secs_f64();
 
     // Tables, CSV, plots, JSON.

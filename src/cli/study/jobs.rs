@@ -15,9 +15,7 @@ use super::{read_headlines, short_error, CaseResult};
 use crate::{inprocess, launcher};
 use railcosim_launch::{LaunchPlan, NodeKind};
 use rayon::prelude::*;
-use std::io::Write as _;
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::time::Instant;
 
 /// One case to run.
@@ -67,55 +65,25 @@ pub fn quiet_recorder_sets(
 /// Files of a finished case that only `--keep-timeseries` keeps.
 const PER_TICK_FILES: [&str; 2] = ["timeseries.csv", "run.mcap"];
 
-/// The study's progress line, shared by the worker threads.
+/// The study's progress (cases done), shared by the worker threads.
 pub struct Progress {
-    /// Cases in the study.
-    pub total: usize,
-    /// Cases finished.
-    pub done: usize,
-    /// Cases failed.
-    pub failed: usize,
-    /// Start of the study.
-    pub started: Instant,
-    /// Draw at all.
-    pub show: bool,
-    /// Redraw in place (a terminal) rather than one line per update.
-    pub tty: bool,
+    bar: crate::progress::Progress,
 }
 
 impl Progress {
-    /// Draws the line with `what` as the latest news.
-    pub fn draw(&self, what: &str) {
-        if !self.show {
-            return;
+    /// A display of `total` cases; `show = false` draws nothing.
+    pub fn new(total: usize, show: bool) -> Self {
+        Self {
+            bar: crate::progress::Progress::new("study", total as u64, "cases", show),
         }
-        let width = 24;
-        let filled = (width * self.done).checked_div(self.total).unwrap_or(width);
-        let bar: String = "#".repeat(filled) + &"-".repeat(width - filled);
-        let line = format!(
-            "[{bar}] {:>3}/{} {what}{} {:.1} s",
-            self.done,
-            self.total,
-            if self.failed > 0 {
-                format!(" ({} failed)", self.failed)
-            } else {
-                String::new()
-            },
-            self.started.elapsed().as_secs_f64()
-        );
-        let mut e = std::io::stderr();
-        if self.tty {
-            let _ = write!(e, "\r\x1b[2K{line}");
-        } else {
-            let _ = writeln!(e, "{line}");
-        }
-        let _ = e.flush();
     }
-    /// Ends the line.
+    /// One more case done (`what`: which, and whether it failed).
+    pub fn case_done(&self, what: &str) {
+        self.bar.step(what);
+    }
+    /// Ends the display.
     pub fn end(&self) {
-        if self.show && self.tty {
-            eprintln!();
-        }
+        self.bar.finish();
     }
 }
 
@@ -134,7 +102,7 @@ pub struct RunOptions {
 pub fn run_all(
     jobs: Vec<Job>,
     opts: RunOptions,
-    progress: &Mutex<Progress>,
+    progress: &Progress,
 ) -> anyhow::Result<Vec<CaseResult>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs)
@@ -147,7 +115,7 @@ pub fn run_all(
     })
 }
 
-fn run_one(job: Job, opts: RunOptions, progress: &Mutex<Progress>) -> anyhow::Result<CaseResult> {
+fn run_one(job: Job, opts: RunOptions, progress: &Progress) -> anyhow::Result<CaseResult> {
     std::fs::create_dir_all(&job.dir)?;
     let t = Instant::now();
     let outcome: Result<(), String> = match &job.plan {
@@ -182,14 +150,11 @@ fn run_one(job: Job, opts: RunOptions, progress: &Mutex<Progress>) -> anyhow::Re
             let _ = std::fs::remove_file(job.dir.join(f));
         }
     }
-    if let Ok(mut p) = progress.lock() {
-        p.done += 1;
-        p.failed += usize::from(res.error.is_some());
-        p.draw(&format!(
-            "{} {} km/h {}",
-            res.track, res.speed_kmh, res.case
-        ));
-    }
+    let failed = if res.error.is_some() { " (failed)" } else { "" };
+    progress.case_done(&format!(
+        "{} {} km/h {}{failed}",
+        res.track, res.speed_kmh, res.case
+    ));
     Ok(res)
 }
 
