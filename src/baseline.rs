@@ -8,8 +8,16 @@ use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_recorder::{BaselineComparison, ComparedValue, Headline, RunSummary, POINT_NAMES};
 use std::path::Path;
 
-/// The indices compared: headline key, label, unit, accessor.
-pub const INDICES: [(&str, &str, &str, fn(&Headline) -> f64); 5] = [
+/// One compared index: headline key, printed label, unit, accessor.
+pub type Index = (
+    &'static str,
+    &'static str,
+    &'static str,
+    fn(&Headline) -> f64,
+);
+
+/// The indices compared.
+pub const INDICES: [Index; 5] = [
     ("rms_acc_vertical", "rms acc z", "m/s^2", |h| {
         h.rms_acc_vertical
     }),
