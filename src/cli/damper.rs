@@ -2,8 +2,10 @@
 
 use clap::{Args, Subcommand};
 use railcosim_damper::{
-    hysteresis, parse_command_list, plot_hysteresis_svg, write_hysteresis_csv, HysteresisOptions,
+    hysteresis, hysteresis_figure, parse_command_list, write_hysteresis_csv, HysteresisOptions,
+    HysteresisReport,
 };
+use std::path::Path;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -32,7 +34,9 @@ pub struct HysteresisArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write the plot (SVG).
+    /// Write the figure: a folder gets the paper's Fig. 15 as `fig15-hysteresis.svg`,
+    /// `.png` and the data as `fig15-hysteresis.csv`; a path ending in `.svg` or `.png`
+    /// gets that one file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Write the last cycle's series as CSV.
@@ -50,7 +54,7 @@ pub fn run(cmd: DamperCmd) -> anyhow::Result<ExitCode> {
     opts.mr.scale = a.scale;
     let report = hysteresis(&opts)?;
     if let Some(p) = &a.plot {
-        plot_hysteresis_svg(&report, p)?;
+        write_plot(&report, p)?;
     }
     if let Some(c) = &a.csv {
         write_hysteresis_csv(&report, c)?;
@@ -61,4 +65,21 @@ pub fn run(cmd: DamperCmd) -> anyhow::Result<ExitCode> {
         print!("{report}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Stem of the figure files in a `--plot` folder.
+pub const FIG15: &str = "fig15-hysteresis";
+
+/// `--plot`: one `.svg`/`.png` file, or a folder with SVG, PNG and CSV.
+fn write_plot(report: &HysteresisReport, p: &Path) -> anyhow::Result<()> {
+    let fig = hysteresis_figure(report);
+    let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext.eq_ignore_ascii_case("svg") || ext.eq_ignore_ascii_case("png") {
+        fig.save(p)?;
+        return Ok(());
+    }
+    std::fs::create_dir_all(p)?;
+    fig.save_both(p, FIG15)?;
+    write_hysteresis_csv(report, &p.join(format!("{FIG15}.csv")))?;
+    Ok(())
 }

@@ -122,8 +122,8 @@ impl Figure {
         out
     }
 
-    /// Writes the SVG to `path`; any extension other than `.svg` is refused with
-    /// [`PlotError::UnsupportedFormat`].
+    /// Writes the figure to `path`: `.svg`, or `.png` (feature `png`, [`crate::png`]); any
+    /// other extension is refused with [`PlotError::UnsupportedFormat`].
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), PlotError> {
         let path = path.as_ref();
         let ext = path
@@ -131,16 +131,35 @@ impl Figure {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        if ext != "svg" {
-            return Err(PlotError::UnsupportedFormat {
-                path: path.to_path_buf(),
-                extension: ext,
-            });
-        }
-        std::fs::write(path, self.to_svg()).map_err(|source| PlotError::Io {
+        let bytes = match ext.as_str() {
+            "svg" => self.to_svg().into_bytes(),
+            #[cfg(feature = "png")]
+            "png" => crate::png::svg_to_png(&self.to_svg())?,
+            _ => {
+                return Err(PlotError::UnsupportedFormat {
+                    path: path.to_path_buf(),
+                    extension: ext,
+                })
+            }
+        };
+        std::fs::write(path, bytes).map_err(|source| PlotError::Io {
             path: path.to_path_buf(),
             source,
         })
+    }
+
+    /// Writes `<stem>.svg` and `<stem>.png` (feature `png`) into `dir`; returns the paths.
+    pub fn save_both(&self, dir: &Path, stem: &str) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        let mut out = Vec::new();
+        for ext in ["svg", "png"] {
+            if ext == "png" && !cfg!(feature = "png") {
+                continue;
+            }
+            let p = dir.join(format!("{stem}.{ext}"));
+            self.save(&p)?;
+            out.push(p);
+        }
+        Ok(out)
     }
 }
 
@@ -320,8 +339,12 @@ mod tests {
         let p = dir.join("fig.svg");
         fig.save(&p).unwrap();
         assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
-        match fig.save(dir.join("fig.png")) {
-            Err(PlotError::UnsupportedFormat { extension, .. }) => assert_eq!(extension, "png"),
+        fig.save(dir.join("fig.png")).unwrap();
+        assert!(std::fs::read(dir.join("fig.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG"));
+        match fig.save(dir.join("fig.pdf")) {
+            Err(PlotError::UnsupportedFormat { extension, .. }) => assert_eq!(extension, "pdf"),
             other => panic!("{other:?}"),
         }
         let _ = std::fs::remove_dir_all(&dir);

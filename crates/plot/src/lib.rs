@@ -1,4 +1,5 @@
-//! Small, dependency-free SVG charts for railcosim outputs.
+//! Small SVG charts for railcosim outputs, rendered to PNG with resvg (feature `png`, on by
+//! default: [`Figure::save`] writes `.svg` and `.png`, [`Figure::save_both`] both at once).
 //!
 //! A [`Figure`] holds one or more panels on a grid; each panel is a [`Chart`] with a title,
 //! axis labels (write the unit in the label, e.g. `"t [s]"`), linear or logarithmic
@@ -26,6 +27,8 @@
 pub mod chart;
 pub mod error;
 pub mod figure;
+#[cfg(feature = "png")]
+pub mod png;
 pub mod series;
 mod svg;
 pub mod ticks;

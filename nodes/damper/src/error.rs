@@ -24,7 +24,7 @@ pub enum DamperError {
         /// Underlying error.
         source: std::io::Error,
     },
-    /// The plot could not be written (for example a `.png` path: only SVG is written).
+    /// The plot could not be written (for example a `.pdf` path: only SVG and PNG are written).
     #[error(transparent)]
     Plot(#[from] railcosim_plot::PlotError),
 }

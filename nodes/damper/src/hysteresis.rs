@@ -393,7 +393,7 @@ pub fn hysteresis_figure(report: &HysteresisReport) -> Figure {
         .panel(fv)
 }
 
-/// Writes [`hysteresis_figure`] as SVG. Only `.svg` paths are accepted; a `.png` path is
+/// Writes [`hysteresis_figure`] to a `.svg` or `.png` path; another extension is
 /// refused with a [`DamperError::Plot`] saying so.
 pub fn plot_hysteresis_svg(
     report: &HysteresisReport,
