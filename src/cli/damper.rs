@@ -80,6 +80,6 @@ fn write_plot(report: &HysteresisReport, p: &Path) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(p)?;
     fig.save_both(p, FIG15)?;
-    write_hysteresis_csv(report, &p.join(format!("{FIG15}.csv")))?;
+    write_hysteresis_csv(report, p.join(format!("{FIG15}.csv")))?;
     Ok(())
 }
