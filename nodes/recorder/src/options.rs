@@ -15,7 +15,6 @@ use serde::{Deserialize, Serialize};
 /// weighting = "iir"         # "iir" (bilinear biquads) or "fft" (exact)
 /// mcap = true               # write run.mcap
 /// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
-/// rotate_s = 0.0            # reserved: file rotation is not implemented yet, only 0 (one file) is accepted [s]
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -40,10 +39,6 @@ pub struct RecorderOptions {
     /// (default), `decimate:N` (ticks divisible by N) or `off` (no CSV; the MCAP file keeps
     /// events and live indices only). Indices and statistics always use every tick.
     pub timeseries: String,
-    /// Rotation of the per-tick files [s of simulated time]. Reserved: rotation is not
-    /// implemented yet, so only 0 (default: one `timeseries.csv` and one `run.mcap`) is
-    /// accepted; any other value is refused rather than silently ignored.
-    pub rotate_s: f64,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
     /// Process runs: keep answering summary queries with the final summary this long after
@@ -62,7 +57,6 @@ impl Default for RecorderOptions {
             weighting: "iir".into(),
             mcap: true,
             timeseries: "every".into(),
-            rotate_s: 0.0,
             plots: true,
             linger_s: 0.0,
         }
@@ -165,12 +159,6 @@ impl RecorderOptions {
                 self.linger_s
             ));
         }
-        if self.rotate_s != 0.0 {
-            return Err(format!(
-                "rotate_s = {} s: file rotation is not implemented yet, only 0 (one file) is accepted",
-                self.rotate_s
-            ));
-        }
         self.timeseries_mode()?;
         self.ride_config().map(|_| ())
     }
@@ -213,10 +201,7 @@ mod tests {
             o.timeseries = bad.into();
             assert!(o.validate().unwrap_err().contains("timeseries"), "{bad}");
         }
-        o.timeseries = "off".into();
-        for r in [-1.0, 600.0, f64::NAN] {
-            o.rotate_s = r;
-            assert!(o.validate().unwrap_err().contains("rotate_s"), "{r}");
-        }
+        // File rotation is not built: the key is refused like any unknown one.
+        assert!(toml::from_str::<RecorderOptions>("rotate_s = 600").is_err());
     }
 }

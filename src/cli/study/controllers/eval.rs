@@ -9,8 +9,6 @@ use super::super::{jobs, one_line, slug, CaseResult, TrackBase};
 use anyhow::Context;
 use railcosim_launch::LaunchPlan;
 use std::path::Path;
-use std::sync::Mutex;
-use std::time::Instant;
 
 /// Label of the reference case: the launch file as shipped (passive secondary dampers).
 pub const REFERENCE: &str = "PSS";
@@ -96,23 +94,14 @@ pub struct Outcome {
 /// results in that order.
 pub fn run(setup: &Setup, cases: &[LawCase], out: &Path) -> anyhow::Result<Vec<Outcome>> {
     let jobs = build_jobs(setup, cases, out)?;
-    let progress = Mutex::new(jobs::Progress {
-        total: jobs.len(),
-        done: 0,
-        failed: 0,
-        started: Instant::now(),
-        show: setup.progress,
-        tty: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-    });
+    let progress = jobs::Progress::new(jobs.len(), setup.progress);
     let opts = jobs::RunOptions {
         in_process: setup.in_process,
         keep_timeseries: true,
         jobs: setup.jobs,
     };
     let results = jobs::run_all(jobs, opts, &progress)?;
-    if let Ok(p) = progress.lock() {
-        p.end();
-    }
+    progress.end();
     Ok(results.into_iter().map(with_damper_peaks).collect())
 }
 
