@@ -24,6 +24,18 @@ pub enum EventKind {
         /// Misses so far.
         count: u64,
     },
+    /// Realtime: the node overran and skipped ticks whose release had already passed
+    /// (shedding, so that the run never drifts behind the wall clock). A shed tick publishes
+    /// nothing: consumers hold the previous value (counted stale) and the recorder counts
+    /// a gap.
+    TicksShed {
+        /// First skipped tick.
+        first: u64,
+        /// Last skipped tick.
+        last: u64,
+        /// Ticks this node has shed so far.
+        count: u64,
+    },
     /// Realtime: an input was held (zero-order hold) because the k-1 message was late.
     StaleInput {
         /// Input port.
@@ -139,6 +151,11 @@ mod tests {
             },
             EventKind::StaleInput {
                 port: "force".into(),
+                count: 3,
+            },
+            EventKind::TicksShed {
+                first: 7,
+                last: 9,
                 count: 3,
             },
             EventKind::FailSafeEnter { reason: "r".into() },

@@ -1,13 +1,8 @@
-//! Real-time pacing: absolute deadlines t0 + k dt, reached by a sleep that stops short of
-//! the deadline and a short spin (never `sleep(dt)` in a loop, which drifts), and the
-//! optional `SCHED_FIFO` priority for the tick thread.
+//! Real-time helpers of a node process: the start time's conversion to a local `Instant`,
+//! the timer slack of the tick thread, and the optional `SCHED_FIFO` priority. The pacing
+//! itself (absolute releases, shedding) is in [`crate::shell::pace`].
 
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
-
-/// How long before a deadline the sleep stops and the spin starts.
-/// With a 1 us timer slack ([`tighten_timer_slack`]) the kernel wakes a sleeper within tens
-/// of microseconds, so a short spin keeps five realtime processes from burning two cores.
-pub const SPIN_MARGIN: Duration = Duration::from_micros(100);
 
 /// Asks the kernel for 1 us timer slack on this thread (default 50 us), so sleeps end close
 /// to their deadline.
@@ -15,17 +10,6 @@ pub fn tighten_timer_slack() {
     // SAFETY: prctl with PR_SET_TIMERSLACK only changes this thread's timer slack.
     unsafe {
         libc::prctl(libc::PR_SET_TIMERSLACK, 1000 as libc::c_ulong, 0, 0, 0);
-    }
-}
-
-/// Waits until `deadline`: sleeps to `deadline - SPIN_MARGIN`, then spins.
-pub fn wait_until(deadline: Instant) {
-    let now = Instant::now();
-    if deadline > now + SPIN_MARGIN {
-        std::thread::sleep(deadline - now - SPIN_MARGIN);
-    }
-    while Instant::now() < deadline {
-        std::hint::spin_loop();
     }
 }
 
@@ -50,14 +34,13 @@ pub fn instant_of_unix_ns(t_unix_ns: u64) -> Instant {
     }
 }
 
-/// Gives the calling thread real-time FIFO priority `prio` (1..=99). Needs root or
-/// `CAP_SYS_NICE`; the error says why it failed.
-pub fn set_rt_priority(prio: i32) -> Result<(), String> {
+/// Gives thread `tid` (0: the calling thread) real-time FIFO priority `prio` (1..=99).
+fn set_fifo(tid: libc::pid_t, prio: i32) -> Result<(), String> {
     let param = libc::sched_param {
         sched_priority: prio,
     };
-    // SAFETY: plain syscall on the calling thread with a valid parameter struct.
-    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    // SAFETY: plain syscall on a thread of this process with a valid parameter struct.
+    let rc = unsafe { libc::sched_setscheduler(tid, libc::SCHED_FIFO, &param) };
     if rc == 0 {
         Ok(())
     } else {
@@ -68,12 +51,27 @@ pub fn set_rt_priority(prio: i32) -> Result<(), String> {
     }
 }
 
-/// Percentile `p` (0..=100) of a set of samples (sorted in place).
-pub fn percentile(samples: &mut [u32], p: f64) -> u32 {
-    if samples.is_empty() {
-        return 0;
+/// Gives the calling thread real-time FIFO priority `prio` (1..=99). Needs root or
+/// `CAP_SYS_NICE`; the error says why it failed.
+pub fn set_rt_priority(prio: i32) -> Result<(), String> {
+    set_fifo(0, prio)
+}
+
+/// Gives **every** thread of this process (the tick thread and Zenoh's runtime threads,
+/// which receive, route and send the hot-path samples) FIFO priority `prio`; threads they
+/// start later inherit it. A tick thread at FIFO priority above Zenoh's own threads starves
+/// them on a small host (measured: stale inputs 7-9 % -> 19-23 %), so the priority goes to
+/// all of the hot path or to none. Returns how many threads were raised.
+pub fn set_rt_priority_all(prio: i32) -> Result<usize, String> {
+    let tasks = std::fs::read_dir("/proc/self/task")
+        .map_err(|e| format!("cannot list this process's threads: {e}"))?;
+    let mut raised = 0;
+    for t in tasks.flatten() {
+        let Some(tid) = t.file_name().to_str().and_then(|s| s.parse().ok()) else {
+            continue;
+        };
+        set_fifo(tid, prio)?;
+        raised += 1;
     }
-    samples.sort_unstable();
-    let idx = ((p / 100.0) * (samples.len() - 1) as f64).round() as usize;
-    samples[idx.min(samples.len() - 1)]
+    Ok(raised)
 }

@@ -19,7 +19,10 @@ pub mod clock;
 #[cfg(feature = "zenoh")]
 pub mod session;
 #[cfg(feature = "zenoh")]
-pub mod zenoh_shell;
+pub mod shell;
+/// The Zenoh shell under its former name.
+#[cfg(feature = "zenoh")]
+pub use shell as zenoh_shell;
 
 pub use event::{EventBuf, NodeEvent};
 pub use inbox::{Inbox, Outbox, Stamped};

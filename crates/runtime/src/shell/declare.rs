@@ -1,0 +1,274 @@
+//! Declares everything a node process needs on the Zenoh session: its input, control,
+//! liveliness, event and query subscriptions (each callback only decodes and hands the item
+//! to one unbounded channel, so a callback never blocks the session's receive thread) and
+//! its output and event publishers.
+
+use super::{zerr, ShellConfig, ShellError, StartSignal};
+use crate::inbox::Outbox;
+use crate::node::Node;
+use crate::schedule::ClockMode;
+use railcosim_msgs::codec::{self, DecodeError};
+use railcosim_msgs::events::Event;
+use railcosim_msgs::{
+    keys, DamperCommand, DamperForce, Envelope, Message, MsgKind, PlantState, SenderId,
+    TrackIrregularity,
+};
+use zenoh::bytes::Encoding;
+use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::qos::CongestionControl;
+use zenoh::query::{Query, Queryable};
+use zenoh::sample::{Sample, SampleKind};
+use zenoh::{Session, Wait};
+
+/// One item handed from a Zenoh callback to the tick loop. Messages stay inline (no Box):
+/// the channel moves them without an allocation each.
+#[allow(clippy::large_enum_variant)]
+pub(crate) enum Incoming {
+    Track(Envelope<TrackIrregularity>),
+    State(Envelope<PlantState>),
+    Command(Envelope<DamperCommand>),
+    Force(Envelope<DamperForce>),
+    Rejected(&'static str, DecodeError),
+    Live(String, bool),
+    Start(StartSignal),
+    Stop,
+    Event(Box<Event>),
+    Pace(u64),
+    Done(String),
+    Admin(Query),
+    SummaryQuery(Query),
+}
+
+/// The declarations of one node (dropping it undeclares them).
+pub(crate) struct Declared {
+    _subs: Vec<Subscriber<()>>,
+    _queryables: Vec<Queryable<()>>,
+    /// The node's outputs.
+    pub outputs: Outputs,
+    /// The run's event topic (its own priority queue).
+    pub events: Publisher<'static>,
+}
+
+/// Encodes and publishes the outputs of one tick.
+pub(crate) struct Outputs {
+    pubs: Vec<(MsgKind, Publisher<'static>)>,
+    buf: Vec<u8>,
+}
+
+impl Outputs {
+    /// Publishes every output `out` holds, stamped `tick`.
+    pub(crate) fn publish(
+        &mut self,
+        out: &Outbox,
+        tick: u64,
+        sender: SenderId,
+    ) -> Result<(), ShellError> {
+        for (kind, p) in &self.pubs {
+            let n = match kind {
+                MsgKind::Track => out
+                    .track
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::State => out
+                    .state
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::Command => out
+                    .command
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+                MsgKind::Force => out
+                    .force
+                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
+            };
+            if let Some(n) = n {
+                let n = n.map_err(zerr)?;
+                p.put(&self.buf[..n]).wait().map_err(zerr)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn decode_into<T: Message>(
+    port: &'static str,
+    wrap: fn(Envelope<T>) -> Incoming,
+) -> impl Fn(Sample) -> Incoming {
+    move |sample: Sample| {
+        let bytes = sample.payload().to_bytes();
+        match codec::decode::<T>(&bytes) {
+            Ok(env) => wrap(env),
+            Err(e) => Incoming::Rejected(port, e),
+        }
+    }
+}
+
+type Tx = flume::Sender<Incoming>;
+
+/// Subscribes `key`, mapping each sample to at most one item on `tx`.
+fn sub(
+    session: &Session,
+    key: String,
+    tx: &Tx,
+    f: impl Fn(Sample) -> Option<Incoming> + Send + Sync + 'static,
+) -> Result<Subscriber<()>, ShellError> {
+    let tx = tx.clone();
+    session
+        .declare_subscriber(key)
+        .callback(move |s| {
+            if let Some(m) = f(s) {
+                let _ = tx.send(m);
+            }
+        })
+        .wait()
+        .map_err(zerr)
+}
+
+/// Declares a queryable handing its queries to the loop.
+fn queryable(
+    session: &Session,
+    key: String,
+    tx: &Tx,
+    wrap: fn(Query) -> Incoming,
+) -> Result<Queryable<()>, ShellError> {
+    let tx = tx.clone();
+    session
+        .declare_queryable(key)
+        .callback(move |q| {
+            let _ = tx.send(wrap(q));
+        })
+        .wait()
+        .map_err(zerr)
+}
+
+/// The input subscriptions: one per wired input (commands from any node: a shadow
+/// controller's too, the node picks by sender).
+fn input_subs(session: &Session, cfg: &ShellConfig, tx: &Tx) -> Result<Vec<Subscriber<()>>, ShellError> {
+    let run = cfg.run_id.as_str();
+    let mut subs = Vec::new();
+    for (kind, source) in &cfg.inputs {
+        let key = match kind {
+            MsgKind::Command => keys::any_node_port(run, kind.port()),
+            _ => keys::port(run, source, kind.port()),
+        };
+        let port = kind.port();
+        let s = match kind {
+            MsgKind::Track => {
+                let d = decode_into::<TrackIrregularity>(port, Incoming::Track);
+                sub(session, key, tx, move |s| Some(d(s)))?
+            }
+            MsgKind::State => {
+                let d = decode_into::<PlantState>(port, Incoming::State);
+                sub(session, key, tx, move |s| Some(d(s)))?
+            }
+            MsgKind::Command => {
+                let d = decode_into::<DamperCommand>(port, Incoming::Command);
+                sub(session, key, tx, move |s| Some(d(s)))?
+            }
+            MsgKind::Force => {
+                let d = decode_into::<DamperForce>(port, Incoming::Force);
+                sub(session, key, tx, move |s| Some(d(s)))?
+            }
+        };
+        subs.push(s);
+    }
+    Ok(subs)
+}
+
+/// Control, pacing, events and completion subscriptions.
+fn control_subs(session: &Session, cfg: &ShellConfig, tx: &Tx) -> Result<Vec<Subscriber<()>>, ShellError> {
+    let run = cfg.run_id.as_str();
+    let mut subs = Vec::new();
+    if let (Some((src, kind, _)), ClockMode::Lockstep) = (&cfg.pace, cfg.mode) {
+        subs.push(sub(session, keys::port(run, src, kind.port()), tx, |s| {
+            codec::decode_header(&s.payload().to_bytes())
+                .ok()
+                .map(|h| Incoming::Pace(h.tick))
+        })?);
+    }
+    subs.push(sub(session, keys::start(run), tx, |s| {
+        serde_json::from_slice::<StartSignal>(&s.payload().to_bytes())
+            .ok()
+            .map(Incoming::Start)
+    })?);
+    subs.push(sub(session, keys::stop(run), tx, |_| Some(Incoming::Stop))?);
+    let tx_live = tx.clone();
+    subs.push(
+        session
+            .liveliness()
+            .declare_subscriber(keys::alive_all(run))
+            .history(true)
+            .callback(move |s| {
+                let name = keys::last_segment(s.key_expr().as_str()).to_owned();
+                let _ = tx_live.send(Incoming::Live(name, s.kind() == SampleKind::Put));
+            })
+            .wait()
+            .map_err(zerr)?,
+    );
+    if cfg.subscribe_events {
+        subs.push(sub(session, keys::events(run), tx, |s| {
+            serde_json::from_slice::<Event>(&s.payload().to_bytes())
+                .ok()
+                .map(|e| Incoming::Event(Box::new(e)))
+        })?);
+    }
+    // Completion reports of the other nodes: a finished node's token loss is no loss.
+    subs.push(sub(session, keys::done_all(run), tx, |s| {
+        let name = s.key_expr().as_str().rsplit('/').next().unwrap_or("");
+        Some(Incoming::Done(name.to_owned()))
+    })?);
+    Ok(subs)
+}
+
+/// Declares the node's subscriptions, queryables and publishers; items arrive on the
+/// returned channel.
+pub(crate) fn declare(
+    session: &Session,
+    cfg: &ShellConfig,
+    node: &dyn Node,
+) -> Result<(Declared, flume::Receiver<Incoming>), ShellError> {
+    let run = cfg.run_id.as_str();
+    let (tx, rx) = flume::unbounded::<Incoming>();
+    let mut subs = input_subs(session, cfg, &tx)?;
+    subs.extend(control_subs(session, cfg, &tx)?);
+    // Summary queries are answered at tick boundaries with the node's snapshot; admin
+    // requests `<node>/admin/<what>` are applied at a tick boundary by the loop.
+    let queryables = vec![
+        queryable(session, keys::port(run, &cfg.node_name, "summary"), &tx, Incoming::SummaryQuery)?,
+        queryable(session, keys::admin(run, &cfg.node_name, "*"), &tx, Incoming::Admin)?,
+    ];
+    drop(tx);
+
+    let cc = match cfg.mode {
+        ClockMode::Lockstep => CongestionControl::Block,
+        ClockMode::Realtime => CongestionControl::Drop,
+    };
+    let mut outputs = Outputs {
+        pubs: Vec::new(),
+        buf: vec![0u8; 4096],
+    };
+    for kind in node.outputs() {
+        let p = session
+            .declare_publisher(keys::port(run, &cfg.node_name, kind.port()))
+            .congestion_control(cc)
+            .express(true)
+            .wait()
+            .map_err(zerr)?;
+        outputs.pubs.push((*kind, p));
+    }
+    // Events travel in their own priority queue: when a slow subscriber's link is
+    // congested, Zenoh drops the hot-path samples queued there (`Drop` in realtime), not
+    // the few events the recorder builds its summary from.
+    let events = session
+        .declare_publisher(keys::events(run))
+        .encoding(Encoding::APPLICATION_JSON)
+        .priority(zenoh::qos::Priority::DataHigh)
+        .wait()
+        .map_err(zerr)?;
+    Ok((
+        Declared {
+            _subs: subs,
+            _queryables: queryables,
+            outputs,
+            events,
+        },
+        rx,
+    ))
+}

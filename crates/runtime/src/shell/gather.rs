@@ -1,0 +1,298 @@
+//! Gathering the inputs of tick k (those stamped k-1).
+//!
+//! - Lockstep blocks until every awaited input stamped k-1 is there (the watchdog ends
+//!   the run when one never comes).
+//! - Realtime waits on message arrival (not sleep-then-poll) for every awaited input
+//!   stamped k-1 until a budget inside the tick (`until`: the next release minus the
+//!   node's step-cost margin, [`super::pace::StepCost`]), and only then takes the newest
+//!   input stamped <= k-1 of each kind; an input older than k-1 is held (zero-order hold)
+//!   and counted stale.
+
+use super::declare::Incoming;
+use super::queue::put_into;
+use super::state::LoopState;
+use super::{ShellError, LOST_GRACE};
+use crate::inbox::Inbox;
+use crate::node::Node;
+use railcosim_msgs::events::EventKind;
+use railcosim_msgs::MsgKind;
+use std::time::{Duration, Instant};
+
+impl LoopState<'_> {
+    /// Lockstep: blocks until every waited-for input stamped `k-1` is there.
+    pub fn gather_lockstep(
+        &mut self,
+        rx: &flume::Receiver<Incoming>,
+        node: &mut dyn Node,
+        k: u64,
+    ) -> Result<Inbox, ShellError> {
+        let want = k - 1;
+        let mut inbox = Inbox::default();
+        let waiting_since = Instant::now();
+        loop {
+            self.drain(rx, node);
+            if self.stopped {
+                return Ok(inbox);
+            }
+            let Some(kind) = self.take_lockstep(node, want, &mut inbox) else {
+                return Ok(inbox);
+            };
+            match rx.recv_timeout(Duration::from_millis(50)) {
+                Ok(m) => self.handle(m, node),
+                Err(flume::RecvTimeoutError::Timeout) => {}
+                Err(flume::RecvTimeoutError::Disconnected) => {
+                    return Err(ShellError::Zenoh("input channel closed".into()))
+                }
+            }
+            let waited = waiting_since.elapsed();
+            if waited >= self.cfg.watchdog {
+                return Err(self.watchdog(node, kind, k, waited));
+            }
+        }
+    }
+
+    /// Moves the inputs stamped `want` into `inbox`; returns a kind still missing (or the
+    /// pacing source's, when this node is too far ahead of it).
+    fn take_lockstep(&mut self, node: &dyn Node, want: u64, inbox: &mut Inbox) -> Option<MsgKind> {
+        let mut missing: Option<MsgKind> = None;
+        let kinds: Vec<MsgKind> = self.queues.keys().copied().collect();
+        for kind in kinds {
+            if inbox.tick_of(kind) == Some(want) {
+                continue;
+            }
+            let from = self.sender_of(node, kind);
+            let lost = from.is_some_and(|f| {
+                self.lost.get(&f).is_some_and(|t| t.elapsed() >= LOST_GRACE)
+            });
+            if let Some(m) = self.queues.get_mut(&kind).and_then(|q| q.take_exact(want, from)) {
+                put_into(inbox, m);
+            } else if node.must_wait_for(kind) && !lost {
+                // A source whose liveliness token is gone is not waited for: its loss is the
+                // launcher's (or the damper's fail-safe's) business. Not at once: the
+                // token's undeclaration travels at control priority and can overtake the
+                // source's last messages (a node that just finished its run).
+                missing = Some(kind);
+            }
+        }
+        if let Some((_, _, window)) = self.cfg.pace {
+            if want + 1 > self.paced_to + window && missing.is_none() {
+                missing = Some(MsgKind::State);
+            }
+        }
+        missing
+    }
+
+    fn watchdog(&self, node: &dyn Node, kind: MsgKind, k: u64, waited: Duration) -> ShellError {
+        let source = match &self.cfg.pace {
+            Some((src, _, _)) if self.cfg.inputs.is_empty() => src.clone(),
+            _ => self.sources.get(&kind).cloned().unwrap_or_default(),
+        };
+        let source = match (kind, node.expected_sender(kind)) {
+            (MsgKind::Command, Some(id)) => id.as_string(),
+            _ => source,
+        };
+        ShellError::Watchdog {
+            node: self.cfg.node_name.clone(),
+            tick: k,
+            port: kind.port(),
+            source_node: source,
+            waited,
+        }
+    }
+
+    /// Realtime: waits until `until` at the latest for every awaited input stamped `k-1`
+    /// (waking on each arrival), then takes the newest input stamped <= k-1 of each kind;
+    /// older ones are held and counted stale.
+    pub fn gather_realtime(
+        &mut self,
+        rx: &flume::Receiver<Incoming>,
+        node: &mut dyn Node,
+        k: u64,
+        until: Instant,
+    ) -> Result<Inbox, ShellError> {
+        loop {
+            self.drain(rx, node);
+            if self.stopped || self.awaited_realtime(node, k - 1).is_none() {
+                break;
+            }
+            match rx.recv_deadline(until) {
+                Ok(m) => self.handle(m, node),
+                Err(flume::RecvTimeoutError::Timeout) => break,
+                Err(flume::RecvTimeoutError::Disconnected) => {
+                    return Err(ShellError::Zenoh("input channel closed".into()))
+                }
+            }
+        }
+        Ok(self.take_realtime(node, k))
+    }
+
+    /// Realtime: an input stamped `want` that is awaited and not there yet. A source whose
+    /// liveliness token is gone is not waited for (its loss is the fail-safe's business).
+    fn awaited_realtime(&self, node: &dyn Node, want: u64) -> Option<MsgKind> {
+        self.queues.iter().find_map(|(kind, q)| {
+            let from = self.sender_of(node, *kind);
+            let lost = from.is_some_and(|f| self.lost.contains_key(&f));
+            (node.must_wait_for(*kind) && !lost && !q.has(want, from)).then_some(*kind)
+        })
+    }
+
+    /// Realtime: the newest input stamped <= k-1 of each kind, counting the held ones.
+    fn take_realtime(&mut self, node: &dyn Node, k: u64) -> Inbox {
+        let mut inbox = Inbox::default();
+        let kinds: Vec<MsgKind> = self.queues.keys().copied().collect();
+        for kind in kinds {
+            let from = self.sender_of(node, kind);
+            let taken = self.queues.get_mut(&kind).and_then(|q| q.take_latest(k - 1, from));
+            let stale = match taken {
+                Some(m) => {
+                    put_into(&mut inbox, m);
+                    m.tick + 1 < k
+                }
+                None => k > 1,
+            };
+            if stale {
+                self.count_stale(kind, taken.is_some());
+            }
+        }
+        inbox
+    }
+
+    /// Counts a stale input on `kind`'s port; an event at powers of two when a held value
+    /// was used.
+    fn count_stale(&mut self, kind: MsgKind, held: bool) {
+        let c = self.report.stale.entry(kind.port().to_owned()).or_insert(0);
+        *c += 1;
+        if held && c.is_power_of_two() {
+            let count = *c;
+            self.pending_events.push(EventKind::StaleInput {
+                port: kind.port().into(),
+                count,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{DoneReport, ShellConfig};
+    use super::*;
+    use crate::inbox::Outbox;
+    use crate::node::{NodeError, TickCtx};
+    use crate::schedule::{ClockMode, RunClock};
+    use railcosim_msgs::{Envelope, PlantState, SenderId};
+
+    /// A node with one input, the plant's state.
+    struct Sink;
+    impl Node for Sink {
+        fn kind(&self) -> &'static str {
+            "sink"
+        }
+        fn inputs(&self) -> &'static [MsgKind] {
+            &[MsgKind::State]
+        }
+        fn outputs(&self) -> &'static [MsgKind] {
+            &[]
+        }
+        fn init(&mut self, _: &TickCtx, _: &mut Outbox) -> Result<(), NodeError> {
+            Ok(())
+        }
+        fn step(&mut self, _: &TickCtx, _: &Inbox, _: &mut Outbox) -> Result<(), NodeError> {
+            Ok(())
+        }
+    }
+
+    fn cfg() -> ShellConfig {
+        ShellConfig {
+            run_id: "r".into(),
+            node_name: "sink".into(),
+            sender: SenderId::new("sink").unwrap_or_else(|_| panic!("sender id")),
+            mode: ClockMode::Realtime,
+            clock: RunClock {
+                dt: 1e-3,
+                end_tick: 100,
+            },
+            inputs: vec![(MsgKind::State, "plant".into())],
+            watchdog: Duration::from_secs(5),
+            start_timeout: Duration::from_secs(5),
+            pace: None,
+            subscribe_events: false,
+            serves_summary: false,
+            rt_priority: None,
+            linger: Duration::ZERO,
+        }
+    }
+
+    fn state(tick: u64) -> Incoming {
+        let plant = SenderId::new("plant").unwrap_or_else(|_| panic!("sender id"));
+        Incoming::State(Envelope::new(tick, plant, PlantState::default()))
+    }
+
+    fn tick_of(inbox: &Inbox) -> Option<(u64, bool)> {
+        inbox.state.map(|s| (s.tick, s.stale))
+    }
+
+    #[test]
+    fn an_input_stamped_k_minus_1_is_taken_fresh() {
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
+        let (tx, rx) = flume::unbounded();
+        for t in [3, 4] {
+            let _ = tx.send(state(t));
+        }
+        let inbox = st.gather_realtime(&rx, &mut Sink, 5, Instant::now());
+        let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(tick_of(&inbox), Some((4, false)));
+        assert!(report.stale.is_empty());
+    }
+
+    #[test]
+    fn a_late_input_is_held_and_counted_once_the_budget_is_spent() {
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
+        let (tx, rx) = flume::unbounded();
+        let _ = tx.send(state(3));
+        // Budget already spent: tick 5 holds the value stamped 3.
+        let inbox = st.gather_realtime(&rx, &mut Sink, 5, Instant::now());
+        let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(tick_of(&inbox), Some((3, true)));
+        // Tick 6: nothing new, the held value again.
+        let inbox = st.gather_realtime(&rx, &mut Sink, 6, Instant::now());
+        let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(tick_of(&inbox), Some((3, true)));
+        assert_eq!(report.stale.get("state"), Some(&2));
+    }
+
+    #[test]
+    fn the_gather_waits_for_an_input_that_arrives_within_the_budget() {
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
+        let (tx, rx) = flume::unbounded();
+        let _ = tx.send(state(3));
+        let sender = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(20));
+            let _ = tx.send(state(4));
+        });
+        // A budget far beyond the sender's delay: the value stamped 4 is waited for.
+        let until = Instant::now() + Duration::from_secs(60);
+        let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
+        let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(tick_of(&inbox), Some((4, false)));
+        assert!(report.stale.is_empty());
+        let _ = sender.join();
+    }
+
+    #[test]
+    fn a_lost_source_is_not_waited_for() {
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
+        let (tx, rx) = flume::unbounded();
+        let _ = tx.send(state(3));
+        let _ = tx.send(Incoming::Live("plant".into(), false));
+        // Were it waited for, this would block for an hour (the test would time out).
+        let until = Instant::now() + Duration::from_secs(3600);
+        let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
+        let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(tick_of(&inbox), Some((3, true)));
+        drop(tx);
+    }
+}

@@ -1,0 +1,255 @@
+//! What the tick loop keeps between ticks, and how it handles each incoming item: input
+//! messages into their queues, rejections counted, liveliness, control, admin and summary
+//! queries answered at tick boundaries.
+
+use super::declare::Incoming;
+use super::queue::{stamped, InputQueue, Payload};
+use super::{DoneReport, ShellConfig, ShellError, StartSignal};
+use crate::event::NodeEvent;
+use crate::inbox::{Outbox, Stamped};
+use crate::node::{Node, TickCtx};
+use railcosim_msgs::events::{Event, EventKind};
+use railcosim_msgs::{keys, MsgKind, SenderId};
+use std::collections::{BTreeMap, HashSet};
+use std::time::Instant;
+use zenoh::bytes::Encoding;
+use zenoh::pubsub::Publisher;
+use zenoh::query::Query;
+use zenoh::Wait;
+
+/// Everything the tick loop keeps between ticks.
+pub(crate) struct LoopState<'a> {
+    pub cfg: &'a ShellConfig,
+    pub report: &'a mut DoneReport,
+    pub queues: BTreeMap<MsgKind, InputQueue>,
+    pub sources: BTreeMap<MsgKind, String>,
+    /// Sender id of the node wired to each input (messages of other senders on the same
+    /// kind, e.g. a shadow controller's commands, are not taken unless the node asks).
+    pub wired: BTreeMap<MsgKind, SenderId>,
+    pending_admin: Vec<Query>,
+    pub pending_events: Vec<EventKind>,
+    pending_summary: Vec<Query>,
+    /// Nodes whose liveliness token has disappeared, and when (lockstep stops waiting for
+    /// them [`super::LOST_GRACE`] later).
+    pub lost: BTreeMap<SenderId, Instant>,
+    pub paced_to: u64,
+    pub stopped: bool,
+    logged: HashSet<String>,
+    /// Nodes whose completion report arrived.
+    finished: HashSet<String>,
+}
+
+impl<'a> LoopState<'a> {
+    pub fn new(cfg: &'a ShellConfig, report: &'a mut DoneReport) -> Self {
+        Self {
+            cfg,
+            report,
+            queues: cfg
+                .inputs
+                .iter()
+                .map(|(k, _)| (*k, InputQueue::default()))
+                .collect(),
+            sources: cfg.inputs.iter().map(|(k, s)| (*k, s.clone())).collect(),
+            wired: cfg
+                .inputs
+                .iter()
+                .filter_map(|(k, s)| SenderId::new(s).ok().map(|id| (*k, id)))
+                .collect(),
+            pending_admin: Vec::new(),
+            pending_events: Vec::new(),
+            pending_summary: Vec::new(),
+            lost: Default::default(),
+            paced_to: 0,
+            stopped: false,
+            logged: Default::default(),
+            finished: Default::default(),
+        }
+    }
+
+    /// The sender an input is taken from: the one the node asks for, else the wired one.
+    pub fn sender_of(&self, node: &dyn Node, kind: MsgKind) -> Option<SenderId> {
+        node.expected_sender(kind).or(self.wired.get(&kind).copied())
+    }
+
+    pub fn emit(&self, p: &Publisher<'_>, tick: u64, dt: f64, kind: EventKind) {
+        let e = Event {
+            tick,
+            t: tick as f64 * dt,
+            node: self.cfg.node_name.clone(),
+            kind,
+        };
+        if let Err(err) = p.put(e.to_json()).wait() {
+            tracing::warn!("event not published: {err}");
+        }
+    }
+
+    /// Publishes the step's events and those the shell raised since the last call.
+    pub fn publish_events(&mut self, p: &Publisher<'_>, out: &Outbox, tick: u64, dt: f64) {
+        for e in out.events.iter() {
+            self.emit(p, tick, dt, NodeEvent::to_kind(e));
+        }
+        for e in std::mem::take(&mut self.pending_events) {
+            self.emit(p, tick, dt, e);
+        }
+    }
+
+    /// Handles every item already waiting on the channel.
+    pub fn drain(&mut self, rx: &flume::Receiver<Incoming>, node: &mut dyn Node) {
+        while let Ok(m) = rx.try_recv() {
+            self.handle(m, node);
+        }
+    }
+
+    /// Handles one incoming item; events it raises wait in `pending_events`.
+    pub fn handle(&mut self, m: Incoming, node: &mut dyn Node) {
+        if let Some(e) = self.handle_inner(m, node) {
+            self.pending_events.push(e);
+        }
+    }
+
+    fn handle_inner(&mut self, m: Incoming, node: &mut dyn Node) -> Option<EventKind> {
+        match m {
+            Incoming::Track(e) => self.push(MsgKind::Track, stamped(e, Payload::Track)),
+            Incoming::State(e) => self.push(MsgKind::State, stamped(e, Payload::State)),
+            Incoming::Command(e) => self.push(MsgKind::Command, stamped(e, Payload::Command)),
+            Incoming::Force(e) => self.push(MsgKind::Force, stamped(e, Payload::Force)),
+            Incoming::Rejected(port, err) => return self.rejected(port, &err),
+            Incoming::Live(name, alive) => return self.liveliness(name, alive, node),
+            Incoming::Start(_) => {}
+            Incoming::Stop => self.stopped = true,
+            Incoming::Event(e) => node.on_event(&e),
+            Incoming::Pace(t) => self.paced_to = self.paced_to.max(t),
+            Incoming::Done(name) => {
+                self.finished.insert(name);
+            }
+            Incoming::Admin(q) => self.pending_admin.push(q),
+            Incoming::SummaryQuery(q) => self.pending_summary.push(q),
+        }
+        None
+    }
+
+    /// Counts a rejected payload; logs the first of each kind, an event at powers of two.
+    fn rejected(
+        &mut self,
+        port: &'static str,
+        err: &railcosim_msgs::codec::DecodeError,
+    ) -> Option<EventKind> {
+        let key = format!("{port}:{}", err.reason_code());
+        let count = {
+            let c = self.report.rejected.entry(key.clone()).or_insert(0);
+            *c += 1;
+            *c
+        };
+        if self.logged.insert(key) {
+            tracing::warn!(node = %self.cfg.node_name, port, "rejected payload: {err}");
+        }
+        count.is_power_of_two().then(|| EventKind::Rejected {
+            port: port.into(),
+            reason: err.reason_code().into(),
+            detail: err.to_string(),
+            count,
+        })
+    }
+
+    fn liveliness(&mut self, name: String, alive: bool, node: &mut dyn Node) -> Option<EventKind> {
+        if let Ok(id) = SenderId::new(&name) {
+            node.on_liveliness(id, alive);
+            if alive {
+                self.lost.remove(&id);
+            } else {
+                self.lost.entry(id).or_insert_with(Instant::now);
+            }
+        }
+        (!alive && !self.finished.contains(&name)).then_some(EventKind::NodeLost { lost: name })
+    }
+
+    fn push(&mut self, kind: MsgKind, s: Stamped<Payload>) {
+        if let Some(q) = self.queues.get_mut(&kind) {
+            q.push(s);
+        }
+    }
+
+    pub fn wait_start(
+        &mut self,
+        rx: &flume::Receiver<Incoming>,
+        node: &mut dyn Node,
+    ) -> Result<StartSignal, ShellError> {
+        let deadline = Instant::now() + self.cfg.start_timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match rx.recv_timeout(left) {
+                Ok(Incoming::Start(s)) => return Ok(s),
+                Ok(Incoming::Stop) => {
+                    return Err(ShellError::Stopped {
+                        node: self.cfg.node_name.clone(),
+                        tick: 0,
+                    })
+                }
+                Ok(m) => {
+                    self.handle(m, node);
+                }
+                Err(_) => return Err(ShellError::NoStart(self.cfg.node_name.clone())),
+            }
+        }
+    }
+
+    /// Answers pending summary queries with the node's snapshot.
+    pub fn answer_summary_queries(&mut self, node: &dyn Node) {
+        if self.pending_summary.is_empty() {
+            return;
+        }
+        let snap = node.snapshot().to_string();
+        for q in self.pending_summary.drain(..) {
+            let key = q.key_expr().clone();
+            if let Err(e) = q
+                .reply(key, snap.clone())
+                .encoding(Encoding::APPLICATION_JSON)
+                .wait()
+            {
+                tracing::warn!("summary reply failed: {e}");
+            }
+        }
+    }
+
+    /// Applies the admin requests due at tick `ctx.tick` and answers them.
+    pub fn apply_admin(&mut self, node: &mut dyn Node, ctx: &TickCtx) {
+        if self.pending_admin.is_empty() {
+            return;
+        }
+        let mut keep = Vec::new();
+        for q in self.pending_admin.drain(..) {
+            let what = keys::last_segment(q.key_expr().as_str()).to_owned();
+            let body: serde_json::Value = q
+                .payload()
+                .and_then(|p| serde_json::from_slice(&p.to_bytes()).ok())
+                .unwrap_or(serde_json::Value::Null);
+            let at = body
+                .get("at_tick")
+                .and_then(|v| v.as_u64())
+                .unwrap_or(ctx.tick);
+            if at > ctx.tick {
+                keep.push(q);
+                continue;
+            }
+            let reply = match node.admin(&what, &body, ctx) {
+                Ok(mut v) => {
+                    if let Some(o) = v.as_object_mut() {
+                        o.insert("effective_tick".into(), ctx.tick.into());
+                        o.insert("ok".into(), true.into());
+                    }
+                    v
+                }
+                Err(e) => serde_json::json!({ "ok": false, "error": e.to_string() }),
+            };
+            let key = q.key_expr().clone();
+            if let Err(e) = q
+                .reply(key, reply.to_string())
+                .encoding(Encoding::APPLICATION_JSON)
+                .wait()
+            {
+                tracing::warn!("admin reply failed: {e}");
+            }
+        }
+        self.pending_admin = keep;
+    }
+}
