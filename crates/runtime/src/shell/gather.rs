@@ -251,11 +251,12 @@ mod tests {
         let mut st = LoopState::new(&cfg, &mut report);
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
-        // Budget already spent: tick 5 holds the value stamped 3.
+        // Budget already spent: tick 5 takes the newest it has, stamped 3 (counted stale).
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, Instant::now());
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(tick_of(&inbox), Some((3, true)));
-        // Tick 6: nothing new, the held value again.
+        assert_eq!(tick_of(&inbox), Some((3, false)));
+        assert_eq!(st.report.stale.get("state"), Some(&1));
+        // Tick 6: nothing new, the held value again, marked as held.
         let inbox = st.gather_realtime(&rx, &mut Sink, 6, Instant::now());
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((3, true)));
@@ -292,7 +293,8 @@ mod tests {
         let until = Instant::now() + Duration::from_secs(3600);
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(tick_of(&inbox), Some((3, true)));
+        assert_eq!(tick_of(&inbox), Some((3, false)));
+        assert_eq!(report.stale.get("state"), Some(&1));
         drop(tx);
     }
 }

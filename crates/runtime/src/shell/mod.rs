@@ -366,17 +366,18 @@ fn publish_init(t: &mut ticks::Ticker<'_>, first: u64) -> Result<(), ShellError>
 }
 
 /// The pacer of a realtime node: on the wall clock from tick 0 at `t0`; a sink (a node
-/// without outputs: the recorder) runs [`pace::sink_lag_ticks`] behind and may catch up
-/// that many ticks instead of shedding, since nothing waits for it.
+/// without outputs: the recorder) runs [`pace::sink_lag_ticks`] behind and catches up
+/// (up to [`pace::sink_catch_up_ticks`]) instead of shedding, since nothing waits for it
+/// and it records every tick.
 fn realtime_pacer(node: &dyn Node, cfg: &ShellConfig, t0: Instant, first: u64) -> pace::Pacer {
     let dt = cfg.clock.dt;
-    let lag = if node.outputs().is_empty() {
-        pace::sink_lag_ticks(dt)
+    let (lag, catch_up) = if node.outputs().is_empty() {
+        (pace::sink_lag_ticks(dt), pace::sink_catch_up_ticks(dt))
     } else {
-        0
+        (0, 0)
     };
     let phase = Duration::from_secs_f64(lag as f64 * dt);
-    pace::Pacer::new(t0, phase, dt, first, cfg.clock.end_tick, lag)
+    pace::Pacer::new(t0, phase, dt, first, cfg.clock.end_tick, catch_up)
 }
 
 /// Realtime: 1 us timer slack on the tick thread; `run.rt_priority` on every thread of the

@@ -16,10 +16,11 @@
 //! shed tick. The node then steps tick `m` (late within its window: counted as jitter) with
 //! its usual `dt`, so its model time stays on the tick grid.
 //!
-//! A sink (a node without outputs: the recorder) is not on the control path: it may fall
-//! behind by up to `catch_up` ticks and then runs those ticks back to back from its queued
-//! inputs instead of shedding them (a file flush every 1000 ticks costs a few ms), see
-//! [`sink_lag_ticks`].
+//! A sink (a node without outputs: the recorder) is not on the control path and records
+//! every tick by its stamp: it runs [`sink_lag_ticks`] behind the others (late inputs have
+//! arrived by then) and, after a stall (a file flush, a loaded host), runs the late ticks
+//! back to back from its queued inputs instead of shedding them, up to
+//! [`sink_catch_up_ticks`] behind; only beyond that does it shed too.
 
 use std::time::{Duration, Instant};
 
@@ -136,6 +137,18 @@ pub fn sink_lag_ticks(dt: f64) -> u64 {
 
 /// [`sink_lag_ticks`] in seconds.
 pub const SINK_LAG_S: f64 = 0.020;
+
+/// How far a sink may fall behind before it sheds [ticks]: [`SINK_CATCH_UP_S`], at least
+/// [`sink_lag_ticks`]. Its inputs wait in its queue meanwhile (about 1 kB a tick).
+pub fn sink_catch_up_ticks(dt: f64) -> u64 {
+    if !(dt > 0.0) {
+        return sink_lag_ticks(dt);
+    }
+    ((SINK_CATCH_UP_S / dt).ceil() as u64).max(sink_lag_ticks(dt))
+}
+
+/// [`sink_catch_up_ticks`] in seconds: a recorder stalled for less than this loses no row.
+pub const SINK_CATCH_UP_S: f64 = 5.0;
 
 /// The step-cost margin a node keeps before its next release: the gather waits for late
 /// inputs until `release(k+1) - margin`, so that the step and its publication still end
@@ -301,5 +314,7 @@ mod tests {
         assert_eq!(sink_lag_ticks(1e-3), 20);
         assert_eq!(sink_lag_ticks(0.05), 2);
         assert_eq!(sink_lag_ticks(f64::NAN), 2);
+        assert_eq!(sink_catch_up_ticks(1e-3), 5000);
+        assert_eq!(sink_catch_up_ticks(f64::NAN), 2);
     }
 }
