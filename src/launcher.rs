@@ -20,6 +20,8 @@
 //! damper stays in fail-safe to the end and the run completes, with a warning. Any other
 //! lost node ends the run with an error naming it.
 
+use crate::local_link::{self, LinkKind, SocketDir};
+use crate::secure::{self, RunSecrets};
 use anyhow::{anyhow, bail, Context};
 use railcosim_launch::{LaunchPlan, NodeKind};
 use railcosim_msgs::keys;
@@ -58,6 +60,10 @@ pub struct Transport {
     pub zenoh_user: Option<String>,
     /// Realtime controller nodes to start again if their process is lost.
     pub respawn: Vec<String>,
+    /// Link of the embedded router (default: loopback TCP; `railcosim bench --link`).
+    pub local_link: Option<LinkKind>,
+    /// Embedded router without credentials or access control (today's open behaviour).
+    pub insecure: bool,
 }
 
 /// Most respawns of one node in one run.
@@ -106,6 +112,8 @@ struct Spawner<'a> {
     logs: PathBuf,
     endpoint: &'a [String],
     transport: &'a Transport,
+    /// Per-run credentials (secure embedded router), handed over on the node's stdin.
+    secrets: Option<&'a RunSecrets>,
 }
 
 impl Spawner<'_> {
@@ -133,19 +141,27 @@ impl Spawner<'_> {
         if let Some(c) = &self.transport.zenoh_config {
             cmd.arg("--zenoh-config").arg(c);
         }
-        if let Some(c) = &self.transport.credentials {
-            cmd.arg("--credentials").arg(c);
+        let creds = self.secrets.and_then(|s| s.credentials(name));
+        match (&creds, &self.transport.credentials) {
+            (Some(_), _) => secure::pipe_credentials(&mut cmd),
+            (None, Some(c)) => {
+                cmd.arg("--credentials").arg(c).stdin(Stdio::null());
+            }
+            (None, None) => {
+                cmd.stdin(Stdio::null());
+            }
         }
         if join.is_some() {
             cmd.arg("--join");
         }
-        cmd.stdin(Stdio::null())
-            .stdout(f.try_clone()?)
-            .stderr(f)
-            .process_group(0);
-        let child = cmd
+        local_link::node_env(&mut cmd);
+        cmd.stdout(f.try_clone()?).stderr(f).process_group(0);
+        let mut child = cmd
             .spawn()
             .with_context(|| format!("spawning node '{name}'"))?;
+        if let Some(c) = &creds {
+            secure::send_credentials(&mut child, c)?;
+        }
         Ok(Proc {
             name: name.to_owned(),
             child,
@@ -193,29 +209,14 @@ fn random_run_id(name: &str) -> String {
     )
 }
 
-/// Opens the embedded router on a free loopback port (asked of the OS, retried if another
-/// process takes it first).
-fn embedded_router(base: &SessionOptions) -> anyhow::Result<(zenoh::Session, Vec<String>)> {
-    let mut last = None;
-    for _ in 0..5 {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")?
-            .local_addr()?
-            .port();
-        let ep = format!("tcp/127.0.0.1:{port}");
-        let opts = SessionOptions {
-            mode: "router".into(),
-            listen: vec![ep.clone()],
-            ..base.clone()
-        };
-        match opts.open() {
-            Ok(s) => return Ok((s, vec![ep])),
-            Err(e) => last = Some(e),
-        }
-    }
-    Err(anyhow!(
-        "could not open the embedded router: {}",
-        last.map(|e| e.to_string()).unwrap_or_default()
-    ))
+/// Opens the embedded router of a local run: loopback TCP, or a Unix-domain socket in a
+/// per-run folder (removed when the returned guard drops), see [`crate::local_link`].
+fn embedded_router(
+    base: &SessionOptions,
+    kind: Option<LinkKind>,
+) -> anyhow::Result<(zenoh::Session, Vec<String>, Option<SocketDir>)> {
+    let r = local_link::open_router(base, kind.unwrap_or(LinkKind::Tcp))?;
+    Ok((r.session, r.endpoints, r.socket_dir))
 }
 
 fn tail(path: &Path, lines: usize) -> String {
@@ -241,7 +242,8 @@ pub fn run(
     let logs = out_dir.join("logs");
     std::fs::create_dir_all(&logs)?;
 
-    // Zenoh: an embedded router on a free loopback port, or a client of an external router.
+    // Zenoh: an embedded router (loopback TCP or a per-run Unix socket), or a client of an
+    // external router.
     let auth = match &transport.credentials {
         Some(f) => Some(Credentials::from_file(
             f,
@@ -254,15 +256,20 @@ pub fn run(
         auth,
         ..Default::default()
     };
-    let (session, endpoint) = if transport.connect.is_empty() {
-        embedded_router(&base)?
+    let secrets =
+        secure::for_embedded_router(plan, out_dir, &transport.connect, transport.insecure)?;
+    let (session, endpoint, _socket_dir) = if transport.connect.is_empty() {
+        let opts = secure::router_options(&base, plan, &run_id, secrets.as_ref())?;
+        let (s, ep, dir) = embedded_router(&opts, transport.local_link)?;
+        secure::router_opened(secrets.as_ref(), out_dir, &ep)?;
+        (s, ep, dir)
     } else {
         let opts = SessionOptions {
             mode: "client".into(),
             connect: transport.connect.clone(),
             ..base.clone()
         };
-        (opts.open()?, transport.connect.clone())
+        (opts.open()?, transport.connect.clone(), None)
     };
     tracing::info!(run = %run_id, endpoint = ?endpoint, "zenoh ready");
     check_respawn(plan, transport)?;
@@ -281,7 +288,13 @@ pub fn run(
     if mine.is_empty() {
         bail!("--only names no node of {}", plan.file);
     }
-    let all: BTreeSet<String> = plan.nodes.iter().map(|n| n.name.clone()).collect();
+    // The start barrier also waits for the foreign controllers of `[access]`.
+    let all: BTreeSet<String> = plan
+        .nodes
+        .iter()
+        .map(|n| n.name.clone())
+        .chain(plan.launch.access.controllers.iter().cloned())
+        .collect();
     if let Some(bad) = transport
         .respawn
         .iter()
@@ -397,6 +410,7 @@ pub fn run(
         logs: logs.clone(),
         endpoint: &endpoint,
         transport,
+        secrets: secrets.as_ref(),
     };
     let mut procs: Vec<Proc> = Vec::new();
     for name in &mine {
@@ -419,30 +433,72 @@ pub fn run(
         out_dir,
     };
     let result = sup.supervise(&mut procs, &mut respawns, show_progress);
-    if let Err(e) = &result {
+    if let Err(e) = result {
         let first = e.to_string().lines().next().unwrap_or("").to_owned();
-        let _ = session
-            .put(
-                keys::stop(&run_id),
-                format!("stop from the launcher of {mine:?}: {first}"),
-            )
-            .wait();
-        let grace = Instant::now() + Duration::from_secs(2);
-        for p in procs.iter_mut() {
-            while Instant::now() < grace && matches!(p.child.try_wait(), Ok(None)) {
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            let _ = p.child.kill();
-            let _ = p.child.wait();
+        let why = format!("stop from the launcher of {mine:?}: {first}");
+        let killed = stop_all(&session, &run_id, &mut procs, &why);
+        if killed.is_empty() {
+            return Err(e);
         }
+        return Err(anyhow!(
+            "{e}\nnodes {killed:?} did not end within {STOP_GRACE:?} of the stop request and were killed"
+        ));
     }
-    result?;
     let reports = reports.lock().map(|m| m.clone()).unwrap_or_default();
     Ok(Outcome {
         reports,
         run_id,
         respawns,
     })
+}
+
+/// How long the node processes have to end after the stop request before they are killed.
+const STOP_GRACE: Duration = Duration::from_secs(2);
+
+/// Publishes a control message of the run (start, stop). `Block`: never dropped, however
+/// congested a node's link is (a dropped stop left the recorder, whose link carries every
+/// topic, running until it was killed); `RealTime` priority and express: ahead of the
+/// hot-path data queued on the same link.
+fn put_control(
+    session: &zenoh::Session,
+    key: String,
+    payload: impl Into<zenoh::bytes::ZBytes>,
+    encoding: Encoding,
+) -> zenoh::Result<()> {
+    session
+        .put(key, payload)
+        .encoding(encoding)
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .priority(zenoh::qos::Priority::RealTime)
+        .express(true)
+        .wait()
+}
+
+/// After a failure: asks every node to stop (`why`), waits up to [`STOP_GRACE`] for the
+/// processes to end (each one flushes what it recorded), kills the rest and returns their
+/// names.
+fn stop_all(session: &zenoh::Session, run_id: &str, procs: &mut [Proc], why: &str) -> Vec<String> {
+    if let Err(e) = put_control(
+        session,
+        keys::stop(run_id),
+        why.to_owned(),
+        Encoding::TEXT_PLAIN,
+    ) {
+        tracing::warn!("could not publish the stop: {e}");
+    }
+    let grace = Instant::now() + STOP_GRACE;
+    let mut killed = Vec::new();
+    for p in procs.iter_mut() {
+        while Instant::now() < grace && matches!(p.child.try_wait(), Ok(None)) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        if matches!(p.child.try_wait(), Ok(None)) {
+            killed.push(p.name.clone());
+        }
+        let _ = p.child.kill();
+        let _ = p.child.wait();
+    }
+    killed
 }
 
 fn write_pids(out_dir: &Path, procs: &[Proc]) -> anyhow::Result<()> {
@@ -656,11 +712,13 @@ impl Supervision<'_> {
             if let Ok(mut c) = self.control.lock() {
                 c.start.get_or_insert(sig);
             }
-            self.session
-                .put(keys::start(self.run_id), serde_json::to_vec(&sig)?)
-                .encoding(Encoding::APPLICATION_JSON)
-                .wait()
-                .map_err(|e| anyhow!("zenoh: {e}"))?;
+            put_control(
+                self.session,
+                keys::start(self.run_id),
+                serde_json::to_vec(&sig)?,
+                Encoding::APPLICATION_JSON,
+            )
+            .map_err(|e| anyhow!("zenoh: {e}"))?;
         } else if !self.follower {
             tracing::info!(
                 "another launcher already started run {}: not publishing a start",

@@ -4,7 +4,9 @@ mod cli;
 mod compare;
 mod inprocess;
 mod launcher;
+mod local_link;
 mod run_dir;
+mod secure;
 
 use clap::Parser;
 

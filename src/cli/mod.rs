@@ -1,5 +1,6 @@
 //! Command-line interface (clap derive).
 
+pub mod acl;
 pub mod anfis;
 pub mod bench;
 pub mod compare;
@@ -46,12 +47,18 @@ pub enum Command {
     /// Benchmarks: in-process and five-process tick rates, Zenoh round trip, realtime jitter,
     /// model step costs.
     Bench(bench::BenchArgs),
+    /// One end of a transport measurement of `bench` (started by `bench` itself).
+    #[command(hide = true)]
+    BenchPeer(bench::transport::PeerArgs),
     /// Every ride index (Sperling, ISO 2631, EN 12299) of an acceleration CSV.
     RideIndex(ride_index::RideIndexArgs),
     /// Run a study: `paper` = PSS, Sa-L, Sa-H, Sa-C at 60-300 km/h, the paper's tables.
     Study(study::StudyArgs),
     /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
     Router(router::RouterArgs),
+    /// Write the router configs and users file of a multi-host run, with the access
+    /// control derived from the launch file's graph.
+    Acl(acl::AclArgs),
     /// ANFIS benchmarks and the MR-damper identification.
     Anfis(anfis::AnfisArgs),
     /// The paper's controller comparison on the 2-DOF model (rise, settling, overshoot, force).
@@ -69,9 +76,11 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Track(a) => track::run(a),
         Command::Damper(c) => damper::run(c),
         Command::Bench(a) => bench::run(a),
+        Command::BenchPeer(a) => bench::transport::peer(a),
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
         Command::Router(a) => router::run(a),
+        Command::Acl(a) => acl::run(a),
         Command::Anfis(a) => anfis::run(a),
         Command::CompareControllers(a) => compare::run(a),
     }

@@ -1,4 +1,4 @@
-//! MR-damper identification with ANFIS (target paper §2.4, spec §2.3).
+//! MR-damper identification with ANFIS (target paper §2.4, docs/anfis.md §2.3).
 //!
 //! 1. [`excitation`]: band-limited Gaussian white noise stroke (±4 cm, 0-2 Hz) and command
 //!    (full range [0, 1], up to 2 Hz), seeded, 1 kHz, 50 s after a 5 s lead-in.
@@ -379,14 +379,21 @@ fn inverse_from(rec: &DamperRecord, opts: &IdentifyOptions) -> Result<Fit, Ident
 pub fn identify(opts: &IdentifyOptions) -> Result<Identified, IdentifyError> {
     let rec = simulate(&opts.damper, &opts.excitation)?;
     let (trn, chk) = split(&rec, |i| vec![rec.x[i], rec.xd[i], rec.c[i], rec.f[i]]);
-    let forward = fit(
-        &trn,
-        &chk,
-        &[X_NAMES[0], X_NAMES[1], "command [-]"],
-        "F [N]",
-        opts,
-    )?;
-    let inverse = inverse_from(&rec, opts)?;
+    // The two models are independent: trained side by side (one per core), each exactly
+    // as it would be alone.
+    let (forward, inverse) = rayon::join(
+        || {
+            fit(
+                &trn,
+                &chk,
+                &[X_NAMES[0], X_NAMES[1], "command [-]"],
+                "F [N]",
+                opts,
+            )
+        },
+        || inverse_from(&rec, opts),
+    );
+    let (forward, inverse) = (forward?, inverse?);
 
     // Error norms over the checking samples of the first `window_s` seconds.
     let idx: Vec<usize> = (0..rec.len())

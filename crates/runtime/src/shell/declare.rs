@@ -100,6 +100,23 @@ fn decode_into<T: Message>(
     }
 }
 
+/// [`decode_into`] for commands, which also must come from the node of their key
+/// ([`crate::key_identity`]): the damper listens to every node's command port.
+fn decode_command(port: &'static str) -> impl Fn(Sample) -> Incoming {
+    move |sample: Sample| {
+        let bytes = sample.payload().to_bytes();
+        let checked = codec::decode::<DamperCommand>(&bytes).and_then(|env| {
+            let key = sample.key_expr().as_str();
+            crate::key_identity::check_sender(key, MsgKind::Command, env.header.sender)
+                .map(|()| env)
+        });
+        match checked {
+            Ok(env) => Incoming::Command(env),
+            Err(e) => Incoming::Rejected(port, e),
+        }
+    }
+}
+
 type Tx = flume::Sender<Incoming>;
 
 /// Subscribes `key`, mapping each sample to at most one item on `tx`.
@@ -159,7 +176,7 @@ fn input_subs(session: &Session, cfg: &ShellConfig, tx: &Tx) -> Result<Vec<Subsc
                 sub(session, key, tx, move |s| Some(d(s)))?
             }
             MsgKind::Command => {
-                let d = decode_into::<DamperCommand>(port, Incoming::Command);
+                let d = decode_command(port);
                 sub(session, key, tx, move |s| Some(d(s)))?
             }
             MsgKind::Force => {
