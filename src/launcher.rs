@@ -351,10 +351,17 @@ pub fn run(
     // Done reports and liveliness.
     let reports: Arc<Mutex<BTreeMap<String, DoneReport>>> = Arc::default();
     let r2 = reports.clone();
+    let (ack_session, ack_run) = (session.clone(), run_id.clone());
     let _done_sub = session
         .declare_subscriber(keys::done_all(&run_id))
         .callback(move |s| {
             if let Ok(r) = serde_json::from_slice::<DoneReport>(&s.payload().to_bytes()) {
+                // The receipt ends the node's republishing (docs/cosim-protocol.md §6);
+                // `Drop` inside a callback: a lost receipt only costs a repeat.
+                let ack = ack_session.put(keys::done_ack(&ack_run, &r.node), "");
+                if let Err(e) = ack.priority(zenoh::qos::Priority::RealTime).wait() {
+                    tracing::warn!("done receipt for {}: {e}", r.node);
+                }
                 if let Ok(mut m) = r2.lock() {
                     m.insert(r.node.clone(), r);
                 }

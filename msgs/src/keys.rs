@@ -45,6 +45,12 @@ pub fn done_all(run: &str) -> String {
     format!("{ROOT}/{run}/control/done/*")
 }
 
+/// A launcher's receipt of `node`'s completion report: `railcosim/<run>/control/done-ack/<node>`
+/// (the node republishes its report until one arrives, docs/cosim-protocol.md §6).
+pub fn done_ack(run: &str, node: &str) -> String {
+    format!("{ROOT}/{run}/control/done-ack/{node}")
+}
+
 /// Events (JSON): `railcosim/<run>/events`.
 pub fn events(run: &str) -> String {
     format!("{ROOT}/{run}/events")

@@ -181,7 +181,7 @@ pub fn grants(plan: &LaunchPlan, run: &str, name: &str, role: Role<'_>) -> Grant
             g
         }
         Role::Launcher => Grants {
-            put: vec![keys::start(run), keys::stop(run)],
+            put: vec![keys::start(run), keys::stop(run), keys::done_ack(run, "*")],
             subscribe: vec![
                 keys::start(run),
                 keys::stop(run),
@@ -221,6 +221,7 @@ fn node_grants(plan: &LaunchPlan, run: &str, n: &PlannedNode) -> Grants {
         keys::start(run),
         keys::stop(run),
         keys::done_all(run),
+        keys::done_ack(run, &n.name),
         keys::events(run),
     ]);
     subscribe.sort();

@@ -75,3 +75,15 @@ pub fn set_rt_priority_all(prio: i32) -> Result<usize, String> {
     }
     Ok(raised)
 }
+
+/// Percentile `p` (0..=100) of a set of samples (sorted in place); 0 for none. The
+/// nodes' own jitter goes into a histogram ([`crate::shell::monitor`]); this is for the
+/// bench's raw latency samples.
+pub fn percentile(samples: &mut [u32], p: f64) -> u32 {
+    if samples.is_empty() {
+        return 0;
+    }
+    samples.sort_unstable();
+    let idx = ((p / 100.0) * (samples.len() - 1) as f64).round() as usize;
+    samples[idx.min(samples.len() - 1)]
+}

@@ -18,8 +18,9 @@
 use crate::local_link::{self, LinkKind, LocalRouter};
 use anyhow::{anyhow, bail, Context};
 use clap::{Args, ValueEnum};
-use railcosim_runtime::clock::{percentile, unix_ns, wait_until};
+use railcosim_runtime::clock::{percentile, unix_ns};
 use railcosim_runtime::session::SessionOptions;
+use railcosim_runtime::zenoh_shell::pace::{Clock as _, WallClock};
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::net::UnixDatagram;
@@ -271,7 +272,7 @@ fn stream_1khz(
     let mut buf = vec![0u8; MSG_BYTES];
     let t0 = Instant::now();
     for k in 0..WARMUP + count {
-        wait_until(t0 + Duration::from_millis(k));
+        WallClock.sleep_until(t0 + Duration::from_millis(k));
         let phase = if k < WARMUP {
             PHASE_WARMUP
         } else {

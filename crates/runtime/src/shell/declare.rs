@@ -157,7 +157,11 @@ fn queryable(
 
 /// The input subscriptions: one per wired input (commands from any node: a shadow
 /// controller's too, the node picks by sender).
-fn input_subs(session: &Session, cfg: &ShellConfig, tx: &Tx) -> Result<Vec<Subscriber<()>>, ShellError> {
+fn input_subs(
+    session: &Session,
+    cfg: &ShellConfig,
+    tx: &Tx,
+) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
     for (kind, source) in &cfg.inputs {
@@ -190,7 +194,11 @@ fn input_subs(session: &Session, cfg: &ShellConfig, tx: &Tx) -> Result<Vec<Subsc
 }
 
 /// Control, pacing, events and completion subscriptions.
-fn control_subs(session: &Session, cfg: &ShellConfig, tx: &Tx) -> Result<Vec<Subscriber<()>>, ShellError> {
+fn control_subs(
+    session: &Session,
+    cfg: &ShellConfig,
+    tx: &Tx,
+) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
     if let (Some((src, kind, _)), ClockMode::Lockstep) = (&cfg.pace, cfg.mode) {
@@ -248,8 +256,18 @@ pub(crate) fn declare(
     // Summary queries are answered at tick boundaries with the node's snapshot; admin
     // requests `<node>/admin/<what>` are applied at a tick boundary by the loop.
     let queryables = vec![
-        queryable(session, keys::port(run, &cfg.node_name, "summary"), &tx, Incoming::SummaryQuery)?,
-        queryable(session, keys::admin(run, &cfg.node_name, "*"), &tx, Incoming::Admin)?,
+        queryable(
+            session,
+            keys::port(run, &cfg.node_name, "summary"),
+            &tx,
+            Incoming::SummaryQuery,
+        )?,
+        queryable(
+            session,
+            keys::admin(run, &cfg.node_name, "*"),
+            &tx,
+            Incoming::Admin,
+        )?,
     ];
     drop(tx);
 

@@ -61,10 +61,13 @@ impl LoopState<'_> {
                 continue;
             }
             let from = self.sender_of(node, kind);
-            let lost = from.is_some_and(|f| {
-                self.lost.get(&f).is_some_and(|t| t.elapsed() >= LOST_GRACE)
-            });
-            if let Some(m) = self.queues.get_mut(&kind).and_then(|q| q.take_exact(want, from)) {
+            let lost =
+                from.is_some_and(|f| self.lost.get(&f).is_some_and(|t| t.elapsed() >= LOST_GRACE));
+            if let Some(m) = self
+                .queues
+                .get_mut(&kind)
+                .and_then(|q| q.take_exact(want, from))
+            {
                 put_into(inbox, m);
             } else if node.must_wait_for(kind) && !lost {
                 // A source whose liveliness token is gone is not waited for: its loss is the
@@ -142,7 +145,10 @@ impl LoopState<'_> {
         let kinds: Vec<MsgKind> = self.queues.keys().copied().collect();
         for kind in kinds {
             let from = self.sender_of(node, kind);
-            let taken = self.queues.get_mut(&kind).and_then(|q| q.take_latest(k - 1, from));
+            let taken = self
+                .queues
+                .get_mut(&kind)
+                .and_then(|q| q.take_latest(k - 1, from));
             let stale = match taken {
                 Some(m) => {
                     put_into(&mut inbox, m);

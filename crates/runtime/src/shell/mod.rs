@@ -252,14 +252,7 @@ pub fn run_node_with(
             .encoding(Encoding::APPLICATION_JSON)
             .wait();
     }
-    if let Err(e) = session
-        .put(keys::done(&cfg.run_id, &cfg.node_name), json)
-        .encoding(Encoding::APPLICATION_JSON)
-        .congestion_control(CongestionControl::Block)
-        .wait()
-    {
-        tracing::error!("could not publish the done report: {e}");
-    }
+    publish_done(session, cfg, json);
     if let Some(q) = lingering {
         std::thread::sleep(cfg.linger);
         drop(q);
@@ -271,6 +264,51 @@ pub fn run_node_with(
     }
     drop(token);
     report
+}
+
+/// How often a node publishes its completion report without a launcher's receipt.
+pub const DONE_ATTEMPTS: u32 = 4;
+
+/// How long a node waits for a launcher's receipt of its completion report before it
+/// publishes the report again.
+pub const DONE_ACK_WAIT: Duration = Duration::from_millis(250);
+
+/// Publishes the completion report until a launcher acknowledges it on `control/done-ack/<node>`
+/// (at most [`DONE_ATTEMPTS`] times, [`DONE_ACK_WAIT`] apart). A report published just
+/// before the process exits could otherwise be lost with the transmit queue, and the
+/// launcher would have no report of a node that finished (docs/cosim-protocol.md §6).
+/// Without any launcher (a node run by hand) the node gives up after about 1 s.
+fn publish_done(session: &Session, cfg: &ShellConfig, json: Vec<u8>) {
+    let (tx, rx) = flume::bounded::<()>(1);
+    let ack = session
+        .declare_subscriber(keys::done_ack(&cfg.run_id, &cfg.node_name))
+        .callback(move |_| {
+            let _ = tx.try_send(());
+        })
+        .wait();
+    if let Err(e) = &ack {
+        tracing::warn!("no subscriber for the done receipt: {e}");
+    }
+    for attempt in 1..=DONE_ATTEMPTS {
+        if let Err(e) = session
+            .put(keys::done(&cfg.run_id, &cfg.node_name), json.clone())
+            .encoding(Encoding::APPLICATION_JSON)
+            .congestion_control(CongestionControl::Block)
+            .priority(zenoh::qos::Priority::RealTime)
+            .express(true)
+            .wait()
+        {
+            tracing::error!("could not publish the done report: {e}");
+        }
+        if ack.is_err() || rx.recv_timeout(DONE_ACK_WAIT).is_ok() {
+            return;
+        }
+        tracing::debug!(node = %cfg.node_name, "no receipt of the done report (attempt {attempt})");
+    }
+    tracing::warn!(
+        node = %cfg.node_name,
+        "no launcher acknowledged the done report after {DONE_ATTEMPTS} attempts"
+    );
 }
 
 /// A queryable answering `recorder/summary` with the final summary (kept for `cfg.linger`).
@@ -360,8 +398,7 @@ fn run_inner(
 /// Publishes the node's initial outputs (stamped `first - 1`) and events.
 fn publish_init(t: &mut ticks::Ticker<'_>, first: u64) -> Result<(), ShellError> {
     t.decl.outputs.publish(&t.out, first - 1, t.cfg.sender)?;
-    t.st
-        .publish_events(&t.decl.events, &t.out, first - 1, t.cfg.clock.dt);
+    t.st.publish_events(&t.decl.events, &t.out, first - 1, t.cfg.clock.dt);
     Ok(())
 }
 

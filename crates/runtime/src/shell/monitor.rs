@@ -24,8 +24,7 @@ impl Default for Jitter {
         Self {
             // 1..=JITTER_HIGH_US with 3 digits is a valid range: `new_with_bounds` only
             // fails for low = 0, high < 2 low or digits > 5.
-            hist: Histogram::new_with_bounds(1, JITTER_HIGH_US, 3)
-                .expect("valid histogram bounds"),
+            hist: Histogram::new_with_bounds(1, JITTER_HIGH_US, 3).expect("valid histogram bounds"),
             max_us: 0,
             max_tick: 0,
         }
@@ -92,7 +91,11 @@ mod tests {
         assert!((98..=99).contains(&r.jitter_p99_us), "{}", r.jitter_p99_us);
         // p99.9 falls among the two largest outliers (9000 or 9500 us within the
         // histogram's 0.1 % resolution), not in the bulk.
-        assert!((8990..=9510).contains(&r.jitter_p999_us), "{}", r.jitter_p999_us);
+        assert!(
+            (8990..=9510).contains(&r.jitter_p999_us),
+            "{}",
+            r.jitter_p999_us
+        );
         assert_eq!(r.jitter_max_us, 9500);
         assert_eq!(r.jitter_max_tick, 1000);
     }
@@ -101,7 +104,10 @@ mod tests {
     fn empty_reports_zero() {
         let mut r = DoneReport::default();
         Jitter::default().write(&mut r);
-        assert_eq!((r.jitter_p50_us, r.jitter_p99_us, r.jitter_max_us), (0, 0, 0));
+        assert_eq!(
+            (r.jitter_p50_us, r.jitter_p99_us, r.jitter_max_us),
+            (0, 0, 0)
+        );
     }
 
     #[test]

@@ -77,14 +77,7 @@ pub struct Pacer {
 impl Pacer {
     /// Ticks `first..=end` of `dt` released at `t0 + phase + k dt`; a node may be up to
     /// `catch_up` ticks behind before it sheds (0 on the control path).
-    pub fn new(
-        t0: Instant,
-        phase: Duration,
-        dt: f64,
-        first: u64,
-        end: u64,
-        catch_up: u64,
-    ) -> Self {
+    pub fn new(t0: Instant, phase: Duration, dt: f64, first: u64, end: u64, catch_up: u64) -> Self {
         Self {
             origin: t0 + phase,
             dt_ns: (dt * 1e9).round().max(1.0) as u64,
@@ -221,11 +214,7 @@ mod tests {
 
     /// Runs a pacer of ticks 1..=end whose steps cost `cost(k)`; returns the stepped ticks
     /// and the shed ranges.
-    fn run(
-        end: u64,
-        catch_up: u64,
-        cost: impl Fn(u64) -> Duration,
-    ) -> (Vec<u64>, Vec<(u64, u64)>) {
+    fn run(end: u64, catch_up: u64, cost: impl Fn(u64) -> Duration) -> (Vec<u64>, Vec<(u64, u64)>) {
         let t0 = Instant::now();
         let clock = FakeClock(Cell::new(t0));
         let mut p = Pacer::new(t0, Duration::ZERO, 1e-3, 1, end, catch_up);

@@ -1,7 +1,9 @@
 //! Per-input message queues: what arrived, by sender and stamp, until a tick takes it.
 
 use crate::inbox::{Inbox, Stamped};
-use railcosim_msgs::{DamperCommand, DamperForce, Envelope, PlantState, SenderId, TrackIrregularity};
+use railcosim_msgs::{
+    DamperCommand, DamperForce, Envelope, PlantState, SenderId, TrackIrregularity,
+};
 use std::collections::{HashMap, VecDeque};
 
 /// A decoded input, kept inline (`Copy`, no `Box`): the queues move it without an

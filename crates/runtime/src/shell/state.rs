@@ -68,7 +68,8 @@ impl<'a> LoopState<'a> {
 
     /// The sender an input is taken from: the one the node asks for, else the wired one.
     pub fn sender_of(&self, node: &dyn Node, kind: MsgKind) -> Option<SenderId> {
-        node.expected_sender(kind).or(self.wired.get(&kind).copied())
+        node.expected_sender(kind)
+            .or(self.wired.get(&kind).copied())
     }
 
     pub fn emit(&self, p: &Publisher<'_>, tick: u64, dt: f64, kind: EventKind) {

@@ -57,8 +57,7 @@ impl Ticker<'_> {
             return Err(self.node_err(k, e));
         }
         self.decl.outputs.publish(&self.out, k, self.cfg.sender)?;
-        self.st
-            .publish_events(&self.decl.events, &self.out, k, dt);
+        self.st.publish_events(&self.decl.events, &self.out, k, dt);
         Ok(())
     }
 
@@ -73,7 +72,10 @@ impl Ticker<'_> {
             for (suffix, value) in self.node.publications() {
                 let _ = self
                     .session
-                    .put(keys::port(run, &self.cfg.node_name, suffix), value.to_string())
+                    .put(
+                        keys::port(run, &self.cfg.node_name, suffix),
+                        value.to_string(),
+                    )
                     .encoding(Encoding::APPLICATION_JSON)
                     .wait();
             }
