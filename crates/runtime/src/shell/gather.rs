@@ -131,7 +131,7 @@ impl LoopState<'_> {
 
     /// Realtime: an input stamped `want` that is awaited and not there yet. A source whose
     /// liveliness token is gone is not waited for (its loss is the fail-safe's business).
-    fn awaited_realtime(&self, node: &dyn Node, want: u64) -> Option<MsgKind> {
+    pub(crate) fn awaited_realtime(&self, node: &dyn Node, want: u64) -> Option<MsgKind> {
         self.queues.iter().find_map(|(kind, q)| {
             let from = self.sender_of(node, *kind);
             let lost = from.is_some_and(|f| self.lost.contains_key(&f));

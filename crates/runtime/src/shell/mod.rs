@@ -10,6 +10,7 @@
 //! keeps the jitter statistics. Bad payloads are rejected, counted, logged once per kind
 //! and published as events; they never stop the node.
 
+mod barrier;
 mod declare;
 mod gather;
 pub mod monitor;
@@ -344,47 +345,41 @@ fn run_inner(
     token: &mut Option<zenoh::liveliness::LivelinessToken>,
 ) -> Result<serde_json::Value, ShellError> {
     let (decl, rx) = declare::declare(session, cfg, node)?;
-    // Ready: the token tells the launcher every subscriber above is declared.
-    *token = Some(
-        session
-            .liveliness()
-            .declare_token(keys::alive(&cfg.run_id, &cfg.node_name))
-            .wait()
-            .map_err(zerr)?,
-    );
-    let mut st = state::LoopState::new(cfg, report);
-    let (start, first) = entry_tick(session, cfg, &mut st, &rx, node, entry)?;
-    if cfg.mode == ClockMode::Realtime {
-        realtime_thread_setup(cfg);
-    }
     let mut t = ticks::Ticker {
         session,
         node,
         cfg,
-        st,
+        st: state::LoopState::new(cfg, report),
         decl,
         rx,
         out: Outbox::default(),
         shed_episodes: 0,
     };
-    let dt = cfg.clock.dt;
-    let t0 = instant_of_unix_ns(start.t0_unix_ns);
-    let ctx0 = TickCtx {
-        tick: first - 1,
-        dt,
-    };
-    if let Err(e) = t.node.init(&ctx0, &mut t.out) {
-        return Err(t.node_err(0, e));
-    }
-    match cfg.mode {
-        ClockMode::Lockstep => {
-            publish_init(&mut t, first)?;
-            t.run_lockstep(first)?;
+    let (start, first) = match entry {
+        Entry::FromStart => (t.start_barrier(token)?, 1),
+        Entry::Join => {
+            *token = Some(declare_token(session, cfg)?);
+            let (s, k0) = join_entry(session, cfg, &mut t.st)?;
+            let ctx = TickCtx {
+                tick: k0 - 1,
+                dt: cfg.clock.dt,
+            };
+            if let Err(e) = t.node.init(&ctx, &mut t.out) {
+                return Err(t.node_err(k0 - 1, e));
+            }
+            (s, k0)
         }
+    };
+    match cfg.mode {
+        ClockMode::Lockstep => t.run_lockstep(first)?,
         ClockMode::Realtime => {
+            realtime_thread_setup(cfg);
+            let t0 = instant_of_unix_ns(start.t0_unix_ns);
             let pacer = realtime_pacer(t.node, cfg, t0, first);
-            pace::Clock::sleep_until(&pace::WallClock, pacer.release(first - 1));
-            publish_init(&mut t, first)?;
+            if entry == Entry::Join {
+                pace::Clock::sleep_until(&pace::WallClock, pacer.release(first - 1));
+                publish_init(&mut t, first)?;
+            }
             t.run_realtime(pacer)?;
         }
     }
@@ -393,6 +388,19 @@ fn run_inner(
         return Err(t.node_err(end, e));
     }
     t.node.finish().map_err(|e| t.node_err(end, e))
+}
+
+/// Declares the node's liveliness token `alive/<node>`: the launcher's start barrier waits
+/// for it (see [`barrier`]).
+fn declare_token(
+    session: &Session,
+    cfg: &ShellConfig,
+) -> Result<zenoh::liveliness::LivelinessToken, ShellError> {
+    session
+        .liveliness()
+        .declare_token(keys::alive(&cfg.run_id, &cfg.node_name))
+        .wait()
+        .map_err(zerr)
 }
 
 /// Publishes the node's initial outputs (stamped `first - 1`) and events.
@@ -429,32 +437,23 @@ fn realtime_thread_setup(cfg: &ShellConfig) {
     }
 }
 
-/// Waits for the start (or the running run's start, for a join) and returns it with the
-/// first tick to step.
-fn entry_tick(
+/// [`Entry::Join`]: the running run's start and the first tick to step.
+fn join_entry(
     session: &Session,
     cfg: &ShellConfig,
     st: &mut state::LoopState<'_>,
-    rx: &flume::Receiver<declare::Incoming>,
-    node: &mut dyn Node,
-    entry: Entry,
 ) -> Result<(StartSignal, u64), ShellError> {
-    match entry {
-        Entry::FromStart => Ok((st.wait_start(rx, node)?, 1)),
-        Entry::Join => {
-            let s = query_start(session, cfg)?;
-            let k0 = join_tick(s.t0_unix_ns, crate::clock::unix_ns(), cfg.clock.dt);
-            if k0 > cfg.clock.end_tick {
-                return Err(ShellError::Join {
-                    node: cfg.node_name.clone(),
-                    reason: format!("tick {k0} is past the end tick {}", cfg.clock.end_tick),
-                });
-            }
-            st.report.joined_at = Some(k0);
-            tracing::info!(node = %cfg.node_name, "joining the running run at tick {k0}");
-            Ok((s, k0))
-        }
+    let s = query_start(session, cfg)?;
+    let k0 = join_tick(s.t0_unix_ns, crate::clock::unix_ns(), cfg.clock.dt);
+    if k0 > cfg.clock.end_tick {
+        return Err(ShellError::Join {
+            node: cfg.node_name.clone(),
+            reason: format!("tick {k0} is past the end tick {}", cfg.clock.end_tick),
+        });
     }
+    st.report.joined_at = Some(k0);
+    tracing::info!(node = %cfg.node_name, "joining the running run at tick {k0}");
+    Ok((s, k0))
 }
 
 /// How long lockstep still waits for a source after its liveliness token disappeared.

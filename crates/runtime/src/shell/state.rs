@@ -170,30 +170,6 @@ impl<'a> LoopState<'a> {
         }
     }
 
-    pub fn wait_start(
-        &mut self,
-        rx: &flume::Receiver<Incoming>,
-        node: &mut dyn Node,
-    ) -> Result<StartSignal, ShellError> {
-        let deadline = Instant::now() + self.cfg.start_timeout;
-        loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match rx.recv_timeout(left) {
-                Ok(Incoming::Start(s)) => return Ok(s),
-                Ok(Incoming::Stop) => {
-                    return Err(ShellError::Stopped {
-                        node: self.cfg.node_name.clone(),
-                        tick: 0,
-                    })
-                }
-                Ok(m) => {
-                    self.handle(m, node);
-                }
-                Err(_) => return Err(ShellError::NoStart(self.cfg.node_name.clone())),
-            }
-        }
-    }
-
     /// Answers pending summary queries with the node's snapshot.
     pub fn answer_summary_queries(&mut self, node: &dyn Node) {
         if self.pending_summary.is_empty() {

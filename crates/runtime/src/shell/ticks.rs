@@ -35,6 +35,14 @@ impl Ticker<'_> {
         }
     }
 
+    /// The launcher stopped the run; `tick` was the last one stepped.
+    pub fn stopped_at(&self, tick: u64) -> ShellError {
+        ShellError::Stopped {
+            node: self.cfg.node_name.clone(),
+            tick,
+        }
+    }
+
     /// Handles what arrived, then the admin requests due at `k`. They apply before the
     /// inputs of k are gathered (as in the in-process runner), so that a swap of the
     /// damper's active controller at k takes that controller's command stamped k-1: no
@@ -92,10 +100,7 @@ impl Ticker<'_> {
         self.st.answer_summary_queries(self.node);
         self.st.report.ticks = k;
         if self.st.stopped {
-            return Err(ShellError::Stopped {
-                node: self.cfg.node_name.clone(),
-                tick: k,
-            });
+            return Err(self.stopped_at(k));
         }
         Ok(())
     }
