@@ -21,6 +21,14 @@
 //!   could read the launcher's memory anyway); they are removed when the run ends, and
 //!   the passwords die with the router, so files a killed launcher left are of no use.
 //!
+//! - *Between the nodes*: on the embedded router's host the nodes are Zenoh peers that
+//!   link to each other directly (one hop instead of two through the router: see
+//!   [`crate::launcher`]). Each node also gets, on the same stdin after its own line, the
+//!   `user:password` lines of the run's nodes (not of the foreign identities), writes them
+//!   to a private temporary file only as long as it takes to open its session
+//!   ([`PeerUsers`]), and so accepts a link only from another node of the run. Monitors,
+//!   admins and foreign controllers still come in through the router and its ACL.
+//!
 //! The router's own endpoint (not a secret) is in `<run>/endpoint`.
 
 use anyhow::Context;
@@ -129,6 +137,15 @@ impl RunSecrets {
         ])
     }
 
+    /// The `user:password` lines of the run's nodes (each node's peer users).
+    pub fn node_dictionary(&self) -> String {
+        self.passwords
+            .iter()
+            .filter(|(u, _)| !self.foreign.contains(u))
+            .map(|(u, p)| format!("{u}:{p}\n"))
+            .collect()
+    }
+
     fn dictionary_path(&self) -> PathBuf {
         self.dir.join("router-users.txt")
     }
@@ -178,24 +195,66 @@ pub fn pipe_credentials(cmd: &mut Command) {
     cmd.arg("--credentials-stdin").stdin(Stdio::piped());
 }
 
-/// Writes `creds` as one `user:password` line to the child's stdin and closes it.
-pub fn send_credentials(child: &mut Child, creds: &Credentials) -> anyhow::Result<()> {
+/// Writes `creds` as one `user:password` line to the child's stdin, then the peer users
+/// (`user:password` lines, see [`RunSecrets::node_dictionary`]), and closes it.
+pub fn send_credentials(child: &mut Child, creds: &Credentials, peers: &str) -> anyhow::Result<()> {
     let mut stdin: ChildStdin = child
         .stdin
         .take()
         .context("the node's stdin is not a pipe")?;
     writeln!(stdin, "{}:{}", creds.user, creds.password)
+        .and_then(|()| stdin.write_all(peers.as_bytes()))
         .context("handing the credentials to the node")?;
     Ok(())
 }
 
-/// Reads one `user:password` line from stdin (a node started by a secure launcher).
-pub fn read_stdin_credentials(user: &str) -> anyhow::Result<Credentials> {
-    let mut line = String::new();
-    std::io::stdin()
-        .read_line(&mut line)
+/// What a node started by a secure launcher reads from its stdin.
+pub struct StdinSecrets {
+    /// The node's own identity (the first line).
+    pub credentials: Credentials,
+    /// The other lines: the `user:password` lines of the run's nodes, if any.
+    pub peers: String,
+}
+
+/// Reads [`StdinSecrets`] for `user` from stdin, to its end.
+pub fn read_stdin_secrets(user: &str) -> anyhow::Result<StdinSecrets> {
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)
         .context("reading the credentials from stdin")?;
-    Credentials::from_text(&line, user).map_err(|e| anyhow::anyhow!("credentials on stdin: {e}"))
+    let (first, rest) = text.split_once('\n').unwrap_or((text.as_str(), ""));
+    let credentials = Credentials::from_text(first, user)
+        .map_err(|e| anyhow::anyhow!("credentials on stdin: {e}"))?;
+    Ok(StdinSecrets {
+        credentials,
+        peers: rest.to_owned(),
+    })
+}
+
+/// A node's peer users file: Zenoh's `usrpwd` reads users from a file only, so the node
+/// writes them to a new temporary file (0600, removed on drop), passes its path in the
+/// session's settings and drops it once the session is open (the session keeps its users
+/// in memory).
+pub struct PeerUsers(tempfile::NamedTempFile);
+
+impl PeerUsers {
+    /// Writes `text` (`user:password` lines) to a private temporary file.
+    pub fn write(text: &str) -> anyhow::Result<Self> {
+        let mut f = tempfile::Builder::new()
+            .prefix("railcosim-peers-")
+            .tempfile()
+            .context("creating the peer users file")?;
+        f.write_all(text.as_bytes())
+            .context("writing the peer users file")?;
+        Ok(Self(f))
+    }
+
+    /// The session setting naming the file.
+    pub fn setting(&self) -> anyhow::Result<(String, String)> {
+        Ok((
+            "transport/auth/usrpwd/dictionary_file".into(),
+            serde_json::to_string(&self.0.path().display().to_string())?,
+        ))
+    }
 }
 
 /// The secrets of a run on the embedded router: `None` when the launcher joins an

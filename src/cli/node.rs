@@ -105,23 +105,41 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
             _ => Duration::ZERO,
         },
     };
-    let auth = match &a.credentials {
-        Some(f) => Some(Credentials::from_file(
-            f,
-            a.zenoh_user.as_deref().unwrap_or(&a.name),
-        )?),
-        None if a.credentials_stdin => Some(crate::secure::read_stdin_credentials(&a.name)?),
-        None => None,
+    let (auth, peer_users) = match &a.credentials {
+        Some(f) => {
+            let user = a.zenoh_user.as_deref().unwrap_or(&a.name);
+            (Some(Credentials::from_file(f, user)?), None)
+        }
+        None if a.credentials_stdin => {
+            let s = crate::secure::read_stdin_secrets(&a.name)?;
+            let peers = (!s.peers.trim().is_empty())
+                .then(|| crate::secure::PeerUsers::write(&s.peers))
+                .transpose()?;
+            (Some(s.credentials), peers)
+        }
+        None => (None, None),
     };
-    let session = SessionOptions {
+    let mut opts = SessionOptions {
         config_file: a.zenoh_config.clone(),
         mode: a.zenoh_mode.clone(),
         listen: a.listen.clone(),
         connect: a.connect.clone(),
         auth,
         ..Default::default()
+    };
+    if let Some(p) = &peer_users {
+        opts.overrides.push(p.setting()?);
     }
-    .open()?;
+    if a.zenoh_mode == "peer" {
+        // Only the peer of the greater Zenoh id opens a link: with both opening at once,
+        // one of the two handshakes is refused ("transport already exists").
+        opts.overrides.push((
+            "scouting/gossip/autoconnect_strategy".into(),
+            r#"{ peer: { to_router: "always", to_peer: "greater-zid" } }"#.into(),
+        ));
+    }
+    let session = opts.open()?;
+    drop(peer_users);
     let entry = if a.join {
         Entry::Join
     } else {

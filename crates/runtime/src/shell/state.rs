@@ -4,7 +4,7 @@
 
 use super::declare::Incoming;
 use super::queue::{stamped, InputQueue, Payload};
-use super::{DoneReport, ShellConfig, ShellError, StartSignal};
+use super::{DoneReport, ShellConfig};
 use crate::event::NodeEvent;
 use crate::inbox::{Outbox, Stamped};
 use crate::node::{Node, TickCtx};
