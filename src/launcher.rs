@@ -81,6 +81,18 @@ pub const MAX_RESPAWNS: u32 = 5;
 /// keep client sessions through their routers.
 pub const PEER_LISTEN: &str = "tcp/127.0.0.1:0";
 
+/// Makes `o` the session of a node on the embedded router's host: `peer` mode listening on
+/// [`PEER_LISTEN`], and only the peer of the greater Zenoh id opens each direct link (with
+/// both opening at once, one of the two handshakes is refused: "transport already exists").
+pub fn peer_session(o: &mut SessionOptions) {
+    o.mode = "peer".into();
+    o.listen = vec![PEER_LISTEN.to_owned()];
+    o.overrides.push((
+        "scouting/gossip/autoconnect_strategy".into(),
+        r#"{ peer: { to_router: "always", to_peer: "greater-zid" } }"#.into(),
+    ));
+}
+
 /// A lost node that was started again.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Respawn {
@@ -153,7 +165,7 @@ impl Spawner<'_> {
         if self.transport.connect.is_empty() {
             // On the embedded router's host the nodes are peers linked to each other
             // directly: one hop per message instead of two through the router.
-            cmd.args(["--zenoh-mode", "peer", "--listen", PEER_LISTEN]);
+            cmd.args(["--zenoh-mode", "peer"]);
         }
         if let Some(c) = &self.transport.zenoh_config {
             cmd.arg("--zenoh-config").arg(c);

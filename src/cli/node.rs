@@ -131,12 +131,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         opts.overrides.push(p.setting()?);
     }
     if a.zenoh_mode == "peer" {
-        // Only the peer of the greater Zenoh id opens a link: with both opening at once,
-        // one of the two handshakes is refused ("transport already exists").
-        opts.overrides.push((
-            "scouting/gossip/autoconnect_strategy".into(),
-            r#"{ peer: { to_router: "always", to_peer: "greater-zid" } }"#.into(),
-        ));
+        crate::launcher::peer_session(&mut opts);
+        if !a.listen.is_empty() {
+            opts.listen = a.listen.clone();
+        }
     }
     let session = opts.open()?;
     drop(peer_users);

@@ -1,6 +1,6 @@
 //! The transport's limit, measured between two OS processes on this host with exactly the
-//! session configuration the node processes use (client sessions of the embedded router on
-//! the local link, the nodes' Zenoh runtime threads, `express` publishers, `Drop` in
+//! session configuration the node processes use (peer sessions connected to the embedded
+//! router and linked directly to each other, the nodes' Zenoh runtime threads, `express` publishers, `Drop` in
 //! realtime and `Block` in lockstep):
 //!
 //! - one-way latency of a 1 kHz publication (p50, p99, p99.9, max, share later than 1 ms,
@@ -325,15 +325,16 @@ fn say(line: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The node processes' session: a Zenoh client of the router (as `railcosim node`).
+/// The node processes' session on the embedded router's host (as `railcosim node`): a
+/// Zenoh peer connected to the router and linked directly to the other peers.
 fn node_session(a: &PeerArgs) -> anyhow::Result<zenoh::Session> {
-    Ok(SessionOptions {
+    let mut o = SessionOptions {
         config_file: a.zenoh_config.clone(),
-        mode: "client".into(),
         connect: a.connect.clone(),
         ..Default::default()
-    }
-    .open()?)
+    };
+    crate::launcher::peer_session(&mut o);
+    Ok(o.open()?)
 }
 
 fn zerr(e: zenoh::Error) -> anyhow::Error {

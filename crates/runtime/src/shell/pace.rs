@@ -122,7 +122,7 @@ impl Pacer {
 /// `lag` ticks behind before it sheds. 20 ms (at least 2 ticks): late inputs have arrived
 /// by then on a loaded host, and a flush of the recorder's 1000-row block fits in it.
 pub fn sink_lag_ticks(dt: f64) -> u64 {
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return 2;
     }
     ((SINK_LAG_S / dt).ceil() as u64).max(2)
@@ -134,7 +134,7 @@ pub const SINK_LAG_S: f64 = 0.020;
 /// How far a sink may fall behind before it sheds [ticks]: [`SINK_CATCH_UP_S`], at least
 /// [`sink_lag_ticks`]. Its inputs wait in its queue meanwhile (about 1 kB a tick).
 pub fn sink_catch_up_ticks(dt: f64) -> u64 {
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return sink_lag_ticks(dt);
     }
     ((SINK_CATCH_UP_S / dt).ceil() as u64).max(sink_lag_ticks(dt))

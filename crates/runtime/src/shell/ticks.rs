@@ -73,7 +73,7 @@ impl Ticker<'_> {
     /// publications and the run's progress; summary queries; the launcher's stop.
     fn end_of_tick(&mut self, k: u64) -> Result<(), ShellError> {
         let run = self.cfg.run_id.as_str();
-        if k % crate::inproc::FLUSH_EVERY == 0 {
+        if k.is_multiple_of(crate::inproc::FLUSH_EVERY) {
             if let Err(e) = self.node.flush() {
                 return Err(self.node_err(k, e));
             }
