@@ -170,25 +170,13 @@ fn input_subs(
             _ => keys::port(run, source, kind.port()),
         };
         let port = kind.port();
-        let s = match kind {
-            MsgKind::Track => {
-                let d = decode_into::<TrackIrregularity>(port, Incoming::Track);
-                sub(session, key, tx, move |s| Some(d(s)))?
-            }
-            MsgKind::State => {
-                let d = decode_into::<PlantState>(port, Incoming::State);
-                sub(session, key, tx, move |s| Some(d(s)))?
-            }
-            MsgKind::Command => {
-                let d = decode_command(port);
-                sub(session, key, tx, move |s| Some(d(s)))?
-            }
-            MsgKind::Force => {
-                let d = decode_into::<DamperForce>(port, Incoming::Force);
-                sub(session, key, tx, move |s| Some(d(s)))?
-            }
+        let decode: Box<dyn Fn(Sample) -> Incoming + Send + Sync> = match kind {
+            MsgKind::Track => Box::new(decode_into::<TrackIrregularity>(port, Incoming::Track)),
+            MsgKind::State => Box::new(decode_into::<PlantState>(port, Incoming::State)),
+            MsgKind::Command => Box::new(decode_command(port)),
+            MsgKind::Force => Box::new(decode_into::<DamperForce>(port, Incoming::Force)),
         };
-        subs.push(s);
+        subs.push(sub(session, key, tx, move |s| Some(decode(s)))?);
     }
     Ok(subs)
 }
