@@ -82,11 +82,16 @@ pub const MAX_RESPAWNS: u32 = 5;
 pub const PEER_LISTEN: &str = "tcp/127.0.0.1:0";
 
 /// Makes `o` the session of a node on the embedded router's host: `peer` mode listening on
-/// [`PEER_LISTEN`], and only the peer of the greater Zenoh id opens each direct link (with
-/// both opening at once, one of the two handshakes is refused: "transport already exists").
-pub fn peer_session(o: &mut SessionOptions) {
+/// `listen` (the node's Unix socket on a Unix link) or else on [`PEER_LISTEN`], and only the
+/// peer of the greater Zenoh id opens each direct link (with both opening at once, one of
+/// the two handshakes is refused: "transport already exists").
+pub fn peer_session(o: &mut SessionOptions, listen: &[String]) {
     o.mode = "peer".into();
-    o.listen = vec![PEER_LISTEN.to_owned()];
+    o.listen = if listen.is_empty() {
+        vec![PEER_LISTEN.to_owned()]
+    } else {
+        listen.to_vec()
+    };
     o.overrides.push((
         "scouting/gossip/autoconnect_strategy".into(),
         r#"{ peer: { to_router: "always", to_peer: "greater-zid" } }"#.into(),
@@ -138,6 +143,8 @@ struct Spawner<'a> {
     transport: &'a Transport,
     /// Per-run credentials (secure embedded router), handed over on the node's stdin.
     secrets: Option<&'a RunSecrets>,
+    /// The embedded router's socket folder (Unix link): peers listen on sockets in it.
+    socket_dir: Option<&'a SocketDir>,
 }
 
 impl Spawner<'_> {
@@ -166,6 +173,9 @@ impl Spawner<'_> {
             // On the embedded router's host the nodes are peers linked to each other
             // directly: one hop per message instead of two through the router.
             cmd.args(["--zenoh-mode", "peer"]);
+            if let Some(ep) = self.socket_dir.and_then(|d| d.peer_endpoint(name, join)) {
+                cmd.args(["--listen", &ep]);
+            }
         }
         if let Some(c) = &self.transport.zenoh_config {
             cmd.arg("--zenoh-config").arg(c);
@@ -248,7 +258,7 @@ fn embedded_router(
     base: &SessionOptions,
     kind: Option<LinkKind>,
 ) -> anyhow::Result<(zenoh::Session, Vec<String>, Option<SocketDir>)> {
-    let r = local_link::open_router(base, kind.unwrap_or(LinkKind::Tcp))?;
+    let r = local_link::open_router(base, kind.unwrap_or_default())?;
     Ok((r.session, r.endpoints, r.socket_dir))
 }
 
@@ -291,7 +301,7 @@ pub fn run(
     };
     let secrets =
         secure::for_embedded_router(plan, out_dir, &transport.connect, transport.insecure)?;
-    let (session, endpoint, _socket_dir) = if transport.connect.is_empty() {
+    let (session, endpoint, socket_dir) = if transport.connect.is_empty() {
         let opts = secure::router_options(&base, plan, &run_id, secrets.as_ref())?;
         let (s, ep, dir) = embedded_router(&opts, transport.local_link)?;
         secure::router_opened(secrets.as_ref(), out_dir, &ep)?;
@@ -451,6 +461,7 @@ pub fn run(
         endpoint: &endpoint,
         transport,
         secrets: secrets.as_ref(),
+        socket_dir: socket_dir.as_ref(),
     };
     let mut procs: Vec<Proc> = Vec::new();
     for name in &mine {

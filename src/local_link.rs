@@ -1,15 +1,19 @@
 //! The same-host fast path of a local run: which link the embedded router listens on, and
 //! how many Zenoh runtime threads each node process gets.
 //!
-//! **Link.** The embedded router listens on loopback TCP ([`LinkKind::Tcp`], the default)
-//! or on a Unix-domain stream socket (`unixsock-stream/<path>`, [`LinkKind::Unix`]; `bench
-//! --link unix`, hidden `launch --local-link unix`). Measured side by side on the loaded
-//! 2-core development host, the Unix link lost lockstep messages and stalled links under
-//! heavy load (its small per-socket buffers fill with many small writes), so TCP stays the
-//! default until an idle-machine bench says otherwise. The socket lives in a per-run folder
-//! under the temporary directory, short enough for the 108-byte `sun_path` limit, and the
-//! folder is removed when the run ends ([`SocketDir`]). If the temporary directory's path
-//! is too long, the router falls back to loopback TCP with a warning. Multi-host runs, which
+//! **Link.** The embedded router and the node peers listen on Unix-domain stream sockets
+//! ([`LinkKind::Unix`], the default: `unixsock-stream/<dir>/r` for the router and
+//! `unixsock-stream/<dir>/<node>` for each node, so the direct peer links are Unix sockets
+//! too), or on loopback TCP ([`LinkKind::Tcp`]; hidden `launch --local-link tcp`, `bench
+//! --link tcp`). Measured side by side on the 2-core development host with its builds paused
+//! (10 s realtime runs of `vehicle-mr.toml` alternated, `SCHED_FIFO` 50): Unix links held
+//! every input on time in three runs of three, TCP in one of two (the other: 25 stale
+//! ticks, 10 fail-safe ticks), and the Unix tail was shorter (worst release jitter 0.6-1.2
+//! ms against 1.1-8.6 ms); README's benchmark section has the figures. The sockets live in a per-run
+//! folder under the temporary directory, short enough for the 108-byte `sun_path` limit,
+//! and the folder is removed when the run ends ([`SocketDir`]). If the temporary
+//! directory's path is too long, the router falls back to loopback TCP with a warning (a
+//! node whose socket path would not fit listens on loopback TCP). Multi-host runs, which
 //! join an external router (`--connect`), are not affected.
 //!
 //! **Threads.** Zenoh builds five tokio runtimes per process (`app`, `acc`, `tx`, `rx`,
@@ -35,12 +39,13 @@ pub const NODE_RUNTIME: &str = "(rx: (worker_threads: 1))";
 /// Longest Unix socket path the kernel accepts (`sun_path` is 108 bytes with the NUL).
 const SUN_PATH_MAX: usize = 107;
 
-/// Link of the embedded router.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Link of the embedded router and of the peers' direct links.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinkKind {
-    /// Loopback TCP on a free port (the default).
+    /// Loopback TCP on free ports.
     Tcp,
-    /// A Unix-domain stream socket in a per-run folder.
+    /// Unix-domain stream sockets in a per-run folder (the default).
+    #[default]
     Unix,
 }
 
@@ -67,6 +72,21 @@ impl Drop for SocketDir {
                 self.0.display()
             );
         }
+    }
+}
+
+impl SocketDir {
+    /// The Unix socket a peer node listens on in this folder (`<node>` or, for the n-th
+    /// respawn, `<node>.<n>`), or `None` if its path would exceed the `sun_path` limit.
+    pub fn peer_endpoint(&self, node: &str, respawn: Option<u32>) -> Option<String> {
+        let file = match respawn {
+            None => node.to_owned(),
+            Some(n) => format!("{node}.{n}"),
+        };
+        let path = self.0.join(file);
+        let ep = format!("unixsock-stream/{}", path.display());
+        // Zenoh locks `<socket>.lock` beside the socket.
+        fits(Path::new(&format!("{}.lock", path.display()))).then_some(ep)
     }
 }
 

@@ -32,10 +32,16 @@ mod stdout;
 
 use clap::Parser;
 
+/// The default log filter (`RAILCOSIM_LOG` replaces it). Zenoh 1.10.2's Unix-socket link
+/// warns on every connection it opens (a client socket has no path of its own, which is
+/// normal): that module is held to errors; a link that really fails still shows in Zenoh's
+/// own "Unable to connect" warning.
+const DEFAULT_LOG: &str = "warn,zenoh_link_unixsock_stream::unicast=error";
+
 fn main() -> std::process::ExitCode {
     let args = cli::Cli::parse();
     let filter = tracing_subscriber::EnvFilter::try_from_env("RAILCOSIM_LOG")
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG));
     tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)

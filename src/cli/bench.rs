@@ -48,8 +48,9 @@ pub struct BenchArgs {
     /// Length of each 1 kHz one-way latency stream [s].
     #[arg(long, default_value_t = 15.0)]
     pub stream: f64,
-    /// Link of the embedded router for the whole bench: `tcp` (what runs use) or `unix`.
-    #[arg(long, default_value = "tcp")]
+    /// Link of the embedded router and the peers for the whole bench: `unix` (what local
+    /// runs use) or `tcp`.
+    #[arg(long, default_value = "unix")]
     pub link: LinkKind,
     /// Zenoh configuration file (JSON5) for the router and every process, as `launch
     /// --zenoh-config` (to compare settings; without it, the project defaults).

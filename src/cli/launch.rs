@@ -50,7 +50,8 @@ pub struct LaunchArgs {
     /// process joins at the current tick (the damper is in fail-safe meanwhile).
     #[arg(long, value_delimiter = ',')]
     pub respawn: Vec<String>,
-    /// Link of the embedded router: `tcp` (loopback, default) or `unix`, for comparisons.
+    /// Link of the embedded router and the peers: `unix` (default) or `tcp` (loopback), for
+    /// comparisons.
     #[arg(long, hide = true)]
     pub local_link: Option<crate::local_link::LinkKind>,
     /// Embedded router without per-run credentials and access control: any local process

@@ -131,10 +131,7 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         opts.overrides.push(p.setting()?);
     }
     if a.zenoh_mode == "peer" {
-        crate::launcher::peer_session(&mut opts);
-        if !a.listen.is_empty() {
-            opts.listen = a.listen.clone();
-        }
+        crate::launcher::peer_session(&mut opts, &a.listen);
     }
     let session = opts.open()?;
     drop(peer_users);

@@ -233,21 +233,11 @@ pub fn merge_node_reports(out_dir: &Path, reports: &serde_json::Value) -> std::i
             if misses > 0 {
                 counts.deadline_misses.insert(name.clone(), misses);
             }
-            let mut brief = serde_json::Map::new();
-            for k in [
-                "ok",
-                "error",
-                "ticks",
-                "rejected",
-                "stale",
-                "deadline_misses",
-                "jitter_p50_us",
-                "jitter_p99_us",
-                "jitter_max_us",
-                "wall_s",
-            ] {
-                brief.insert(k.into(), r[k].clone());
-            }
+            // Every figure of the node's report except its own summary (the recorder's
+            // is this file) and the name (the key).
+            let mut brief = r.as_object().cloned().unwrap_or_default();
+            brief.remove("summary");
+            brief.remove("node");
             nodes.insert(name.clone(), serde_json::Value::Object(brief));
         }
     }
@@ -295,7 +285,9 @@ mod tests {
         std::fs::write(dir.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
         let reports = serde_json::json!({
             "plant": {"ok": true, "rejected": {"force:too-short": 37}, "stale": {}, "deadline_misses": 0},
-            "damper": {"ok": true, "rejected": {}, "stale": {"state": 3}, "deadline_misses": 2}
+            "damper": {"ok": true, "rejected": {}, "stale": {"state": 3}, "deadline_misses": 2,
+                       "ticks_shed": 4, "jitter_p999_us": 900, "jitter_max_tick": 1234,
+                       "summary": {"big": [1, 2, 3]}}
         });
         let c = merge_node_reports(&dir, &reports).unwrap();
         assert_eq!(c.rejected_total(), 37);
@@ -306,6 +298,14 @@ mod tests {
         assert_eq!(doc["counts"]["deadline_misses"]["damper"], 2);
         assert_eq!(doc["nodes"]["plant"]["rejected"]["force:too-short"], 37);
         assert_eq!(doc["version"], "x");
+        let damper = &doc["nodes"]["damper"];
+        assert_eq!(damper["ticks_shed"], 4);
+        assert_eq!(damper["jitter_p999_us"], 900);
+        assert_eq!(damper["jitter_max_tick"], 1234);
+        assert!(
+            damper.get("summary").is_none(),
+            "the node's own summary stays out"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -74,6 +74,10 @@ pub struct PeerArgs {
     /// Zenoh configuration file (JSON5), as `railcosim node --zenoh-config`.
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
+    /// Where this peer listens for the other peers (as `railcosim node --listen`; the
+    /// launcher's Unix socket on a Unix link, loopback TCP otherwise).
+    #[arg(long)]
+    pub listen: Vec<String>,
 }
 
 /// One-way latency of a 1 kHz stream.
@@ -214,7 +218,9 @@ impl Drop for Peer {
     }
 }
 
-fn connect_args(r: &LocalRouter, cfg: Option<&Path>, count: u64) -> Vec<String> {
+/// The arguments of the `bench-peer` of `role`: the router, the count, the config, and the
+/// peer listener the launcher would give a node of that name.
+fn connect_args(r: &LocalRouter, role: &str, cfg: Option<&Path>, count: u64) -> Vec<String> {
     let mut v: Vec<String> = r
         .endpoints
         .iter()
@@ -224,13 +230,19 @@ fn connect_args(r: &LocalRouter, cfg: Option<&Path>, count: u64) -> Vec<String> 
     if let Some(c) = cfg {
         v.extend(["--zenoh-config".to_owned(), c.display().to_string()]);
     }
+    if let Some(ep) = r
+        .socket_dir
+        .as_ref()
+        .and_then(|d| d.peer_endpoint(role, None))
+    {
+        v.extend(["--listen".to_owned(), ep]);
+    }
     v
 }
 
 fn zenoh_one_way(r: &LocalRouter, cfg: Option<&Path>, count: u64) -> anyhow::Result<Latency> {
-    let args = connect_args(r, cfg, count);
-    let sub = Peer::spawn("zenoh-sub", &args)?.ready()?;
-    let publ = Peer::spawn("zenoh-pub", &args)?;
+    let sub = Peer::spawn("zenoh-sub", &connect_args(r, "sub", cfg, count))?.ready()?;
+    let publ = Peer::spawn("zenoh-pub", &connect_args(r, "pub", cfg, count))?;
     let lat = sub.result::<Latency>()?;
     drop(publ);
     Ok(lat)
@@ -257,9 +269,9 @@ fn uds_one_way(count: u64) -> anyhow::Result<Latency> {
 }
 
 fn hop_rate(r: &LocalRouter, cfg: Option<&Path>, pings: u64) -> anyhow::Result<HopRate> {
-    let args = connect_args(r, cfg, pings);
-    let echo = Peer::spawn("zenoh-echo", &args)?.ready()?;
-    let hop = Peer::spawn("zenoh-ping", &args)?.result::<HopRate>()?;
+    let echo = Peer::spawn("zenoh-echo", &connect_args(r, "echo", cfg, pings))?.ready()?;
+    let hop =
+        Peer::spawn("zenoh-ping", &connect_args(r, "ping", cfg, pings))?.result::<HopRate>()?;
     drop(echo);
     Ok(hop)
 }
@@ -333,7 +345,7 @@ fn node_session(a: &PeerArgs) -> anyhow::Result<zenoh::Session> {
         connect: a.connect.clone(),
         ..Default::default()
     };
-    crate::launcher::peer_session(&mut o);
+    crate::launcher::peer_session(&mut o, &a.listen);
     Ok(o.open()?)
 }
 
