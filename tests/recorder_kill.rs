@@ -102,8 +102,7 @@ fn killed_recorder_leaves_readable_files() {
     let az = csv.column("az_front[m/s^2]");
     let msgs = m.messages();
     let last = msgs.iter().rfind(|x| x.0 == 1).unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&last.2).unwrap();
-    assert_eq!(v["front"]["az"].as_f64().unwrap(), az[carbody - 1]);
+    assert_eq!(cdr_f64(&last.2, carbody_at(1, 0)), az[carbody - 1]);
 
     // The cut CSV is still a valid ride-index input.
     let o = railcosim(&[

@@ -141,13 +141,27 @@ fn run_folder_holds_every_output_and_they_agree() {
             "/ride/indices"
         ]
     );
-    for (_, (name, enc, data)) in m.schemas() {
-        assert_eq!(enc, "jsonschema", "{name}");
-        assert!(
-            serde_json::from_str::<serde_json::Value>(&data).is_ok(),
-            "{name}: schema is JSON"
-        );
+    for (id, (name, enc, data)) in m.schemas() {
+        // Tick channels: ROS 2 message definitions (CDR); events and indices: JSON schemas.
+        if id <= 3 {
+            assert_eq!(enc, "ros2msg", "{name}");
+            assert!(data.contains("float64 t "), "{name}: {data}");
+        } else {
+            assert_eq!(enc, "jsonschema", "{name}");
+            assert!(
+                serde_json::from_str::<serde_json::Value>(&data).is_ok(),
+                "{name}: schema is JSON"
+            );
+        }
     }
+    // A first zstd chunk with the schemas and channels (written when the file is created),
+    // then one per flush (every 1000 ticks), compressed well below the raw messages (three
+    // CDR messages and their record headers per tick: about 440 bytes).
+    let chunks = m.chunks();
+    assert_eq!(chunks.len(), 1 + 10);
+    assert!(chunks.iter().all(|(c, _)| c == "zstd"), "{chunks:?}");
+    let stored: usize = chunks.iter().map(|c| c.1).sum();
+    assert!(stored < 10_000 * 440 * 3 / 4, "{stored} bytes of chunks");
     let counts = m.counts();
     for t in ["/carbody", "/suspension", "/track"] {
         assert_eq!(counts[t], 10_000, "{t}");
@@ -158,9 +172,10 @@ fn run_folder_holds_every_output_and_they_agree() {
     let msgs = m.messages();
     let carbody: Vec<&Msg> = msgs.iter().filter(|x| x.0 == 1).collect();
     for k in [0usize, 1234, 9999] {
-        let v: serde_json::Value = serde_json::from_slice(&carbody[k].2).unwrap();
+        let b = &carbody[k].2;
         assert_eq!(carbody[k].1, k as u64 * 1_000_000, "log time = t [ns]");
-        assert_eq!(v["cg"]["az"].as_f64().unwrap(), az[k], "tick {k}");
+        assert_eq!(cdr_f64(b, 4), k as f64 * 1e-3, "t");
+        assert_eq!(cdr_f64(b, carbody_at(0, 0)), az[k], "tick {k}");
     }
     // Summary section: chunk indexes and statistics precede the footer.
     let ops: Vec<u8> = m.records.iter().map(|r| r.0).collect();

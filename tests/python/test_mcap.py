@@ -1,7 +1,8 @@
-"""The recorder's ``run.mcap`` read with the Python ``mcap`` package (the reference reader):
-a finished file opens with the seeking reader with every CRC checked, its summary counts the
-messages, its JSON messages carry the CSV's numbers and match their JSON schemas' required
-keys; a file cut short (a killed recorder) still streams every complete chunk.
+"""The recorder's ``run.mcap`` read with the Python ``mcap`` package (the reference reader)
+and its ROS 2 decoder (``mcap-ros2-support``, the decoding Foxglove applies): a finished file
+opens with the seeking reader with every CRC checked, its chunks are zstd, its summary counts
+the messages, its CDR tick messages decode with their ``ros2msg`` schemas to the CSV's
+numbers; a file cut short (a killed recorder) still streams every complete chunk.
 
 The binary is ``$RAILCOSIM_BIN`` (default ``target/release/railcosim``).
 """
@@ -18,6 +19,7 @@ import pytest
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
+from mcap_ros2.decoder import DecoderFactory
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -45,39 +47,47 @@ def test_seeking_reader_with_crcs_and_summary(run_dir):
         summary = reader.get_summary()
         topics = sorted(c.topic for c in summary.channels.values())
         assert topics == ["/carbody", "/events", "/ride/indices", "/suspension", "/track"]
-        for s in summary.schemas.values():
-            assert s.encoding == "jsonschema"
-            json.loads(s.data)
+        tick_topics = {"/carbody", "/suspension", "/track"}
         for c in summary.channels.values():
-            assert c.message_encoding == "json"
+            s = summary.schemas[c.schema_id]
+            if c.topic in tick_topics:
+                assert (c.message_encoding, s.encoding) == ("cdr", "ros2msg"), c.topic
+            else:
+                assert (c.message_encoding, s.encoding) == ("json", "jsonschema"), c.topic
+                json.loads(s.data)
+        assert {i.compression for i in summary.chunk_indexes} == {"zstd"}
         stats = summary.statistics
         by_topic = {summary.channels[i].topic: n for i, n in stats.channel_message_counts.items()}
         assert by_topic["/carbody"] == by_topic["/suspension"] == by_topic["/track"] == 8000
-        assert stats.chunk_count == 8 and len(summary.chunk_indexes) == 8
+        # The schemas and channels in a first chunk (written at creation), then one per flush.
+        assert stats.chunk_count == 1 + 8 and len(summary.chunk_indexes) == 1 + 8
         # Messages in log-time order, timestamps = simulation time.
         times = [m.log_time for _, _, m in reader.iter_messages(topics=["/carbody"])]
         assert times == sorted(times) and times[0] == 0 and times[-1] == 7_999_000_000
 
 
-def test_messages_carry_the_csv_and_match_their_schemas(run_dir):
+def test_messages_carry_the_csv(run_dir):
     rows = list(csv.DictReader(open(run_dir / "timeseries.csv")))
     with open(run_dir / "run.mcap", "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
         seen = 0
-        for schema, channel, message in reader.iter_messages(topics=["/carbody", "/suspension"]):
-            doc = json.loads(message.data)
-            required = json.loads(schema.data)["required"]
-            assert all(k in doc for k in required), (channel.topic, required, doc)
-            k = round(doc["t"] * 1000)
+        for _, channel, message, doc in reader.iter_decoded_messages(topics=["/carbody", "/suspension"]):
+            k = round(doc.t * 1000)
+            assert message.log_time == k * 1_000_000
             if channel.topic == "/carbody":
                 for p in ("cg", "front", "rear"):
-                    assert doc[p]["ay"] == float(rows[k][f"ay_{p}[m/s^2]"])
-                    assert doc[p]["z"] == float(rows[k][f"z_{p}[m]"])
+                    point = getattr(doc, p)
+                    assert point.ay == float(rows[k][f"ay_{p}[m/s^2]"])
+                    assert point.z == float(rows[k][f"z_{p}[m]"])
             else:
-                assert doc["force"][2] == float(rows[k]["force_2[N]"])
-                assert doc["active"] == rows[k]["active_controller"]
+                assert doc.force[2] == float(rows[k]["force_2[N]"])
+                assert doc.active == rows[k]["active_controller"]
+                assert doc.status == int(rows[k]["damper_status"])
             seen += 1
         assert seen == 16000
+        # The sparse channels are JSON.
+        events = [json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/ride/indices"])]
+        assert events and all("points" in e for e in events)
     # The German track excites the carbody laterally.
     assert any(float(r["ay_cg[m/s^2]"]) != 0.0 for r in rows)
 

@@ -1,24 +1,9 @@
-//! Helpers of the recorder tests: an independent MCAP record parser (tolerating a file cut
-//! short) and a CSV reader for the recorder's time series.
+//! Helpers of the recorder tests: an MCAP reader tolerating a file cut short (the top-level
+//! record framing read here, the messages through the `mcap` crate's streaming reader, chunk
+//! CRCs checked) and a CSV reader for the recorder's time series.
 #![allow(dead_code)]
 
 use std::collections::BTreeMap;
-
-/// Bitwise CRC-32 (IEEE), independent of the recorder's table-driven one.
-pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut c = 0xFFFF_FFFFu32;
-    for &b in bytes {
-        c ^= b as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 {
-                0xEDB8_8320 ^ (c >> 1)
-            } else {
-                c >> 1
-            };
-        }
-    }
-    !c
-}
 
 fn u16_at(b: &[u8], i: usize) -> u16 {
     u16::from_le_bytes([b[i], b[i + 1]])
@@ -39,6 +24,8 @@ fn str_at(b: &[u8], i: usize) -> (String, usize) {
 
 /// The records of an MCAP file, in order.
 pub struct Mcap {
+    /// The file.
+    pub bytes: Vec<u8>,
     /// (opcode, content) of every complete top-level record.
     pub records: Vec<(u8, Vec<u8>)>,
     /// Whether the file ended inside a record (or without footer and magic).
@@ -65,69 +52,86 @@ pub fn parse(b: &[u8]) -> Mcap {
             break;
         }
     }
-    Mcap { records, truncated }
+    Mcap {
+        bytes: b.to_vec(),
+        records,
+        truncated,
+    }
 }
 
 /// A message: channel id, log time [ns], data.
 pub type Msg = (u16, u64, Vec<u8>);
 
 impl Mcap {
-    /// Channel id -> topic (from the channel records of the data section).
-    pub fn channels(&self) -> BTreeMap<u16, String> {
-        let mut m = BTreeMap::new();
-        for (op, c) in &self.records {
-            if *op == 0x04 {
-                let (topic, _) = str_at(c, 4);
-                m.insert(u16_at(c, 0), topic);
-            }
+    /// Every channel: from the summary section of a finished file, else from the records
+    /// the streaming reader meets (the `mcap` crate writes a channel and its schema into
+    /// the chunk of the channel's first message).
+    pub fn channel_list(&self) -> Vec<std::sync::Arc<mcap::Channel<'static>>> {
+        if let Ok(Some(s)) = mcap::Summary::read(&self.bytes) {
+            return s.channels.into_values().collect();
         }
-        m
+        use mcap::read::Options;
+        let opts = Options::IgnoreEndMagic | Options::ValidateChunkCrcs;
+        let mut seen = BTreeMap::new();
+        for m in mcap::MessageStream::new_with_options(&self.bytes, opts)
+            .expect("MCAP start")
+            .map_while(Result::ok)
+        {
+            seen.entry(m.channel.id).or_insert(m.channel);
+        }
+        seen.into_values().collect()
+    }
+
+    /// Channel id -> topic.
+    pub fn channels(&self) -> BTreeMap<u16, String> {
+        self.channel_list()
+            .into_iter()
+            .map(|c| (c.id, c.topic.clone()))
+            .collect()
     }
 
     /// Schema id -> (name, encoding, data).
     pub fn schemas(&self) -> BTreeMap<u16, (String, String, String)> {
-        let mut m = BTreeMap::new();
-        for (op, c) in &self.records {
-            if *op == 0x03 {
-                let (name, j) = str_at(c, 2);
-                let (enc, j) = str_at(c, j);
-                let (data, _) = str_at(c, j);
-                m.insert(u16_at(c, 0), (name, enc, data));
-            }
-        }
-        m
+        self.channel_list()
+            .into_iter()
+            .filter_map(|c| c.schema.clone())
+            .map(|s| {
+                let data = String::from_utf8_lossy(&s.data).into_owned();
+                (s.id, (s.name.clone(), s.encoding.clone(), data))
+            })
+            .collect()
     }
 
-    /// Every message, from the chunks (whose CRCs are checked) and the top level.
+    /// Every message up to the end or the cut (`mcap::MessageStream`, which decompresses
+    /// the zstd chunks and checks their CRCs; a cut file ends in an error, after which
+    /// nothing is taken).
     pub fn messages(&self) -> Vec<Msg> {
+        use mcap::read::Options;
+        let opts = Options::IgnoreEndMagic | Options::ValidateChunkCrcs;
+        let stream = mcap::MessageStream::new_with_options(&self.bytes, opts).expect("MCAP start");
         let mut out = Vec::new();
-        let take = |c: &[u8]| (u16_at(c, 0), u64_at(c, 6), c[22..].to_vec());
-        for (op, c) in &self.records {
-            match op {
-                0x05 => out.push(take(c)),
-                0x06 => {
-                    let size = u64_at(c, 16) as usize;
-                    let crc = u32_at(c, 24);
-                    let (comp, j) = str_at(c, 28);
-                    assert_eq!(comp, "", "uncompressed chunks expected");
-                    let n = u64_at(c, j) as usize;
-                    assert_eq!(n, size);
-                    let recs = &c[j + 8..j + 8 + n];
-                    assert_eq!(crc32(recs), crc, "chunk CRC");
-                    let mut k = 0;
-                    while k < recs.len() {
-                        let op = recs[k];
-                        let len = u64_at(recs, k + 1) as usize;
-                        if op == 0x05 {
-                            out.push(take(&recs[k + 9..k + 9 + len]));
-                        }
-                        k += 9 + len;
-                    }
+        for m in stream {
+            match m {
+                Ok(m) => out.push((m.channel.id, m.log_time, m.data.into_owned())),
+                Err(e) => {
+                    eprintln!("MCAP read ends: {e}");
+                    break;
                 }
-                _ => {}
             }
         }
         out
+    }
+
+    /// Chunk records: (compression, compressed bytes).
+    pub fn chunks(&self) -> Vec<(String, usize)> {
+        self.records
+            .iter()
+            .filter(|r| r.0 == 0x06)
+            .map(|(_, c)| {
+                let (comp, j) = str_at(c, 28);
+                (comp, u64_at(c, j) as usize)
+            })
+            .collect()
     }
 
     /// Messages per topic.
@@ -184,4 +188,15 @@ impl Csv {
 
 pub fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+/// The `f64` at byte `i` of a CDR message (offsets include the 4-byte encapsulation header).
+pub fn cdr_f64(b: &[u8], i: usize) -> f64 {
+    f64::from_le_bytes(b[i..i + 8].try_into().unwrap())
+}
+
+/// Byte offset of `az`, `ay`, `z`, `y` (`q` = 0..4) at point `p` (0 cg, 1 front, 2 rear) in
+/// a `/carbody` message (`railcosim/msg/Carbody`: header, t, then 4 float64 per point).
+pub fn carbody_at(p: usize, q: usize) -> usize {
+    4 + 8 + 32 * p + 8 * q
 }

@@ -74,11 +74,21 @@ impl CsvWriter {
     }
 }
 
-/// Writes a sender id as CSV-safe text: bytes up to the first zero, anything but
+/// A sender id as safe text bytes: bytes up to the first zero, anything but
 /// `[A-Za-z0-9_.-]` shown as `?` (ids from the wire are not trusted).
-pub fn push_id(out: &mut String, id: &[u8; 16]) {
-    for &b in id.iter().take_while(|&&b| b != 0) {
+pub fn id_bytes(id: &[u8; 16]) -> impl ExactSizeIterator<Item = u8> + '_ {
+    let n = id.iter().position(|&b| b == 0).unwrap_or(id.len());
+    id[..n].iter().map(|&b| {
         let ok = b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.');
-        out.push(if ok { b as char } else { '?' });
-    }
+        if ok {
+            b
+        } else {
+            b'?'
+        }
+    })
+}
+
+/// Writes a sender id as CSV-safe text ([`id_bytes`]).
+pub fn push_id(out: &mut String, id: &[u8; 16]) {
+    out.extend(id_bytes(id).map(char::from));
 }

@@ -1,40 +1,30 @@
-//! Deterministic, compact number text for the CSV and the MCAP JSON messages.
+//! Deterministic, compact number text for the CSV.
 
-use std::fmt::Write;
-
-/// Writes `v` as the shortest text that parses back to the same `f64`: plain decimal for
-/// 0 and 1e-4 <= |v| < 1e16, scientific (`1.5e-7`) otherwise, `null` if not finite (JSON
-/// has no NaN; the recorder only sees validated, finite inputs). Both forms are valid JSON
-/// numbers and parse with Rust, Python and spreadsheets.
+/// Writes `v` as the shortest text that parses back to the same `f64` (Ryu, through the
+/// `ryu` crate, about 3x faster than `std`'s `Display`, which matters at 42 numbers a tick):
+/// plain decimal for 1e-5 <= |v| < 1e16 (integral values without `.0`: `0`, `-3`),
+/// scientific (`1.5e-7`) otherwise, `null` if not finite (JSON has no NaN; the recorder only
+/// sees validated, finite inputs). Both forms are valid JSON numbers and parse with Rust,
+/// Python and spreadsheets; the text depends on the value only, so identical runs give
+/// byte-identical files.
 ///
 /// ```
 /// let mut s = String::new();
 /// railcosim_recorder::format::number(&mut s, 0.125);
 /// s.push(' ');
 /// railcosim_recorder::format::number(&mut s, -7.5e-9);
-/// assert_eq!(s, "0.125 -7.5e-9");
+/// s.push(' ');
+/// railcosim_recorder::format::number(&mut s, 2.0);
+/// assert_eq!(s, "0.125 -7.5e-9 2");
 /// ```
 pub fn number(out: &mut String, v: f64) {
-    let a = v.abs();
-    let _ = if !v.is_finite() {
-        out.write_str("null")
-    } else if a == 0.0 || (1e-4..1e16).contains(&a) {
-        write!(out, "{v}")
-    } else {
-        write!(out, "{v:e}")
-    };
-}
-
-/// Writes `[a,b,...]` with [`number`].
-pub fn array(out: &mut String, vs: &[f64]) {
-    out.push('[');
-    for (i, v) in vs.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        number(out, *v);
+    if !v.is_finite() {
+        out.push_str("null");
+        return;
     }
-    out.push(']');
+    let mut b = ryu::Buffer::new();
+    let t = b.format_finite(v);
+    out.push_str(t.strip_suffix(".0").unwrap_or(t));
 }
 
 #[cfg(test)]
@@ -55,6 +45,10 @@ mod tests {
             -3.5,
             1e16,
             123456.789,
+            1e-5,
+            -2.0,
+            f64::MIN_POSITIVE,
+            f64::MAX,
         ] {
             let mut s = String::new();
             number(&mut s, v);
@@ -62,7 +56,7 @@ mod tests {
             assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
         }
         let mut s = String::new();
-        array(&mut s, &[1.0, f64::NAN]);
-        assert_eq!(s, "[1,null]");
+        number(&mut s, f64::NAN);
+        assert_eq!(s, "null");
     }
 }

@@ -4,7 +4,7 @@
 //! | file | content |
 //! |---|---|
 //! | `timeseries.csv` | every tick, every recorded channel, units in the header |
-//! | `run.mcap` | the same channels plus events and live indices as JSON messages with JSON schemas (Foxglove opens it) |
+//! | `run.mcap` | the same channels (ROS 2 CDR messages with `ros2msg` schemas) plus events and live indices (JSON), in zstd-compressed, indexed chunks (Foxglove opens and plots it) |
 //! | `summary.json` | rms values and ride indices (Sperling, ISO 2631, EN 12299) at the CG and above each bogie, gaps, fail-safe intervals, events and their counts, the launch file and the software version |
 //! | `acceleration.svg`, `displacement.svg`, `psd.svg` | time histories (cf. the paper's Fig. 16-17) and acceleration spectra with the weighting curves |
 //!
@@ -16,6 +16,7 @@
 //! flushed tick. The live window (every flush, over the last `window_s` = 5 s) is handed to
 //! the Zenoh shell by [`railcosim_runtime::Node::publications`] (`recorder/indices`).
 
+pub mod cdr;
 pub mod channels;
 pub mod csv;
 pub mod format;

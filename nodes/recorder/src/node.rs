@@ -97,6 +97,8 @@ pub struct RecorderNode {
     dt: f64,
     pending: Vec<Row>,
     timeseries: Timeseries,
+    /// Of the `timeseries` ticks, those also written to the CSV.
+    csv_rows: Timeseries,
     first_stat_tick: u64,
     stats: OnlineStats,
     streams: Result<Vec<RideStream>, String>,
@@ -107,7 +109,8 @@ pub struct RecorderNode {
     live: Option<LiveIndices>,
     window: Option<LiveWindow>,
     window_fresh: bool,
-    text: String,
+    /// The message being encoded (reused).
+    message: Vec<u8>,
     gap_open: [Option<u64>; 4],
     summary: RunSummary,
     failsafe_open: Option<u64>,
@@ -174,18 +177,18 @@ impl RecorderNode {
             )));
         }
         let timeseries = cfg.options.timeseries_mode().map_err(NodeError::Config)?;
+        let csv_rows = cfg.options.csv_mode().map_err(NodeError::Config)?;
         std::fs::create_dir_all(&cfg.out_dir)?;
-        let csv = match timeseries {
-            Timeseries::Off => None,
+        let csv = match (timeseries, csv_rows) {
+            (Timeseries::Off, _) | (_, Timeseries::Off) => None,
             _ => Some(CsvWriter::create(&cfg.out_dir.join("timeseries.csv"))?),
         };
         let mcap = if cfg.options.mcap {
             let lib = format!("railcosim {}", env!("CARGO_PKG_VERSION"));
-            Some(McapWriter::create(
-                &cfg.out_dir.join("run.mcap"),
-                &lib,
-                &topics::CHANNELS,
-            )?)
+            Some(
+                McapWriter::create(&cfg.out_dir.join("run.mcap"), &lib, &topics::CHANNELS)
+                    .map_err(|e| io_error("run.mcap", e))?,
+            )
         } else {
             None
         };
@@ -210,6 +213,7 @@ impl RecorderNode {
             dt: 0.0,
             pending: Vec::with_capacity(2 * FLUSH_EVERY as usize),
             timeseries,
+            csv_rows,
             first_stat_tick: 0,
             stats: OnlineStats::default(),
             streams: Err("the recorder was not initialised".into()),
@@ -220,7 +224,7 @@ impl RecorderNode {
             live: None,
             window: None,
             window_fresh: false,
-            text: String::with_capacity(1024),
+            message: Vec::with_capacity(1024),
             gap_open: [None; 4],
             summary,
             failsafe_open: None,
@@ -305,9 +309,20 @@ impl RecorderNode {
     }
 
     fn write_mcap(&mut self, new_window: bool) {
-        let Some(m) = self.mcap.as_mut() else { return };
+        if let Err(e) = self.try_write_mcap(new_window) {
+            // The MCAP file is an extra: a failure is reported in the summary, the run goes on.
+            first_error(&mut self.mcap_error, format!("run.mcap: {e}"));
+            self.mcap = None;
+        }
+    }
+
+    /// The pending ticks, events and the new live window as one chunk of `run.mcap`.
+    fn try_write_mcap(&mut self, new_window: bool) -> Result<(), crate::mcap::McapError> {
+        let Some(m) = self.mcap.as_mut() else {
+            return Ok(());
+        };
         let dt_ns = (self.dt * 1e9).round() as u64;
-        let text = &mut self.text;
+        let buf = &mut self.message;
         for r in self
             .pending
             .iter()
@@ -315,28 +330,23 @@ impl RecorderNode {
         {
             let at = r.tick * dt_ns;
             for (ch, f) in [
-                (topics::CARBODY, topics::carbody as fn(&mut String, &Row)),
+                (topics::CARBODY, topics::carbody as fn(&mut Vec<u8>, &Row)),
                 (topics::SUSPENSION, topics::suspension),
                 (topics::TRACK, topics::track),
             ] {
-                text.clear();
-                f(text, r);
-                m.message(ch, at, text.as_bytes());
+                f(buf, r);
+                m.message(ch, at, buf)?;
             }
         }
         for e in self.pending_events.drain(..) {
-            m.message(topics::EVENTS, e.tick * dt_ns, &e.to_json());
+            m.message(topics::EVENTS, e.tick * dt_ns, &e.to_json())?;
         }
         if let (true, Some(w)) = (new_window, self.window.as_ref()) {
             if let Ok(b) = serde_json::to_vec(w) {
-                m.message(topics::INDICES, w.tick * dt_ns, &b);
+                m.message(topics::INDICES, w.tick * dt_ns, &b)?;
             }
         }
-        if let Err(e) = m.flush_chunk() {
-            // The MCAP file is an extra: a failure is reported in the summary, the run goes on.
-            first_error(&mut self.mcap_error, format!("run.mcap: {e}"));
-            self.mcap = None;
-        }
+        m.flush_chunk()
     }
 
     /// Why the point statistics cover no sample (settling time not shorter than the
@@ -493,10 +503,11 @@ impl Node for RecorderNode {
     }
     fn flush(&mut self) -> Result<(), NodeError> {
         if let Some(csv) = self.csv.as_mut() {
+            let (every, rows) = (self.timeseries, self.csv_rows);
             for r in self
                 .pending
                 .iter()
-                .filter(|r| self.timeseries.keeps(r.tick))
+                .filter(|r| every.keeps(r.tick) && rows.keeps(r.tick))
             {
                 csv.push(r);
             }

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 /// weighting = "iir"         # "iir" (bilinear biquads) or "fft" (exact)
 /// mcap = true               # write run.mcap
 /// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
+/// csv = "every"             # of those, the rows of timeseries.csv: "every", "decimate:N" or "off" (MCAP only)
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -39,6 +40,12 @@ pub struct RecorderOptions {
     /// (default), `decimate:N` (ticks divisible by N) or `off` (no CSV; the MCAP file keeps
     /// events and live indices only). Indices and statistics always use every tick.
     pub timeseries: String,
+    /// Which of the `timeseries` ticks also go to `timeseries.csv`: `every` (default),
+    /// `decimate:N` (ticks divisible by N) or `off` (no CSV file). The CSV is the costly
+    /// output (42 numbers as text per row, about 1 us per tick; the MCAP file's binary
+    /// messages about a third of that): `csv = "decimate:5"` keeps a 200 Hz CSV beside an
+    /// every-tick MCAP file.
+    pub csv: String,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
     /// Process runs: keep answering summary queries with the final summary this long after
@@ -57,6 +64,7 @@ impl Default for RecorderOptions {
             weighting: "iir".into(),
             mcap: true,
             timeseries: "every".into(),
+            csv: "every".into(),
             plots: true,
             linger_s: 0.0,
         }
@@ -96,11 +104,7 @@ impl Timeseries {
     /// Parses `every`, `decimate:N` or `off`.
     pub fn parse(text: &str) -> Result<Self, String> {
         let t = text.trim().to_ascii_lowercase();
-        let bad = || {
-            format!(
-                "timeseries must be \"every\", \"decimate:N\" (N >= 1) or \"off\", got {text:?}"
-            )
-        };
+        let bad = || format!("must be \"every\", \"decimate:N\" (N >= 1) or \"off\", got {text:?}");
         match t.as_str() {
             "every" => Ok(Self::Every),
             "off" => Ok(Self::Off),
@@ -112,6 +116,7 @@ impl Timeseries {
     }
 
     /// Whether tick `tick` is written.
+    #[inline]
     pub fn keeps(self, tick: u64) -> bool {
         match self {
             Self::Every => true,
@@ -160,12 +165,18 @@ impl RecorderOptions {
             ));
         }
         self.timeseries_mode()?;
+        self.csv_mode()?;
         self.ride_config().map(|_| ())
     }
 
     /// The parsed `timeseries` option.
     pub fn timeseries_mode(&self) -> Result<Timeseries, String> {
-        Timeseries::parse(&self.timeseries)
+        Timeseries::parse(&self.timeseries).map_err(|e| format!("timeseries: {e}"))
+    }
+
+    /// The parsed `csv` option.
+    pub fn csv_mode(&self) -> Result<Timeseries, String> {
+        Timeseries::parse(&self.csv).map_err(|e| format!("csv: {e}"))
     }
 }
 
@@ -200,6 +211,10 @@ mod tests {
         for bad in ["decimate:0", "decimate:x", "sometimes"] {
             o.timeseries = bad.into();
             assert!(o.validate().unwrap_err().contains("timeseries"), "{bad}");
+            o.timeseries = "every".into();
+            o.csv = bad.into();
+            assert!(o.validate().unwrap_err().starts_with("csv:"), "{bad}");
+            o.csv = "every".into();
         }
         // File rotation is not built: the key is refused like any unknown one.
         assert!(toml::from_str::<RecorderOptions>("rotate_s = 600").is_err());
