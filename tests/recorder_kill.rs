@@ -114,3 +114,71 @@ fn killed_recorder_leaves_readable_files() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
 }
+
+#[test]
+fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
+    let dir = scratch("rec-kill-rotate");
+    let out = dir.join("run");
+    let launch = shipped("vehicle-eq19.toml");
+    let mut child = Command::new(bin())
+        .args([
+            "launch",
+            launch.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "run.duration=600",
+            "--set",
+            "recorder.rotate_s=2",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let pids: serde_json::Value = wait_for("pids.json", || {
+        std::fs::read(out.join("pids.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok())
+    });
+    let pid = pids["recorder"].as_u64().expect("recorder pid");
+    // Kill once the fourth part (ticks 6000..8000) has begun.
+    wait_for("the fourth part", || {
+        out.join("timeseries-00003.csv").exists().then_some(())
+    });
+    let st = Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let _ = child.wait();
+    let mut last = 0;
+    while out.join(format!("timeseries-{:05}.csv", last + 1)).exists() {
+        last += 1;
+    }
+    assert!(last >= 3, "parts 0..={last}");
+    for k in 0..=last {
+        let csv = read_csv(&out.join(format!("timeseries-{k:05}.csv")));
+        assert!(!csv.partial_last_line, "part {k}: a cut row");
+        let ticks = csv.column("tick");
+        let m = parse(&std::fs::read(out.join(format!("run-{k:05}.mcap"))).unwrap());
+        let carbody = m.messages().iter().filter(|x| x.0 == 1).count();
+        if k < last {
+            // Closed parts: exactly their 2000 ticks, the MCAP file finished.
+            assert_eq!(ticks.len(), 2000, "part {k}");
+            assert!(ticks.iter().zip(2000 * k..).all(|(t, i)| *t == i as f64));
+            assert!(!m.truncated, "part {k} has its footer");
+            assert_eq!(carbody, 2000, "part {k}");
+        } else {
+            // The open part: whole flushes of 1000 ticks (the kill may fall between the CSV
+            // and the MCAP write of one flush), no footer.
+            assert!(
+                ticks.len() % 1000 == 0 && ticks.len() <= 2000,
+                "{}",
+                ticks.len()
+            );
+            assert!(m.truncated, "the killed part has no footer");
+            assert!(carbody == ticks.len() || carbody + 1000 == ticks.len());
+        }
+    }
+}

@@ -285,3 +285,76 @@ fn short_record_reports_why_indices_are_missing_and_options_are_checked() {
         text(&o)
     );
 }
+
+#[test]
+fn rotated_files_hold_their_ticks_and_the_summary_covers_the_run() {
+    // 10 s at 1 ms in parts of 3 s: ticks [0, 3000), [3000, 6000), [6000, 9000), [9000, 10000).
+    let sets = ["run.duration=10", "run.settle_s=3", "recorder.plots=false"];
+    let whole = run_in_process("rotate-whole", &sets);
+    let dir = run_in_process(
+        "rotate",
+        &[sets[0], sets[1], sets[2], "recorder.rotate_s=3"],
+    );
+    assert!(!dir.join("timeseries.csv").exists() && !dir.join("run.mcap").exists());
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let parts = s["parts"].as_array().expect("parts in the summary");
+    let bounds = [(0, 3000), (3000, 6000), (6000, 9000), (9000, 10_000)];
+    assert_eq!(parts.len(), bounds.len());
+    let mut files: Vec<String> = Vec::new();
+    for (k, (p, (from, to))) in parts.iter().zip(bounds).enumerate() {
+        let csv_name = format!("timeseries-{k:05}.csv");
+        let mcap_name = format!("run-{k:05}.mcap");
+        assert_eq!(p["csv"], csv_name.as_str());
+        assert_eq!(p["mcap"], mcap_name.as_str());
+        assert_eq!(
+            (p["from_tick"].as_u64(), p["to_tick"].as_u64()),
+            (Some(from), Some(to))
+        );
+        // Each CSV part: its header, exactly its ticks.
+        let csv = read_csv(&dir.join(&csv_name));
+        let ticks = csv.column("tick");
+        assert_eq!(ticks.len() as u64, to - from, "{csv_name}");
+        assert!(
+            ticks.iter().zip(from..).all(|(t, k)| *t == k as f64),
+            "{csv_name}"
+        );
+        // Each MCAP part: whole (footer), its ticks on every tick channel, log times inside.
+        let m = parse(&std::fs::read(dir.join(&mcap_name)).unwrap());
+        assert!(!m.truncated, "{mcap_name} is finished");
+        let counts = m.counts();
+        for t in ["/carbody", "/suspension", "/track"] {
+            assert_eq!(counts[t] as u64, to - from, "{mcap_name} {t}");
+        }
+        let times: Vec<u64> = m
+            .messages()
+            .iter()
+            .filter(|x| x.0 == 1)
+            .map(|x| x.1)
+            .collect();
+        assert_eq!(times.first(), Some(&(from * 1_000_000)));
+        assert_eq!(times.last(), Some(&((to - 1) * 1_000_000)));
+        files.extend([csv_name, mcap_name]);
+    }
+    let listed: Vec<String> = serde_json::from_value(s["files"].clone()).unwrap();
+    assert!(files.iter().all(|f| listed.contains(f)), "{listed:?}");
+    // The parts together are the unrotated file, row for row.
+    let one = std::fs::read_to_string(whole.join("timeseries.csv")).unwrap();
+    let mut joined = String::new();
+    for (k, f) in files.iter().step_by(2).enumerate() {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        let body = if k == 0 {
+            &text[..]
+        } else {
+            text.split_once('\n').unwrap().1
+        };
+        joined.push_str(body);
+    }
+    assert_eq!(joined, one);
+    // The indices cover the whole run, as without rotation.
+    let w: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(whole.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["ride"], w["ride"]);
+    assert_eq!(s["points"], w["points"]);
+    assert!(w.get("parts").is_none(), "no parts without rotation");
+}

@@ -28,6 +28,7 @@ pub mod plot_data;
 pub mod plots;
 pub mod ride;
 pub mod summary;
+pub mod tick_files;
 pub mod topics;
 
 pub use node::{RecorderConfig, RecorderNode};

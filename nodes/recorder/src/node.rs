@@ -1,15 +1,13 @@
 //! The recorder node.
 
 use crate::channels::{Row, ANY_STALE};
-use crate::csv::CsvWriter;
 use crate::live::{LiveIndices, LiveWindow};
-use crate::mcap::McapWriter;
-use crate::options::{RecorderOptions, Timeseries};
+use crate::options::RecorderOptions;
 use crate::plot_data::PlotData;
 use crate::plots::{self, PlotInput};
 use crate::ride::{PointRide, POINT_NAMES};
 use crate::summary::{Gap, Interval, PointStats, RunSummary};
-use crate::topics;
+use crate::tick_files::{TickFileOptions, TickFiles};
 use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::force::STATUS_FAILSAFE;
 use railcosim_msgs::{MsgKind, SenderId, POINTS};
@@ -18,6 +16,12 @@ use railcosim_ride::{RideConfig, RideStream, WeightingMethod};
 use railcosim_runtime::inproc::FLUSH_EVERY;
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
 use std::path::PathBuf;
+
+/// Events kept in `summary.json` (the first ones): every event is still counted in
+/// `counts.events` and written to `run.mcap` (`/events`), but the list in memory stays
+/// bounded. Measured: a one-hour realtime run on an overloaded machine (load 25 on 2 cores)
+/// raised 31 617 events, which grew the recorder from 35 to 73 MB when all were kept.
+pub const SUMMARY_EVENTS_MAX: usize = 1000;
 
 /// Recorder configuration.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,21 +100,14 @@ pub struct RecorderNode {
     ride: RideConfig,
     dt: f64,
     pending: Vec<Row>,
-    timeseries: Timeseries,
-    /// Of the `timeseries` ticks, those also written to the CSV.
-    csv_rows: Timeseries,
     first_stat_tick: u64,
     stats: OnlineStats,
     streams: Result<Vec<RideStream>, String>,
     plot: Option<PlotData>,
-    csv: Option<CsvWriter>,
-    mcap: Option<McapWriter>,
-    mcap_error: Option<String>,
+    files: TickFiles,
     live: Option<LiveIndices>,
     window: Option<LiveWindow>,
     window_fresh: bool,
-    /// The message being encoded (reused).
-    message: Vec<u8>,
     gap_open: [Option<u64>; 4],
     summary: RunSummary,
     failsafe_open: Option<u64>,
@@ -179,19 +176,13 @@ impl RecorderNode {
         let timeseries = cfg.options.timeseries_mode().map_err(NodeError::Config)?;
         let csv_rows = cfg.options.csv_mode().map_err(NodeError::Config)?;
         std::fs::create_dir_all(&cfg.out_dir)?;
-        let csv = match (timeseries, csv_rows) {
-            (Timeseries::Off, _) | (_, Timeseries::Off) => None,
-            _ => Some(CsvWriter::create(&cfg.out_dir.join("timeseries.csv"))?),
-        };
-        let mcap = if cfg.options.mcap {
-            let lib = format!("railcosim {}", env!("CARGO_PKG_VERSION"));
-            Some(
-                McapWriter::create(&cfg.out_dir.join("run.mcap"), &lib, &topics::CHANNELS)
-                    .map_err(|e| io_error("run.mcap", e))?,
-            )
-        } else {
-            None
-        };
+        let files = TickFiles::create(TickFileOptions {
+            dir: cfg.out_dir.clone(),
+            timeseries,
+            csv_rows,
+            mcap: cfg.options.mcap,
+            rotate_s: cfg.options.rotate_s,
+        })?;
         let mut summary = RunSummary {
             version: env!("CARGO_PKG_VERSION").to_owned(),
             settle_s: cfg.settle_s,
@@ -212,19 +203,14 @@ impl RecorderNode {
             ride,
             dt: 0.0,
             pending: Vec::with_capacity(2 * FLUSH_EVERY as usize),
-            timeseries,
-            csv_rows,
             first_stat_tick: 0,
             stats: OnlineStats::default(),
             streams: Err("the recorder was not initialised".into()),
             plot: None,
-            csv,
-            mcap,
-            mcap_error: None,
+            files,
             live: None,
             window: None,
             window_fresh: false,
-            message: Vec::with_capacity(1024),
             gap_open: [None; 4],
             summary,
             failsafe_open: None,
@@ -308,47 +294,6 @@ impl RecorderNode {
         }
     }
 
-    fn write_mcap(&mut self, new_window: bool) {
-        if let Err(e) = self.try_write_mcap(new_window) {
-            // The MCAP file is an extra: a failure is reported in the summary, the run goes on.
-            first_error(&mut self.mcap_error, format!("run.mcap: {e}"));
-            self.mcap = None;
-        }
-    }
-
-    /// The pending ticks, events and the new live window as one chunk of `run.mcap`.
-    fn try_write_mcap(&mut self, new_window: bool) -> Result<(), crate::mcap::McapError> {
-        let Some(m) = self.mcap.as_mut() else {
-            return Ok(());
-        };
-        let dt_ns = (self.dt * 1e9).round() as u64;
-        let buf = &mut self.message;
-        for r in self
-            .pending
-            .iter()
-            .filter(|r| self.timeseries.keeps(r.tick))
-        {
-            let at = r.tick * dt_ns;
-            for (ch, f) in [
-                (topics::CARBODY, topics::carbody as fn(&mut Vec<u8>, &Row)),
-                (topics::SUSPENSION, topics::suspension),
-                (topics::TRACK, topics::track),
-            ] {
-                f(buf, r);
-                m.message(ch, at, buf)?;
-            }
-        }
-        for e in self.pending_events.drain(..) {
-            m.message(topics::EVENTS, e.tick * dt_ns, &e.to_json())?;
-        }
-        if let (true, Some(w)) = (new_window, self.window.as_ref()) {
-            if let Ok(b) = serde_json::to_vec(w) {
-                m.message(topics::INDICES, w.tick * dt_ns, &b)?;
-            }
-        }
-        m.flush_chunk()
-    }
-
     /// Why the point statistics cover no sample (settling time not shorter than the
     /// recorded run), naming both values; their zeros are then no measurement.
     fn empty_window_error(&self) -> Option<String> {
@@ -372,12 +317,6 @@ impl RecorderNode {
     }
 }
 
-fn first_error(slot: &mut Option<String>, msg: String) {
-    if slot.is_none() {
-        *slot = Some(msg);
-    }
-}
-
 impl Node for RecorderNode {
     fn kind(&self) -> &'static str {
         "recorder"
@@ -391,6 +330,7 @@ impl Node for RecorderNode {
     fn init(&mut self, ctx: &TickCtx, _out: &mut Outbox) -> Result<(), NodeError> {
         self.dt = ctx.dt;
         self.summary.dt = ctx.dt;
+        self.files.set_dt(ctx.dt);
         let live = LiveIndices::new(
             1.0 / ctx.dt,
             self.cfg.options.window_s,
@@ -495,24 +435,17 @@ impl Node for RecorderNode {
     fn on_event(&mut self, event: &Event) {
         if let Ok(v) = serde_json::to_value(event) {
             self.summary.counts.count_event(&v);
-            self.summary.events.push(v);
+            if self.summary.events.len() < SUMMARY_EVENTS_MAX {
+                self.summary.events.push(v);
+            } else {
+                self.summary.events_dropped += 1;
+            }
         }
-        if self.mcap.is_some() {
+        if self.cfg.options.mcap {
             self.pending_events.push(event.clone());
         }
     }
     fn flush(&mut self) -> Result<(), NodeError> {
-        if let Some(csv) = self.csv.as_mut() {
-            let (every, rows) = (self.timeseries, self.csv_rows);
-            for r in self
-                .pending
-                .iter()
-                .filter(|r| every.keeps(r.tick) && rows.keeps(r.tick))
-            {
-                csv.push(r);
-            }
-            csv.write_block()?;
-        }
         let last = self.pending.last().map(|r| (r.tick, r.t));
         let mut new_window = false;
         if let (Some(live), Some((tick, t))) = (self.live.as_mut(), last) {
@@ -523,7 +456,13 @@ impl Node for RecorderNode {
                 self.summary.windows += 1;
             }
         }
-        self.write_mcap(new_window);
+        let window = match (new_window, self.window.as_ref()) {
+            (true, Some(w)) => serde_json::to_vec(w).ok().map(|b| (w.tick, b)),
+            _ => None,
+        };
+        let window = window.as_ref().map(|(t, b)| (*t, b.as_slice()));
+        self.files
+            .write(&self.pending, &mut self.pending_events, window)?;
         self.pending.clear();
         self.note_closed_intervals();
         Ok(())
@@ -599,14 +538,12 @@ impl Node for RecorderNode {
         };
         let dir = self.cfg.out_dir.clone();
         let mut files = Vec::new();
-        if self.csv.is_some() {
-            files.push("timeseries.csv".to_owned());
+        let (parts, mcap_error) = self.files.finish()?;
+        for p in &parts {
+            files.extend(p.csv.iter().chain(&p.mcap).cloned());
         }
-        if let Some(m) = self.mcap.take() {
-            match m.finish() {
-                Ok(_) => files.push("run.mcap".into()),
-                Err(e) => first_error(&mut self.mcap_error, format!("run.mcap: {e}")),
-            }
+        if self.cfg.options.rotate_s.is_some() {
+            self.summary.parts = parts;
         }
         if let Some(data) = self.plot.as_ref().filter(|p| !p.is_empty()) {
             let label = self.label();
@@ -626,7 +563,7 @@ impl Node for RecorderNode {
         self.summary.files = files;
         let mut v =
             serde_json::to_value(&self.summary).map_err(|e| NodeError::Model(e.to_string()))?;
-        if let (Some(e), Some(o)) = (&self.mcap_error, v.as_object_mut()) {
+        if let (Some(e), Some(o)) = (&mcap_error, v.as_object_mut()) {
             o.insert("mcap_error".into(), e.clone().into());
         }
         if let (Some(e), Some(o)) = (self.empty_window_error(), v.as_object_mut()) {

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 /// mcap = true               # write run.mcap
 /// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
 /// csv = "every"             # of those, the rows of timeseries.csv: "every", "decimate:N" or "off" (MCAP only)
+/// rotate_s = 600            # start new per-tick files every 600 simulated seconds (default: one file each)
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -46,6 +47,10 @@ pub struct RecorderOptions {
     /// messages about a third of that): `csv = "decimate:5"` keeps a 200 Hz CSV beside an
     /// every-tick MCAP file.
     pub csv: String,
+    /// Rotate the per-tick files every `rotate_s` simulated seconds (>= 1 s):
+    /// `timeseries-00000.csv` + `run-00000.mcap` hold the ticks of the first `rotate_s`
+    /// seconds, and so on (see [`crate::tick_files`]); default `None`, one file each.
+    pub rotate_s: Option<f64>,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
     /// Process runs: keep answering summary queries with the final summary this long after
@@ -65,6 +70,7 @@ impl Default for RecorderOptions {
             mcap: true,
             timeseries: "every".into(),
             csv: "every".into(),
+            rotate_s: None,
             plots: true,
             linger_s: 0.0,
         }
@@ -164,6 +170,13 @@ impl RecorderOptions {
                 self.linger_s
             ));
         }
+        if let Some(r) = self.rotate_s {
+            if !(r.is_finite() && r >= 1.0) {
+                return Err(format!(
+                    "rotate_s must be a number of simulated seconds >= 1, got {r}"
+                ));
+            }
+        }
         self.timeseries_mode()?;
         self.csv_mode()?;
         self.ride_config().map(|_| ())
@@ -216,7 +229,11 @@ mod tests {
             assert!(o.validate().unwrap_err().starts_with("csv:"), "{bad}");
             o.csv = "every".into();
         }
-        // File rotation is not built: the key is refused like any unknown one.
-        assert!(toml::from_str::<RecorderOptions>("rotate_s = 600").is_err());
+        let parsed: RecorderOptions = toml::from_str("rotate_s = 600").unwrap();
+        assert_eq!(parsed.rotate_s, Some(600.0));
+        for bad in [0.5, 0.0, -3.0, f64::NAN] {
+            o.rotate_s = Some(bad);
+            assert!(o.validate().unwrap_err().contains("rotate_s"), "{bad}");
+        }
     }
 }

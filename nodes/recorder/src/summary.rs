@@ -105,6 +105,10 @@ impl Counts {
     }
 }
 
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
 /// Summary of one run (`summary.json`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
@@ -138,14 +142,22 @@ pub struct RunSummary {
     pub failsafe_ticks: u64,
     /// Controllers that were active, with the first tick of each.
     pub active_controllers: Vec<(String, u64)>,
-    /// Events received from every node.
+    /// Events received from every node: the first
+    /// [`SUMMARY_EVENTS_MAX`](crate::node::SUMMARY_EVENTS_MAX) (all are in `run.mcap`).
     pub events: Vec<serde_json::Value>,
+    /// Events past that number, counted but not listed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub events_dropped: u64,
     /// Counts of rejected messages, stale inputs, deadline misses and events.
     pub counts: Counts,
     /// Live windows computed (published on `recorder/indices` in process runs).
     pub windows: u64,
     /// Files written into the run folder.
     pub files: Vec<String>,
+    /// With `rotate_s`: the parts of the per-tick files, in time order, each with the ticks
+    /// it holds (absent without rotation).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<FilePart>,
     /// Run metadata from the launcher (launch file, seed, speed, ...).
     pub meta: serde_json::Value,
     /// The run against its baseline (`[run] baseline`): added by the launcher after the
@@ -156,6 +168,19 @@ pub struct RunSummary {
     /// kept as they are when the summary is read and written back.
     #[serde(flatten)]
     pub extra: BTreeMap<String, serde_json::Value>,
+}
+
+/// One part of the rotated per-tick files (`recorder.rotate_s`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FilePart {
+    /// Its CSV file (absent with `csv = "off"`).
+    pub csv: Option<String>,
+    /// Its MCAP file (absent with `mcap = false`, or when writing it failed).
+    pub mcap: Option<String>,
+    /// First tick it holds.
+    pub from_tick: u64,
+    /// One past the last tick it holds.
+    pub to_tick: u64,
 }
 
 /// The ride of a run against its baseline suspension on the same track and seed.
