@@ -21,21 +21,24 @@ fn wait_for<T>(what: &str, mut f: impl FnMut() -> Option<T>) -> T {
     }
 }
 
-#[test]
-fn killed_recorder_leaves_readable_files() {
-    let dir = scratch("rec-kill");
-    let out = dir.join("run");
+/// Starts a five-process run of `vehicle-eq19.toml` (600 s, lockstep) into `out` with `sets`;
+/// returns the launcher and the recorder's pid.
+fn start_run(out: &std::path::Path, sets: &[&str]) -> (std::process::Child, u64) {
     let launch = shipped("vehicle-eq19.toml");
+    let mut args = vec![
+        "launch",
+        launch.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "run.duration=600",
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
     let child = Command::new(bin())
-        .args([
-            "launch",
-            launch.to_str().unwrap(),
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-            "--set",
-            "run.duration=600",
-        ])
+        .args(&args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -46,6 +49,14 @@ fn killed_recorder_leaves_readable_files() {
             .and_then(|b| serde_json::from_slice(&b).ok())
     });
     let pid = pids["recorder"].as_u64().expect("recorder pid");
+    (child, pid)
+}
+
+#[test]
+fn killed_recorder_leaves_readable_files() {
+    let dir = scratch("rec-kill");
+    let out = dir.join("run");
+    let (child, pid) = start_run(&out, &[]);
     // At least seven flushes (7000 ticks) in both files.
     wait_for("seven flushed blocks", || {
         let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
@@ -119,29 +130,7 @@ fn killed_recorder_leaves_readable_files() {
 fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
     let dir = scratch("rec-kill-rotate");
     let out = dir.join("run");
-    let launch = shipped("vehicle-eq19.toml");
-    let mut child = Command::new(bin())
-        .args([
-            "launch",
-            launch.to_str().unwrap(),
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-            "--set",
-            "run.duration=600",
-            "--set",
-            "recorder.rotate_s=2",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let pids: serde_json::Value = wait_for("pids.json", || {
-        std::fs::read(out.join("pids.json"))
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok())
-    });
-    let pid = pids["recorder"].as_u64().expect("recorder pid");
+    let (child, pid) = start_run(&out, &["recorder.rotate_s=2"]);
     // Kill once the fourth part (ticks 6000..8000) has begun.
     wait_for("the fourth part", || {
         out.join("timeseries-00003.csv").exists().then_some(())
@@ -151,7 +140,7 @@ fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
         .status()
         .unwrap();
     assert!(st.success());
-    let _ = child.wait();
+    let _ = child.wait_with_output();
     let mut last = 0;
     while out.join(format!("timeseries-{:05}.csv", last + 1)).exists() {
         last += 1;

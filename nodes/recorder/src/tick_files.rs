@@ -22,6 +22,12 @@ use crate::topics;
 use railcosim_msgs::events::Event;
 use std::path::PathBuf;
 
+/// A live-index window message: its tick and its JSON.
+pub type Window<'a> = Option<(u64, &'a [u8])>;
+
+/// What the last segment of a flush also writes: the pending events and the window.
+type Extras<'a> = Option<(&'a mut Vec<Event>, Window<'a>)>;
+
 /// What the per-tick files keep, and where.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TickFileOptions {
@@ -137,6 +143,16 @@ impl TickFiles {
         Ok(())
     }
 
+    /// A failure of the MCAP file of the latest part.
+    fn open_mcap_failed(&mut self, e: McapError) {
+        let name = self
+            .parts
+            .last()
+            .and_then(|p| p.mcap.clone())
+            .unwrap_or_default();
+        self.mcap_failed(&name, e);
+    }
+
     fn mcap_failed(&mut self, file: &str, e: McapError) {
         if self.mcap_error.is_none() {
             self.mcap_error = Some(format!("{file}: {e}"));
@@ -157,7 +173,7 @@ impl TickFiles {
         &mut self,
         rows: &[Row],
         events: &mut Vec<Event>,
-        window: Option<(u64, &[u8])>,
+        window: Window<'_>,
     ) -> std::io::Result<()> {
         let mut rest = rows;
         loop {
@@ -185,11 +201,7 @@ impl TickFiles {
     }
 
     /// Rows of the open part, and (last segment of a flush) the events and window message.
-    fn write_segment(
-        &mut self,
-        rows: &[Row],
-        extras: Option<(&mut Vec<Event>, Option<(u64, &[u8])>)>,
-    ) -> std::io::Result<()> {
+    fn write_segment(&mut self, rows: &[Row], extras: Extras<'_>) -> std::io::Result<()> {
         let (every, csv_rows) = (self.opt.timeseries, self.opt.csv_rows);
         let Some(part) = self.open.as_mut() else {
             return Ok(());
@@ -213,12 +225,7 @@ impl TickFiles {
             return Ok(());
         };
         if let Err(e) = mcap_segment(m, &mut self.message, self.dt_ns, every, rows, extras) {
-            let name = self
-                .parts
-                .last()
-                .and_then(|p| p.mcap.clone())
-                .unwrap_or_default();
-            self.mcap_failed(&name, e);
+            self.open_mcap_failed(e);
         }
         Ok(())
     }
@@ -230,12 +237,7 @@ impl TickFiles {
         };
         if let Some(m) = part.mcap {
             if let Err(e) = m.finish() {
-                let name = self
-                    .parts
-                    .last()
-                    .and_then(|p| p.mcap.clone())
-                    .unwrap_or_default();
-                self.mcap_failed(&name, e);
+                self.open_mcap_failed(e);
             }
         }
         Ok(())
@@ -255,7 +257,7 @@ fn mcap_segment(
     dt_ns: u64,
     every: Timeseries,
     rows: &[Row],
-    extras: Option<(&mut Vec<Event>, Option<(u64, &[u8])>)>,
+    extras: Extras<'_>,
 ) -> Result<(), McapError> {
     for r in rows.iter().filter(|r| every.keeps(r.tick)) {
         let at = r.tick * dt_ns;
