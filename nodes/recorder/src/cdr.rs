@@ -2,9 +2,8 @@
 //! messages, whose schemas are ROS 2 `.msg` text (`ros2msg`): Foxglove and the ROS 2 tools
 //! decode and plot them with no plug-in.
 //!
-//! Why binary and why by hand: a tick's three messages hold 40 `f64`s; as JSON text they cost
-//! about 3 us per tick to format (shortest round-trip decimal), as CDR they are copies of the
-//! eight bytes of each value (tens of ns per tick). CDR for these fixed layouts is five rules
+//! Why binary and why by hand: a tick's three messages hold 40 `f64`s; as JSON text each
+//! needs a shortest round-trip decimal formatted, as CDR it is a copy of its eight bytes. CDR for these fixed layouts is five rules
 //! (4-byte encapsulation header `00 01 00 00`, little-endian primitives aligned to their size
 //! counted from the end of that header, fixed arrays without length, strings as `u32` length
 //! including the terminating NUL, then the bytes and the NUL), too little for a serialisation

@@ -15,8 +15,8 @@
 //!   through a 1 MiB buffer, so a flush of 1000 ticks (about 0.15 MB compressed) reaches the
 //!   file in one `write`; no automatic chunk split (`chunk_size(None)`), the recorder decides
 //!   where chunks end;
-//! - zstd level 1 (the fastest; level 3, zstd's default, costs about 1.6x the time for a few
-//!   per cent of size on these records), single-threaded (`compression_threads(0)`): the
+//! - zstd level 1 (the fastest level the crate's `u32` setting reaches; the compression is
+//!   most of the MCAP file's cost per tick), single-threaded (`compression_threads(0)`): the
 //!   recorder must not start threads of its own beside the pipeline, and the file's bytes
 //!   stay the same from run to run.
 //!

@@ -42,10 +42,10 @@ pub struct RecorderOptions {
     /// events and live indices only). Indices and statistics always use every tick.
     pub timeseries: String,
     /// Which of the `timeseries` ticks also go to `timeseries.csv`: `every` (default),
-    /// `decimate:N` (ticks divisible by N) or `off` (no CSV file). The CSV is the costly
-    /// output (42 numbers as text per row, about 1 us per tick; the MCAP file's binary
-    /// messages about a third of that): `csv = "decimate:5"` keeps a 200 Hz CSV beside an
-    /// every-tick MCAP file.
+    /// `decimate:N` (ticks divisible by N) or `off` (no CSV file). Each output costs
+    /// several us per tick (`railcosim bench`, recorder `flush`, measured on a machine at
+    /// load 20-28: CSV alone 4.1 us, MCAP alone 8.4 us, both 9.7-11 us, neither 0.4 us):
+    /// `csv = "decimate:5"` keeps a 200 Hz CSV beside an every-tick MCAP file.
     pub csv: String,
     /// Rotate the per-tick files every `rotate_s` simulated seconds (>= 1 s):
     /// `timeseries-00000.csv` + `run-00000.mcap` hold the ticks of the first `rotate_s`
