@@ -21,21 +21,24 @@ fn wait_for<T>(what: &str, mut f: impl FnMut() -> Option<T>) -> T {
     }
 }
 
-#[test]
-fn killed_recorder_leaves_readable_files() {
-    let dir = scratch("rec-kill");
-    let out = dir.join("run");
+/// Starts a five-process run of `vehicle-eq19.toml` (600 s, lockstep) into `out` with `sets`;
+/// returns the launcher and the recorder's pid.
+fn start_run(out: &std::path::Path, sets: &[&str]) -> (std::process::Child, u64) {
     let launch = shipped("vehicle-eq19.toml");
+    let mut args = vec![
+        "launch",
+        launch.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "run.duration=600",
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
     let child = Command::new(bin())
-        .args([
-            "launch",
-            launch.to_str().unwrap(),
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-            "--set",
-            "run.duration=600",
-        ])
+        .args(&args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -46,6 +49,14 @@ fn killed_recorder_leaves_readable_files() {
             .and_then(|b| serde_json::from_slice(&b).ok())
     });
     let pid = pids["recorder"].as_u64().expect("recorder pid");
+    (child, pid)
+}
+
+#[test]
+fn killed_recorder_leaves_readable_files() {
+    let dir = scratch("rec-kill");
+    let out = dir.join("run");
+    let (child, pid) = start_run(&out, &[]);
     // At least seven flushes (7000 ticks) in both files.
     wait_for("seven flushed blocks", || {
         let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
@@ -102,8 +113,7 @@ fn killed_recorder_leaves_readable_files() {
     let az = csv.column("az_front[m/s^2]");
     let msgs = m.messages();
     let last = msgs.iter().rfind(|x| x.0 == 1).unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&last.2).unwrap();
-    assert_eq!(v["front"]["az"].as_f64().unwrap(), az[carbody - 1]);
+    assert_eq!(cdr_f64(&last.2, carbody_at(1, 0)), az[carbody - 1]);
 
     // The cut CSV is still a valid ride-index input.
     let o = railcosim(&[
@@ -114,4 +124,50 @@ fn killed_recorder_leaves_readable_files() {
         "--json",
     ]);
     assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
+    let dir = scratch("rec-kill-rotate");
+    let out = dir.join("run");
+    let (child, pid) = start_run(&out, &["recorder.rotate_s=2"]);
+    // Kill once the fourth part (ticks 6000..8000) has begun.
+    wait_for("the fourth part", || {
+        out.join("timeseries-00003.csv").exists().then_some(())
+    });
+    let st = Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let _ = child.wait_with_output();
+    let mut last = 0;
+    while out.join(format!("timeseries-{:05}.csv", last + 1)).exists() {
+        last += 1;
+    }
+    assert!(last >= 3, "parts 0..={last}");
+    for k in 0..=last {
+        let csv = read_csv(&out.join(format!("timeseries-{k:05}.csv")));
+        assert!(!csv.partial_last_line, "part {k}: a cut row");
+        let ticks = csv.column("tick");
+        let m = parse(&std::fs::read(out.join(format!("run-{k:05}.mcap"))).unwrap());
+        let carbody = m.messages().iter().filter(|x| x.0 == 1).count();
+        if k < last {
+            // Closed parts: exactly their 2000 ticks, the MCAP file finished.
+            assert_eq!(ticks.len(), 2000, "part {k}");
+            assert!(ticks.iter().zip(2000 * k..).all(|(t, i)| *t == i as f64));
+            assert!(!m.truncated, "part {k} has its footer");
+            assert_eq!(carbody, 2000, "part {k}");
+        } else {
+            // The open part: whole flushes of 1000 ticks (the kill may fall between the CSV
+            // and the MCAP write of one flush), no footer.
+            assert!(
+                ticks.len() % 1000 == 0 && ticks.len() <= 2000,
+                "{}",
+                ticks.len()
+            );
+            assert!(m.truncated, "the killed part has no footer");
+            assert!(carbody == ticks.len() || carbody + 1000 == ticks.len());
+        }
+    }
 }

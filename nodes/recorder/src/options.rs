@@ -15,6 +15,8 @@ use serde::{Deserialize, Serialize};
 /// weighting = "iir"         # "iir" (bilinear biquads) or "fft" (exact)
 /// mcap = true               # write run.mcap
 /// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
+/// csv = "every"             # of those, the rows of timeseries.csv: "every", "decimate:N" or "off" (MCAP only)
+/// rotate_s = 600            # start new per-tick files every 600 simulated seconds (default: one file each)
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -39,6 +41,16 @@ pub struct RecorderOptions {
     /// (default), `decimate:N` (ticks divisible by N) or `off` (no CSV; the MCAP file keeps
     /// events and live indices only). Indices and statistics always use every tick.
     pub timeseries: String,
+    /// Which of the `timeseries` ticks also go to `timeseries.csv`: `every` (default),
+    /// `decimate:N` (ticks divisible by N) or `off` (no CSV file). Each output costs
+    /// several us per tick (`railcosim bench`, recorder `flush`, measured on a machine at
+    /// load 20-28: CSV alone 4.1 us, MCAP alone 8.4 us, both 9.7-11 us, neither 0.4 us):
+    /// `csv = "decimate:5"` keeps a 200 Hz CSV beside an every-tick MCAP file.
+    pub csv: String,
+    /// Rotate the per-tick files every `rotate_s` simulated seconds (>= 1 s):
+    /// `timeseries-00000.csv` + `run-00000.mcap` hold the ticks of the first `rotate_s`
+    /// seconds, and so on (see [`crate::tick_files`]); default `None`, one file each.
+    pub rotate_s: Option<f64>,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
     /// Process runs: keep answering summary queries with the final summary this long after
@@ -57,6 +69,8 @@ impl Default for RecorderOptions {
             weighting: "iir".into(),
             mcap: true,
             timeseries: "every".into(),
+            csv: "every".into(),
+            rotate_s: None,
             plots: true,
             linger_s: 0.0,
         }
@@ -96,11 +110,7 @@ impl Timeseries {
     /// Parses `every`, `decimate:N` or `off`.
     pub fn parse(text: &str) -> Result<Self, String> {
         let t = text.trim().to_ascii_lowercase();
-        let bad = || {
-            format!(
-                "timeseries must be \"every\", \"decimate:N\" (N >= 1) or \"off\", got {text:?}"
-            )
-        };
+        let bad = || format!("must be \"every\", \"decimate:N\" (N >= 1) or \"off\", got {text:?}");
         match t.as_str() {
             "every" => Ok(Self::Every),
             "off" => Ok(Self::Off),
@@ -112,6 +122,7 @@ impl Timeseries {
     }
 
     /// Whether tick `tick` is written.
+    #[inline]
     pub fn keeps(self, tick: u64) -> bool {
         match self {
             Self::Every => true,
@@ -159,13 +170,26 @@ impl RecorderOptions {
                 self.linger_s
             ));
         }
+        if let Some(r) = self.rotate_s {
+            if !(r.is_finite() && r >= 1.0) {
+                return Err(format!(
+                    "rotate_s must be a number of simulated seconds >= 1, got {r}"
+                ));
+            }
+        }
         self.timeseries_mode()?;
+        self.csv_mode()?;
         self.ride_config().map(|_| ())
     }
 
     /// The parsed `timeseries` option.
     pub fn timeseries_mode(&self) -> Result<Timeseries, String> {
-        Timeseries::parse(&self.timeseries)
+        Timeseries::parse(&self.timeseries).map_err(|e| format!("timeseries: {e}"))
+    }
+
+    /// The parsed `csv` option.
+    pub fn csv_mode(&self) -> Result<Timeseries, String> {
+        Timeseries::parse(&self.csv).map_err(|e| format!("csv: {e}"))
     }
 }
 
@@ -200,8 +224,16 @@ mod tests {
         for bad in ["decimate:0", "decimate:x", "sometimes"] {
             o.timeseries = bad.into();
             assert!(o.validate().unwrap_err().contains("timeseries"), "{bad}");
+            o.timeseries = "every".into();
+            o.csv = bad.into();
+            assert!(o.validate().unwrap_err().starts_with("csv:"), "{bad}");
+            o.csv = "every".into();
         }
-        // File rotation is not built: the key is refused like any unknown one.
-        assert!(toml::from_str::<RecorderOptions>("rotate_s = 600").is_err());
+        let parsed: RecorderOptions = toml::from_str("rotate_s = 600").unwrap();
+        assert_eq!(parsed.rotate_s, Some(600.0));
+        for bad in [0.5, 0.0, -3.0, f64::NAN] {
+            o.rotate_s = Some(bad);
+            assert!(o.validate().unwrap_err().contains("rotate_s"), "{bad}");
+        }
     }
 }
