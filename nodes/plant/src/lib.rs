@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod critical_speed;
+pub mod fastmath;
 pub mod linear;
 pub mod modes;
 pub mod node;
@@ -25,5 +26,7 @@ pub use springs::ExpQuadSpring;
 pub use two_dof::{TwoDof, TwoDofParams};
 pub use vehicle::{DamperMode, VehicleError, VehicleModel, VehicleParams};
 
+#[cfg(test)]
+mod assembled_tests;
 #[cfg(test)]
 mod tests;

@@ -7,7 +7,10 @@
 //! - [`elements`]: the suspension element list.
 //! - [`wheel_rail`]: linear Kalker creep forces.
 //! - [`model`]: state, derivative, RK4 step, outputs and run guards.
+//! - [`assembled`]: the derivative rearranged once for the integrator (linear laws as one
+//!   sparse matrix).
 
+pub mod assembled;
 pub mod elements;
 pub mod geometry;
 pub mod model;

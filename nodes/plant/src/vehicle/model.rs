@@ -7,12 +7,15 @@
 //! external (MR) damper add to the secondary vertical elements (tension positive: carbody
 //! -F, bogie +F).
 //!
-//! Cost per derivative: 42 elements (6 + 2 multiply-adds each for Delta and Delta', then a
-//! scatter of at most 6 terms), 4 wheel-rail rows, 23 divisions-as-multiplications; and
-//! exactly [`VehicleModel::transcendentals_per_derivative`] calls of exp/sin/tanh, one per
-//! nonlinear law (26 in `replaces` mode, 30 with the internal d_sz). Nothing else calls a
-//! transcendental function and nothing allocates.
+//! The integrator calls [`VehicleModel::deriv`], the assembled form of the same equations
+//! ([`super::assembled`], docs/vehicle-model.md §7.6): the linear laws as one sparse
+//! matrix, the nonlinear laws element by element with exactly
+//! [`VehicleModel::transcendentals_per_derivative`] exp/sin/tanh evaluations, one per law
+//! (26 in `replaces` mode, 30 with the internal d_sz). [`VehicleModel::reference_deriv`]
+//! keeps the element-by-element form with the platform libm, the reference the assembled
+//! one is tested against. Nothing allocates.
 
+use super::assembled::Assembled;
 use super::elements::{build, DamperMode, Element, ElementList};
 use super::geometry::{
     bogie_dof, bogie_x, corner, side_sign, state_name, wheelset_dof, MAX_TERMS, NDOF, NINPUT,
@@ -179,6 +182,7 @@ pub struct VehicleModel {
     mass: [f64; NDOF],
     inv_m: [f64; NDOF],
     preload: [(usize, f64); 6],
+    fast: Assembled,
 }
 
 impl VehicleModel {
@@ -230,6 +234,8 @@ impl VehicleModel {
             (b2 + 2, kb),
             (b2 + 3, kb),
         ];
+        let wr = WheelRail::new(params, speed);
+        let fast = Assembled::new(&list, mode.uses_external(), &wr, &preload, &mass);
         Ok(Self {
             x: [0.0; NSTATE],
             params: *params,
@@ -238,10 +244,11 @@ impl VehicleModel {
             list,
             ext,
             sink,
-            wr: WheelRail::new(params, speed),
+            wr,
             mass,
             inv_m,
             preload,
+            fast,
         })
     }
 
@@ -327,10 +334,22 @@ impl VehicleModel {
         [f_ext[0], f_ext[1], f_ext[2], f_ext[3], 0.0]
     }
 
+    /// The assembled derivative's constant parts.
+    pub fn assembled(&self) -> &Assembled {
+        &self.fast
+    }
+
     /// Time derivative of state `x` with track input `inp` and external corner forces
     /// `f_ext` [N] (tension positive; ignored in `internal` mode).
     #[inline]
     pub fn deriv(&self, x: &State, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> State {
+        self.fast.deriv(x, inp, &self.ext_forces(f_ext))
+    }
+
+    /// [`Self::deriv`] element by element, in the order of docs/vehicle-model.md §3.6,
+    /// with the platform's exp/sin/tanh: the form the assembled derivative is checked
+    /// against (about four times slower).
+    pub fn reference_deriv(&self, x: &State, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> State {
         let fx = self.ext_forces(f_ext);
         let mut gf = [0.0; GF_LEN];
         self.element_forces(0..self.list.elements.len(), x, inp, &fx, &mut gf);
@@ -365,6 +384,16 @@ impl VehicleModel {
     /// elements only.
     #[inline]
     pub fn carbody_acc(&self, x: &State, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> [f64; 5] {
+        self.fast.carbody_acc(x, inp, &self.ext_forces(f_ext))
+    }
+
+    /// [`Self::carbody_acc`] element by element (see [`Self::reference_deriv`]).
+    pub fn reference_carbody_acc(
+        &self,
+        x: &State,
+        inp: &TrackInput,
+        f_ext: &[f64; CORNERS],
+    ) -> [f64; 5] {
         let fx = self.ext_forces(f_ext);
         let mut gf = [0.0; GF_LEN];
         self.element_forces(0..self.list.n_carbody, x, inp, &fx, &mut gf);

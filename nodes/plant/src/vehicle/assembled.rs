@@ -1,0 +1,295 @@
+//! The vehicle's derivative assembled once for the integrator (docs/vehicle-model.md §7.6).
+//!
+//! The element list ([`super::elements`]) is the model; this is the same model rearranged
+//! for speed, built from it at construction:
+//!
+//! - every *linear* law (the linear springs and dampers, the preload terms, the linear
+//!   Kalker rows of the wheel-rail contact) is summed into one constant matrix `A`,
+//!   already divided by the masses, so that q'' = A [q, q', u, u'] + ...; it is stored by
+//!   rows, zeros dropped (about 300 of the 23 x 70 entries are non-zero);
+//! - the *nonlinear* laws (exp-quadratic springs, sine and tanh dampers) and the external
+//!   corner forces stay element by element, each with its scatter coefficients divided by
+//!   the masses, and their exp/tanh/sin are the inlined kernels of [`crate::fastmath`];
+//! - the flange contact (piecewise linear) is added per wheelset.
+//!
+//! The result is the same derivative as [`super::VehicleModel::reference_deriv`] up to
+//! rounding: the sums are taken in another order (the tests bound the difference).
+
+use super::elements::{DamperLaw, ElementList, SpringLaw};
+use super::geometry::{wheelset_dof, Row, MAX_TERMS, NDOF, NINPUT, NSTATE};
+use super::model::{State, TrackInput};
+use super::wheel_rail::WheelRail;
+use crate::fastmath;
+use railcosim_msgs::{CORNERS, WHEELSETS};
+use std::f64::consts::FRAC_PI_2;
+
+/// Columns of the linear part: q (23), q' (23), u (12), u' (12).
+pub const NCOL: usize = NSTATE + 2 * NINPUT;
+/// Accelerations, then one sink per unused scatter slot (no false dependency chains).
+const ACC_LEN: usize = NDOF + MAX_TERMS;
+
+/// A nonlinear law of one element, with its exp/tanh/sin arguments prepared.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Law {
+    /// F = c1 expm1(-c2 x) + c3 x^2 (exp-quadratic spring) [N].
+    ExpQuad { c1: f64, c2: f64, c3: f64 },
+    /// F = Fmax (sin(clamp(g v + h)) - sin h) [N].
+    Sine { fmax: f64, g: f64, h: f64, off: f64 },
+    /// F = Fmax (tanh(g v + h) - tanh h) [N].
+    Tanh { fmax: f64, g: f64, h: f64, off: f64 },
+}
+
+impl Law {
+    #[inline(always)]
+    fn force(&self, d: f64, dd: f64) -> f64 {
+        match *self {
+            Law::ExpQuad { c1, c2, c3 } => c1 * fastmath::expm1(-c2 * d) + c3 * d * d,
+            Law::Sine { fmax, g, h, off } => {
+                fmax * (fastmath::sin_half_pi((g * dd + h).clamp(-FRAC_PI_2, FRAC_PI_2)) - off)
+            }
+            Law::Tanh { fmax, g, h, off } => fmax * (fastmath::tanh(g * dd + h) - off),
+        }
+    }
+}
+
+/// One element with a nonlinear law or an external force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Nonlinear {
+    row: Row,
+    spring: Option<Law>,
+    damper: Option<Law>,
+    /// Index into the external force array (`CORNERS` = none, always 0).
+    ext: usize,
+    /// Where each generalised-force term goes (unused slots: scratch sinks past NDOF).
+    sink: [usize; MAX_TERMS],
+    /// -J_e / m per term [1/kg or 1/(kg m)] (0 in unused slots).
+    coef: [f64; MAX_TERMS],
+}
+
+impl Nonlinear {
+    #[inline(always)]
+    fn force(&self, q: &[f64], qd: &[f64], inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> f64 {
+        let (d, dd) = self.row.eval2(q, qd, &inp.u, &inp.ud);
+        let mut f = fx[self.ext];
+        if let Some(s) = &self.spring {
+            f += s.force(d, dd);
+        }
+        if let Some(c) = &self.damper {
+            f += c.force(d, dd);
+        }
+        f
+    }
+}
+
+/// The derivative's constant parts, built once per model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assembled {
+    /// Row r of `A` is `cols[start[r]..start[r + 1]]`, `vals[..]`.
+    start: [usize; NDOF + 1],
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    nonlinear: Vec<Nonlinear>,
+    /// The leading nonlinear elements that act on the carbody.
+    n_carbody: usize,
+    wr: WheelRail,
+    inv_m: [f64; NDOF],
+}
+
+/// Dense accumulator of `A` while assembling.
+type Dense = Vec<[f64; NCOL]>;
+
+/// Adds the linear law `F = k Delta` (or `F = c Delta'` when `rate`) of the element with
+/// deflection `row` to `a`, divided by the masses.
+fn add_linear(a: &mut Dense, row: &Row, k: f64, rate: bool, inv_m: &[f64; NDOF]) {
+    let (q_col, u_col) = if rate {
+        (NDOF, NSTATE + NINPUT)
+    } else {
+        (0, NSTATE)
+    };
+    for (i, ci) in row.dof_terms() {
+        let s = -k * ci * inv_m[i];
+        for (j, cj) in row.dof_terms() {
+            a[i][q_col + j] += s * cj;
+        }
+        for (j, pj) in row.input_terms() {
+            a[i][u_col + j] += s * pj;
+        }
+    }
+}
+
+fn nonlinear_law(spring: &SpringLaw, damper: &DamperLaw) -> (Option<Law>, Option<Law>) {
+    let s = match spring {
+        SpringLaw::ExpQuad(e) => Some(Law::ExpQuad {
+            c1: e.c1,
+            c2: e.c2,
+            c3: e.c3,
+        }),
+        SpringLaw::None | SpringLaw::Linear(_) => None,
+    };
+    let d = match damper {
+        DamperLaw::Sine(p) => Some(Law::Sine {
+            fmax: p.law.fmax,
+            g: p.law.g,
+            h: p.law.h,
+            off: fastmath::sin_half_pi(p.law.h.clamp(-FRAC_PI_2, FRAC_PI_2)),
+        }),
+        DamperLaw::Tanh(p) => Some(Law::Tanh {
+            fmax: p.law.fmax,
+            g: p.law.g,
+            h: p.law.h,
+            off: fastmath::tanh(p.law.h),
+        }),
+        DamperLaw::None | DamperLaw::Linear(_) => None,
+    };
+    (s, d)
+}
+
+impl Assembled {
+    /// Assembles `list` (external corner forces applied when `external`), the wheel-rail
+    /// rows `wr`, the preload terms and the masses.
+    pub fn new(
+        list: &ElementList,
+        external: bool,
+        wr: &WheelRail,
+        preload: &[(usize, f64)],
+        mass: &[f64; NDOF],
+    ) -> Self {
+        let inv_m: [f64; NDOF] = core::array::from_fn(|i| 1.0 / mass[i]);
+        let mut a: Dense = vec![[0.0; NCOL]; NDOF];
+        let mut nonlinear = Vec::new();
+        let mut n_carbody = 0;
+        for (k, el) in list.elements.iter().enumerate() {
+            if let SpringLaw::Linear(ks) = el.spring {
+                add_linear(&mut a, &el.row, ks, false, &inv_m);
+            }
+            if let DamperLaw::Linear(c) = el.damper {
+                add_linear(&mut a, &el.row, c, true, &inv_m);
+            }
+            let (spring, damper) = nonlinear_law(&el.spring, &el.damper);
+            let ext = el.corner.filter(|_| external).unwrap_or(CORNERS);
+            if spring.is_none() && damper.is_none() && ext == CORNERS {
+                continue;
+            }
+            let mut sink: [usize; MAX_TERMS] = core::array::from_fn(|t| NDOF + t);
+            let mut coef = [0.0; MAX_TERMS];
+            for (t, (i, c)) in el.row.dof_terms().enumerate() {
+                sink[t] = i;
+                coef[t] = -c * inv_m[i];
+            }
+            nonlinear.push(Nonlinear {
+                row: el.row,
+                spring,
+                damper,
+                ext,
+                sink,
+                coef,
+            });
+            if k < list.n_carbody {
+                n_carbody = nonlinear.len();
+            }
+        }
+        for &(i, k) in preload {
+            a[i][i] += k * inv_m[i];
+        }
+        for j in 0..WHEELSETS {
+            let w = wheelset_dof(j);
+            // Columns in wheel_rail::TERMS order: y_w, psi_w, y_w', psi_w', y_t, phi_t, phi_t'.
+            let cols = [
+                w,
+                w + 1,
+                NDOF + w,
+                NDOF + w + 1,
+                NSTATE + 3 * j + 2,
+                NSTATE + 3 * j + 1,
+                NSTATE + NINPUT + 3 * j + 1,
+            ];
+            for (t, &c) in cols.iter().enumerate() {
+                a[w][c] += wr.fy[t] * inv_m[w];
+                a[w + 1][c] += wr.mz[t] * inv_m[w + 1];
+            }
+        }
+        let (mut start, mut cols, mut vals) = ([0; NDOF + 1], Vec::new(), Vec::new());
+        for (r, row) in a.iter().enumerate() {
+            for (c, &v) in row.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                cols.push(c);
+                vals.push(v);
+            }
+            start[r + 1] = cols.len();
+        }
+        Self {
+            start,
+            cols,
+            vals,
+            nonlinear,
+            n_carbody,
+            wr: *wr,
+            inv_m,
+        }
+    }
+
+    /// Non-zero entries of the linear part.
+    pub fn linear_entries(&self) -> usize {
+        self.vals.len()
+    }
+
+    /// Elements evaluated one by one (nonlinear laws, external forces).
+    pub fn nonlinear_elements(&self) -> usize {
+        self.nonlinear.len()
+    }
+
+    /// Accelerations of rows `rows` from the linear part and the first `n_el` nonlinear
+    /// elements (all DOFs in `acc`, only `rows` complete).
+    #[inline(always)]
+    fn accelerations(
+        &self,
+        x: &State,
+        inp: &TrackInput,
+        fx: &[f64; CORNERS + 1],
+        rows: usize,
+        n_el: usize,
+    ) -> [f64; ACC_LEN] {
+        let mut z = [0.0; NCOL];
+        z[..NSTATE].copy_from_slice(x);
+        z[NSTATE..NSTATE + NINPUT].copy_from_slice(&inp.u);
+        z[NSTATE + NINPUT..].copy_from_slice(&inp.ud);
+        let mut acc = [0.0; ACC_LEN];
+        for (r, a) in acc.iter_mut().enumerate().take(rows) {
+            let (s, e) = (self.start[r], self.start[r + 1]);
+            let mut sum = 0.0;
+            for (&c, &v) in self.cols[s..e].iter().zip(&self.vals[s..e]) {
+                sum += v * z[c];
+            }
+            *a = sum;
+        }
+        let (q, qd) = x.split_at(NDOF);
+        for el in &self.nonlinear[..n_el] {
+            let f = el.force(q, qd, inp, fx);
+            for t in 0..MAX_TERMS {
+                acc[el.sink[t]] += f * el.coef[t];
+            }
+        }
+        acc
+    }
+
+    /// Time derivative of `x` with track input `inp` and external forces `fx` (corner
+    /// forces [N], tension positive, then a 0 for elements without one).
+    #[inline]
+    pub fn deriv(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> State {
+        let mut acc = self.accelerations(x, inp, fx, NDOF, self.nonlinear.len());
+        for j in 0..WHEELSETS {
+            let w = wheelset_dof(j);
+            acc[w] += self.wr.flange(x[w] - inp.u[3 * j + 2]) * self.inv_m[w];
+        }
+        let mut out = [0.0; NSTATE];
+        out[..NDOF].copy_from_slice(&x[NDOF..]);
+        out[NDOF..].copy_from_slice(&acc[..NDOF]);
+        out
+    }
+
+    /// Carbody accelerations (y'', z'', phi'', theta'', psi'') [m/s^2], [rad/s^2].
+    #[inline]
+    pub fn carbody_acc(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> [f64; 5] {
+        let acc = self.accelerations(x, inp, fx, 5, self.n_carbody);
+        [acc[0], acc[1], acc[2], acc[3], acc[4]]
+    }
+}
