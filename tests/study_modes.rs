@@ -71,12 +71,26 @@ fn processes_and_in_process_give_identical_tables() {
     ] {
         assert!(b.join(f).exists(), "{f} missing");
     }
-    // Without --keep-timeseries a case keeps its summary and no per-tick file.
+    // Without --keep-timeseries a case keeps its summary and plots and no per-tick file;
+    // with it, the recorder's per-tick files as the launch file has them.
     let case = a.join("eq19/120kmh/PSS");
-    assert!(case.join("summary.json").exists());
-    for f in ["timeseries.csv", "run.mcap", "acceleration.svg"] {
-        assert!(!case.join(f).exists(), "{f} kept without --keep-timeseries");
+    for f in [
+        "summary.json",
+        "acceleration.svg",
+        "displacement.svg",
+        "psd.svg",
+    ] {
+        assert!(
+            case.join(f).exists(),
+            "{f} missing without --keep-timeseries"
+        );
     }
+    for f in ["timeseries.csv", "run.mcap"] {
+        assert!(!case.join(f).exists(), "{f} kept without --keep-timeseries");
+        assert!(b.join("eq19/120kmh/PSS").join(f).exists(), "{f} not kept");
+    }
+    assert_eq!(ja["keep_timeseries"], false);
+    assert_eq!(jb["keep_timeseries"], true);
     assert_eq!(jb["failed"], 1);
     let results = jb["results"].as_array().unwrap();
     assert_eq!(results.len(), 3);
@@ -141,18 +155,76 @@ fn processes_and_in_process_give_identical_tables() {
     assert!((v - pss).abs() < 5e-5, "Markdown rounds the CSV value");
 }
 
+/// `study paper` on two speeds and two strategies (PSS and Sa-C), short records, with
+/// `envs` in its environment.
+fn small_study(out: &std::path::Path, extra: &[&str], envs: &[(&str, &str)]) -> serde_json::Value {
+    let mut args = vec![
+        "study",
+        "paper",
+        "--in-process",
+        "--track",
+        "eq19",
+        "--speeds",
+        "120,240",
+        "--duration",
+        "6",
+        "--settle",
+        "1",
+        "--json",
+        "--quiet",
+        "--case",
+        "PSS:",
+        "--case",
+        "Sa-C:damper.model=mr;controller.strategy=sa-c",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra.iter().copied());
+    let o = std::process::Command::new(bin())
+        .args(&args)
+        .envs(envs.iter().copied())
+        .output()
+        .expect("running railcosim");
+    assert!(o.status.success(), "study failed: {}", text(&o));
+    serde_json::from_slice(&o.stdout).expect("study JSON")
+}
+
 #[test]
 fn parallel_cases_give_the_tables_of_the_sequential_run() {
     let dir = scratch("study-jobs");
-    let (a, b) = (dir.join("seq"), dir.join("par"));
-    study(&a, true, &["--jobs", "1"]);
-    study(&b, true, &["--jobs", "3"]);
+    let (a, b, c) = (dir.join("seq"), dir.join("par"), dir.join("par-env"));
+    // One thread from the environment, two from --jobs, two from the environment.
+    let ja = small_study(&a, &[], &[("RAYON_NUM_THREADS", "1")]);
+    let jb = small_study(&b, &["--jobs", "2"], &[("RAYON_NUM_THREADS", "1")]);
+    let jc = small_study(&c, &[], &[("RAYON_NUM_THREADS", "2")]);
+    assert_eq!(ja["jobs"], 1);
+    assert_eq!(jb["jobs"], 2);
+    assert_eq!(jc["jobs"], 2);
+    assert_eq!(ja["results"].as_array().unwrap().len(), 4);
+    assert_eq!(ja["failed"], 0);
     for f in ["tables.md", "tables.csv"] {
-        let (x, y) = (
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
+        let x = std::fs::read(a.join(f)).unwrap();
+        for d in [&b, &c] {
+            assert!(
+                x == std::fs::read(d.join(f)).unwrap(),
+                "{f} differs between 1 and 2 threads"
+            );
+        }
+    }
+    // Sa-C really ran: its rms acceleration differs from PSS at each speed.
+    let md = std::fs::read_to_string(a.join("tables.md")).unwrap();
+    let t4 = md.split("### Table 4").nth(1).unwrap();
+    for v in ["| 120 |", "| 240 |"] {
+        let row: Vec<&str> = t4
+            .lines()
+            .find(|l| l.starts_with(v))
+            .unwrap()
+            .split('|')
+            .collect();
+        assert!(
+            (num(row[2]) - num(row[3])).abs() > 1e-4,
+            "Sa-C equals PSS at {v}"
         );
-        assert!(x == y, "{f} differs between --jobs 1 and --jobs 3");
     }
 }
 

@@ -17,9 +17,10 @@
 //! fails (an unknown strategy, a plant that stops at the flange clearance, ...) is reported
 //! in the tables, the study goes on. Outputs in the study folder: `tables.md`,
 //! `tables.csv`, `study.json`, one `study-<track>.svg` per track, and one run folder per case
-//! (`<track>/<speed>kmh/<case>/`: its `summary.json`, and the recorder's per-tick files only
-//! with `--keep-timeseries`). The cases run in parallel, one per core (`--jobs`), with the
-//! same tables as a sequential run (see [`jobs`]).
+//! (`<track>/<speed>kmh/<case>/`: its `summary.json` and the recorder's SVG plots, and the
+//! recorder's per-tick files only with `--keep-timeseries`). The cases run in parallel, one
+//! per core (`--jobs`, else `RAYON_NUM_THREADS`), with the same tables as a sequential run
+//! (see [`jobs`]).
 
 pub mod controllers;
 mod jobs;
@@ -102,11 +103,12 @@ pub struct StudyArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Cases run at once (default: one per core); the tables do not depend on it.
+    /// Cases run at once (default: RAYON_NUM_THREADS, else one per core); the tables do not
+    /// depend on it.
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,
-    /// Keep every case's per-tick outputs (timeseries.csv, run.mcap, the SVG plots); by
-    /// default a case keeps its summary.json only.
+    /// Keep every case's per-tick outputs (timeseries.csv, run.mcap, as the launch file's
+    /// recorder writes them); by default a case keeps its summary.json and SVG plots.
     #[arg(long)]
     pub keep_timeseries: bool,
 }
@@ -695,8 +697,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
             let probe = LaunchPlan::from_text(&tb.file, &tb.text, &common)
                 .with_context(|| format!("track {}", tb.name))?;
             let settle = a.settle.unwrap_or_else(|| probe.settle_s().max(5.0));
-            let quiet =
-                jobs::quiet_recorder_sets(&tb.file, &tb.text, &common, &probe, a.keep_timeseries);
+            let quiet = jobs::paper_recorder_sets(&probe, a.keep_timeseries);
             for c in &cases {
                 let mut sets = common.clone();
                 sets.push(format!("run.settle_s={settle}"));
@@ -731,10 +732,10 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     let progress = jobs::Progress::new(jobs.len(), !a.quiet);
     let opts = jobs::RunOptions {
         in_process: a.in_process,
-        keep_timeseries: a.keep_timeseries,
         jobs: a.jobs,
     };
-    let results = jobs::run_all(jobs, opts, &progress)?;
+    let pool = jobs::pool(a.jobs)?;
+    let results = jobs::run_in(&pool, jobs, opts, &progress)?;
     progress.end();
     let wall = started.elapsed().as_secs_f64();
 
@@ -791,6 +792,8 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
         "transport": transport,
         "out": out.display().to_string(),
         "wall_s": wall,
+        "jobs": pool.current_num_threads(),
+        "keep_timeseries": a.keep_timeseries,
         "duration_s": a.duration,
         "seed": a.seed,
         "point": POINT_NAMES[point],

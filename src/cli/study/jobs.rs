@@ -6,10 +6,14 @@
 //! same numbers as running them one after the other; results are collected in job order,
 //! so the tables are byte-identical whatever `--jobs` is.
 //!
-//! Outputs: by default a case keeps its `summary.json` (the indices the tables come from)
-//! and nothing per tick: the study turns the recorder's MCAP and SVG plots off and, as long
-//! as the recorder has no switch for its per-tick CSV, deletes `timeseries.csv` once the
-//! case is done. `--keep-timeseries` keeps every per-tick output of every case.
+//! Outputs of a paper-study case ([`paper_recorder_sets`]): by default its `summary.json`
+//! (the indices the tables come from) and the recorder's SVG plots (time histories thinned
+//! to a few thousand points and the PSDs, some hundred kB: the figures of the paper are
+//! drawn from them), nothing per tick: the recorder is told `timeseries = "off"` and
+//! `mcap = false`, so it never writes the per-tick files. `--keep-timeseries` leaves the
+//! recorder's settings as the launch file has them (per-tick CSV and MCAP by default).
+//!
+//! The worker threads are rayon's: `--jobs N`, else `RAYON_NUM_THREADS`, else one per core.
 
 use super::{read_headlines, short_error, CaseResult};
 use crate::{inprocess, launcher};
@@ -62,8 +66,25 @@ pub fn quiet_recorder_sets(
     sets
 }
 
-/// Files of a finished case that only `--keep-timeseries` keeps.
-const PER_TICK_FILES: [&str; 2] = ["timeseries.csv", "run.mcap"];
+/// Per-case recorder overrides of the paper study: every recorder of `probe` writes no
+/// per-tick rows (`<recorder>.timeseries="off"`) and no MCAP (`<recorder>.mcap=false`),
+/// and keeps its summary and plots. Empty when `keep_timeseries`.
+pub fn paper_recorder_sets(probe: &LaunchPlan, keep_timeseries: bool) -> Vec<String> {
+    if keep_timeseries {
+        return vec![];
+    }
+    probe
+        .nodes
+        .iter()
+        .filter(|n| n.kind == NodeKind::Recorder)
+        .flat_map(|n| {
+            [
+                format!("{}.timeseries=\"off\"", n.name),
+                format!("{}.mcap=false", n.name),
+            ]
+        })
+        .collect()
+}
 
 /// The study's progress (cases done), shared by the worker threads.
 pub struct Progress {
@@ -92,10 +113,17 @@ impl Progress {
 pub struct RunOptions {
     /// In-process (else one process per node over Zenoh).
     pub in_process: bool,
-    /// Keep the per-tick files of every case.
-    pub keep_timeseries: bool,
     /// Cases run at once (0: one per core).
     pub jobs: usize,
+}
+
+/// The worker pool: `jobs` threads, or with 0 rayon's default (`RAYON_NUM_THREADS`, else
+/// one per core).
+pub fn pool(jobs: usize) -> anyhow::Result<rayon::ThreadPool> {
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .thread_name(|i| format!("study-{i}"))
+        .build()?)
 }
 
 /// Runs every job, `opts.jobs` at a time, and returns the results in job order.
@@ -104,10 +132,16 @@ pub fn run_all(
     opts: RunOptions,
     progress: &Progress,
 ) -> anyhow::Result<Vec<CaseResult>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs)
-        .thread_name(|i| format!("study-{i}"))
-        .build()?;
+    run_in(&pool(opts.jobs)?, jobs, opts, progress)
+}
+
+/// [`run_all`] on the threads of `pool`.
+pub fn run_in(
+    pool: &rayon::ThreadPool,
+    jobs: Vec<Job>,
+    opts: RunOptions,
+    progress: &Progress,
+) -> anyhow::Result<Vec<CaseResult>> {
     pool.install(|| {
         jobs.into_par_iter()
             .map(|job| run_one(job, opts, progress))
@@ -144,11 +178,6 @@ fn run_one(job: Job, opts: RunOptions, progress: &Progress) -> anyhow::Result<Ca
             res.stale_inputs = n.stale;
         }
         Err(e) => res.error = Some(e),
-    }
-    if !opts.keep_timeseries {
-        for f in PER_TICK_FILES {
-            let _ = std::fs::remove_file(job.dir.join(f));
-        }
     }
     let failed = if res.error.is_some() { " (failed)" } else { "" };
     progress.case_done(&format!(

@@ -97,7 +97,6 @@ pub fn run(setup: &Setup, cases: &[LawCase], out: &Path) -> anyhow::Result<Vec<O
     let progress = jobs::Progress::new(jobs.len(), setup.progress);
     let opts = jobs::RunOptions {
         in_process: setup.in_process,
-        keep_timeseries: true,
         jobs: setup.jobs,
     };
     let results = jobs::run_all(jobs, opts, &progress)?;
