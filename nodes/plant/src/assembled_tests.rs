@@ -110,9 +110,9 @@ fn trajectory_difference(profile: &ProfileConfig, kmh: f64, secs: f64) -> (f64, 
         let a_ref = reference.reference_carbody_acc(&x_ref, &inputs[2], &zero)[1];
         d_acc = d_acc.max((a_fast - a_ref).abs());
         sum2 += a_ref * a_ref;
-        for k in 0..NDOF {
-            d_disp = d_disp.max((fast.x[k] - x_ref[k]).abs());
-            disp_max = disp_max.max(x_ref[k].abs());
+        for (a, b) in fast.x[..NDOF].iter().zip(&x_ref[..NDOF]) {
+            d_disp = d_disp.max((a - b).abs());
+            disp_max = disp_max.max(b.abs());
         }
     }
     let rms = (sum2 / msgs.len() as f64).sqrt();

@@ -17,10 +17,11 @@
 
 use std::f64::consts::LOG2_E;
 
-/// ln 2 split for Cody-Waite reduction: `LN2_HI` has 32 significant bits, so `n LN2_HI`
-/// is exact for |n| < 2^20 (fdlibm's `ln2HI`/`ln2LO`).
-const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-01;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+/// ln 2 split for Cody-Waite reduction: `LN2_HI` (0.693147180369...) has 32 significant
+/// bits, so `n LN2_HI` is exact for |n| < 2^20; `LN2_LO` (1.9082149e-10) is the rest
+/// (fdlibm's `ln2HI`/`ln2LO`, given by their bits).
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 /// 1.5 * 2^52: adding and subtracting it rounds to the nearest integer (ties to even).
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Arguments are clamped to this range: 2^n stays a normal number.
