@@ -10,6 +10,8 @@ use railcosim_runtime::inproc::{self, InprocNode};
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
 use serde::Serialize;
 
+pub mod figure;
+
 /// The 2-DOF MR launch file the comparison runs.
 pub const LAUNCH: &str = include_str!("../launch/quarter-bump-mr.toml");
 
@@ -112,6 +114,18 @@ pub struct Row {
     pub max_force_n: f64,
     /// rms carbody acceleration over the run [m/s^2].
     pub rms_acc: f64,
+    /// The carbody velocity the metrics come from (for Fig. 12; not in the JSON).
+    #[serde(skip)]
+    pub trace: Trace,
+}
+
+/// Carbody velocity above the front damper, every tick.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// Time [s].
+    pub t: Vec<f64>,
+    /// Velocity [m/s].
+    pub v: Vec<f64>,
 }
 
 /// Keeps the carbody velocity, acceleration and the total damper force of every tick.
@@ -236,6 +250,7 @@ fn run_one(case: &'static str, c: &Controller, case_sets: &[&str]) -> anyhow::Re
         metrics,
         max_force_n,
         rms_acc,
+        trace: Trace { t, v },
     })
 }
 

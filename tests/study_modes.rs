@@ -74,9 +74,11 @@ fn processes_and_in_process_give_identical_tables() {
     // Without --keep-timeseries a case keeps its summary and no per-tick file.
     let case = a.join("eq19/120kmh/PSS");
     assert!(case.join("summary.json").exists());
-    for f in ["timeseries.csv", "run.mcap", "acceleration.svg"] {
+    for f in ["timeseries.csv", "run.mcap"] {
         assert!(!case.join(f).exists(), "{f} kept without --keep-timeseries");
     }
+    // The plots and their thinned data stay: the study's Figs. 16-17 are drawn from them.
+    assert!(case.join("acceleration.csv").exists() && case.join("psd.csv").exists());
     assert_eq!(jb["failed"], 1);
     let results = jb["results"].as_array().unwrap();
     assert_eq!(results.len(), 3);

@@ -1,5 +1,7 @@
 //! `railcosim anfis benchmark <name>` and `railcosim anfis identify-damper`.
 
+mod figures;
+
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use railcosim_anfis::benchmarks::{eval_ns_per_call, reference_model_27};
@@ -61,6 +63,10 @@ pub struct IdentifyArgs {
     /// Only the rail scale (skip the S = 1 laboratory damper).
     #[arg(long)]
     pub rail_only: bool,
+    /// Write the paper's Figs. 7-9 for the rail-scale damper into this folder: SVG, PNG and
+    /// the plotted data as CSV ([`figures`]).
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -175,6 +181,11 @@ fn identify_damper(a: IdentifyArgs) -> anyhow::Result<ExitCode> {
             .save(p)
             .with_context(|| format!("saving the forward model to {}", p.display()))?;
     }
+    let plotted = match &a.plot {
+        Some(dir) => figures::write(dir, &rail, &found.forward, &found.inverse)
+            .with_context(|| format!("writing the figures into {}", dir.display()))?,
+        None => Vec::new(),
+    };
     reports.push(found.report);
     if !a.rail_only {
         let lab = IdentifyOptions {
@@ -194,6 +205,9 @@ fn identify_damper(a: IdentifyArgs) -> anyhow::Result<ExitCode> {
                 "inverse model (S = {DEFAULT_SCALE}) saved to {}",
                 p.display()
             );
+        }
+        if let Some(dir) = &a.plot {
+            println!("Figs. 7-9: {} files in {}", plotted.len(), dir.display());
         }
     }
     Ok(ExitCode::SUCCESS)

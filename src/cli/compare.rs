@@ -11,6 +11,10 @@ pub struct CompareArgs {
     /// Also run every other law (Sa-L, Sa-H, skyhook, groundhook, hybrid, clipped-optimal).
     #[arg(long)]
     pub all: bool,
+    /// Write the paper's Fig. 12 (carbody velocity of every controller, Table 3 figures in
+    /// the legend) into this folder as SVG, PNG and CSV.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<std::path::PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -19,6 +23,9 @@ pub struct CompareArgs {
 /// Runs the comparison and prints the table with the metric definitions.
 pub fn run(a: CompareArgs) -> anyhow::Result<ExitCode> {
     let rows = compare(a.all)?;
+    if let Some(dir) = &a.plot {
+        crate::compare::figure::write(dir, &rows)?;
+    }
     if a.json {
         let doc = serde_json::json!({
             "launch_file": "launch/quarter-bump-mr.toml",

@@ -16,13 +16,17 @@
 //! and per run `speed_kmh`, `run.duration`, `run.settle_s` and `run.seed`. A case that
 //! fails (an unknown strategy, a plant that stops at the flange clearance, ...) is reported
 //! in the tables, the study goes on. Outputs in the study folder: `tables.md`,
-//! `tables.csv`, `study.json`, one `study-<track>.svg` per track, and one run folder per case
+//! `report.html` (the tables and figures in one self-contained page, [`report`]),
+//! `tables.csv`, `study.json`, the figures of [`figures`] (indices against speed per track,
+//! Figs. 16-17 at the highest speed; SVG, PNG and CSV each), and one run folder per case
 //! (`<track>/<speed>kmh/<case>/`: its `summary.json`, and the recorder's per-tick files only
 //! with `--keep-timeseries`). The cases run in parallel, one per core (`--jobs`), with the
 //! same tables as a sequential run (see [`jobs`]).
 
 pub mod controllers;
+mod figures;
 mod jobs;
+mod report;
 
 use crate::{launcher, run_dir};
 use anyhow::{bail, Context};
@@ -780,10 +784,12 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     ];
     for tb in &tracks {
         track_tables(&mut md, &tb.name, &a.speeds, &cases, &results, point);
-        let svg = format!("study-{}.svg", slug(&tb.name));
-        track_figure(&tb.name, &a.speeds, &cases, &results, point).save(out.join(&svg))?;
-        files.push(svg);
     }
+    let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
+    let drawn = figures::draw(&names, &a.speeds, &cases, &results, point);
+    files.extend(figures::write(&out, &drawn)?);
+    report::write(&out, &md, &drawn)?;
+    files.push(report::FILE.to_owned());
     std::fs::write(out.join("tables.md"), &md)?;
     std::fs::write(out.join("tables.csv"), tables_csv(&results, &cases))?;
     let doc = serde_json::json!({

@@ -244,6 +244,25 @@ impl Chart {
         self
     }
 
+    /// Room at the top of a linear y axis for a legend in a top corner: the upper end is
+    /// set so that the data (finite points) fill the lower `1 - share` of the height, the
+    /// legend the top `share` (0 < share < 1; otherwise, or without data, unchanged).
+    pub fn headroom(mut self, share: f64) -> Self {
+        let (lo, hi) = self
+            .series
+            .iter()
+            .flat_map(|s| s.y.iter().copied())
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                (l.min(v), h.max(v))
+            });
+        if self.y.scale == Scale::Linear && share > 0.0 && share < 1.0 && hi > lo {
+            let lo = self.y.min.unwrap_or(lo);
+            self.y.max = Some(hi + (hi - lo) * share / (1.0 - share));
+        }
+        self
+    }
+
     /// Resolved (x range, y range) for about 5 tick intervals on each axis: automatic ends
     /// from the points usable on both axes.
     pub fn ranges(&self) -> ((f64, f64), (f64, f64)) {

@@ -161,6 +161,23 @@ impl Figure {
         }
         Ok(out)
     }
+
+    /// Writes `<stem>.svg`, `<stem>.png` (feature `png`) and `<stem>.csv` (the plotted
+    /// points, [`Figure::to_csv`]) into `dir`, creating it; returns the paths.
+    pub fn save_all(&self, dir: &Path, stem: &str) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let mut out = self.save_both(dir, stem)?;
+        let p = dir.join(format!("{stem}.csv"));
+        std::fs::write(&p, self.to_csv()).map_err(|source| PlotError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        out.push(p);
+        Ok(out)
+    }
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Small SVG charts for railcosim outputs, rendered to PNG with resvg (feature `png`, on by
-//! default: [`Figure::save`] writes `.svg` and `.png`, [`Figure::save_both`] both at once).
+//! default: [`Figure::save`] writes `.svg` and `.png`, [`Figure::save_both`] both at once,
+//! [`Figure::save_all`] both and the plotted data as CSV, [`Figure::to_csv`]).
 //!
 //! A [`Figure`] holds one or more panels on a grid; each panel is a [`Chart`] with a title,
 //! axis labels (write the unit in the label, e.g. `"t [s]"`), linear or logarithmic
@@ -25,6 +26,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod chart;
+pub mod data;
 pub mod error;
 pub mod figure;
 #[cfg(feature = "png")]
@@ -34,6 +36,7 @@ mod svg;
 pub mod ticks;
 
 pub use chart::{Axis, Chart, LegendPosition, Scale};
+pub use data::{csv_field, read_csv, DataRow, CSV_HEADER};
 pub use error::PlotError;
 pub use figure::Figure;
 pub use series::{Color, Series, Style, PALETTE};

@@ -247,16 +247,28 @@ pub fn psd_figure(i: &PlotInput<'_>) -> Figure {
     f
 }
 
-/// Writes the three figures into `dir`; returns the files written.
+/// Stems of the three figures.
+pub const STEMS: [&str; 3] = ["acceleration", "displacement", "psd"];
+
+/// Writes the three figures into `dir` as SVG, each with its plotted points as CSV beside
+/// it (`railcosim_plot::data`: what `study paper` draws its Figs. 16-17 from); returns the
+/// files written. No PNG here: a study writes these for every case, and rendering them
+/// would cost more than the run's own output.
 pub fn write_all(dir: &Path, i: &PlotInput<'_>) -> Result<Vec<PathBuf>, PlotError> {
     let mut out = Vec::new();
-    for (name, fig) in [
-        ("acceleration.svg", acceleration_figure(i)),
-        ("displacement.svg", displacement_figure(i)),
-        ("psd.svg", psd_figure(i)),
-    ] {
-        let p = dir.join(name);
+    for (stem, fig) in STEMS.into_iter().zip([
+        acceleration_figure(i),
+        displacement_figure(i),
+        psd_figure(i),
+    ]) {
+        let p = dir.join(format!("{stem}.svg"));
         fig.save(&p)?;
+        out.push(p);
+        let p = dir.join(format!("{stem}.csv"));
+        std::fs::write(&p, fig.to_csv()).map_err(|source| PlotError::Io {
+            path: p.clone(),
+            source,
+        })?;
         out.push(p);
     }
     Ok(out)

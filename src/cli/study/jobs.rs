@@ -7,7 +7,8 @@
 //! so the tables are byte-identical whatever `--jobs` is.
 //!
 //! Outputs: by default a case keeps its `summary.json` (the indices the tables come from)
-//! and nothing per tick: the study turns the recorder's MCAP and SVG plots off and, as long
+//! and its plots with their thinned data (bounded, a few hundred kB: the study's Figs.
+//! 16-17 are drawn from them), nothing per tick: the study turns the recorder's MCAP off and, as long
 //! as the recorder has no switch for its per-tick CSV, deletes `timeseries.csv` once the
 //! case is done. `--keep-timeseries` keeps every per-tick output of every case.
 
@@ -35,7 +36,7 @@ pub struct Job {
 }
 
 /// Per-case recorder overrides that switch off the per-tick outputs of every recorder of
-/// `probe` (`<recorder>.mcap=false`, `<recorder>.plots=false`, and
+/// `probe` (`<recorder>.mcap=false` and
 /// `<recorder>.timeseries=off` where the recorder knows that key). Empty when
 /// `keep_timeseries`.
 pub fn quiet_recorder_sets(
@@ -51,7 +52,6 @@ pub fn quiet_recorder_sets(
     let mut sets = Vec::new();
     for n in probe.nodes.iter().filter(|n| n.kind == NodeKind::Recorder) {
         sets.push(format!("{}.mcap=false", n.name));
-        sets.push(format!("{}.plots=false", n.name));
         let off = format!("{}.timeseries=\"off\"", n.name);
         let mut trial = common.to_vec();
         trial.push(off.clone());
