@@ -2,9 +2,9 @@
 //! picture pasted into a report can be read back or re-plotted in another tool.
 //!
 //! Long format, `panel,series,x_label,y_label,x,y`: one table whatever the panels and
-//! series hold (series of one figure need not share their abscissae). Points are written as
-//! given (17 significant digits, `NaN`/`inf` for the points the chart skips), so a value
-//! equals the series value it came from.
+//! series hold (series of one figure need not share their abscissae). Points are written in
+//! Rust's shortest round-trip form (`{}`: no exponent; `NaN`/`inf` for the points the chart
+//! skips), so a value read back equals the series value it came from.
 
 use crate::figure::Figure;
 use std::fmt::Write;
@@ -129,7 +129,7 @@ mod tests {
                     .series(Series::line("a", vec![0.0, 0.001], vec![1.5, -2.25]))
                     .series(Series::line("b,c", vec![0.1], vec![f64::NAN])),
             )
-            .panel(Chart::new("").series(Series::line("d", vec![3.0], vec![1e-300])));
+            .panel(Chart::new("").series(Series::line("d", vec![3.0], vec![0.0025])));
         let csv = fig.to_csv();
         let rows: Vec<&str> = csv.lines().collect();
         assert_eq!(
@@ -139,7 +139,7 @@ mod tests {
                 "\"Force, \"\"measured\"\"\",a,t [s],F [N],0,1.5",
                 "\"Force, \"\"measured\"\"\",a,t [s],F [N],0.001,-2.25",
                 "\"Force, \"\"measured\"\"\",\"b,c\",t [s],F [N],0.1,NaN",
-                "panel 2,d,,,3,1e-300",
+                "panel 2,d,,,3,0.0025",
             ]
         );
         // Values and names round-trip exactly.
