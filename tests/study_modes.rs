@@ -89,6 +89,8 @@ fn processes_and_in_process_give_identical_tables() {
         assert!(!case.join(f).exists(), "{f} kept without --keep-timeseries");
         assert!(b.join("eq19/120kmh/PSS").join(f).exists(), "{f} not kept");
     }
+    // The plots' thinned data stay too: the study's Figs. 16-17 are drawn from them.
+    assert!(case.join("acceleration.csv").exists() && case.join("psd.csv").exists());
     assert_eq!(ja["keep_timeseries"], false);
     assert_eq!(jb["keep_timeseries"], true);
     assert_eq!(jb["failed"], 1);

@@ -7,9 +7,9 @@
 //! so the tables are byte-identical whatever `--jobs` is.
 //!
 //! Outputs of a paper-study case ([`paper_recorder_sets`]): by default its `summary.json`
-//! (the indices the tables come from) and the recorder's SVG plots (time histories thinned
-//! to a few thousand points and the PSDs, some hundred kB: the figures of the paper are
-//! drawn from them), nothing per tick: the recorder is told `timeseries = "off"` and
+//! (the indices the tables come from) and the recorder's plots with their CSV data (time
+//! histories thinned to a few thousand points and the PSDs, some hundred kB: the figures of
+//! the paper are drawn from them), nothing per tick: the recorder is told `timeseries = "off"` and
 //! `mcap = false`, so it never writes the per-tick files. `--keep-timeseries` leaves the
 //! recorder's settings as the launch file has them (per-tick CSV and MCAP by default).
 //!
@@ -39,7 +39,7 @@ pub struct Job {
 }
 
 /// Per-case recorder overrides that switch off the per-tick outputs of every recorder of
-/// `probe` (`<recorder>.mcap=false`, `<recorder>.plots=false`, and
+/// `probe` (`<recorder>.mcap=false` and
 /// `<recorder>.timeseries=off` where the recorder knows that key). Empty when
 /// `keep_timeseries`.
 pub fn quiet_recorder_sets(
@@ -55,7 +55,6 @@ pub fn quiet_recorder_sets(
     let mut sets = Vec::new();
     for n in probe.nodes.iter().filter(|n| n.kind == NodeKind::Recorder) {
         sets.push(format!("{}.mcap=false", n.name));
-        sets.push(format!("{}.plots=false", n.name));
         let off = format!("{}.timeseries=\"off\"", n.name);
         let mut trial = common.to_vec();
         trial.push(off.clone());
