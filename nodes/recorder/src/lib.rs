@@ -6,7 +6,7 @@
 //! | `timeseries.csv` | every tick, every recorded channel, units in the header |
 //! | `run.mcap` | the same channels (ROS 2 CDR messages with `ros2msg` schemas) plus events and live indices (JSON), in zstd-compressed, indexed chunks (Foxglove opens and plots it) |
 //! | `summary.json` | rms values and ride indices (Sperling, ISO 2631, EN 12299) at the CG and above each bogie, gaps, fail-safe intervals, events and their counts, the launch file and the software version |
-| `acceleration.svg`, `displacement.svg`, `psd.svg` (each with its data as `.csv` beside it) | time histories (cf. the paper's Fig. 16-17) and acceleration spectra with the weighting curves |
+//! | `acceleration.svg`, `displacement.svg`, `psd.svg` (each with its data as `.csv` beside it) | time histories (cf. the paper's Fig. 16-17) and acceleration spectra with the weighting curves |
 //!
 //! Memory does not grow with the run: `step` feeds the tick into streaming accumulators
 //! (ride indices: [`railcosim_ride::RideStream`]; rms and peaks; plot data thinned on the
