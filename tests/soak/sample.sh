@@ -4,7 +4,7 @@
 # and /proc/<pid>/fd. A measurement script run by hand, not by CI.
 #
 # Usage: tests/soak/sample.sh OUT.tsv INTERVAL -- COMMAND [ARGS...]
-# e.g.   tests/soak/sample.sh /tmp/rt.tsv 60 -- target/release/railcosim launch launch/vehicle-mr.toml \
+# e.g.   tests/soak/sample.sh rt-1h.tsv 60 -- target/release/railcosim launch launch/vehicle-mr.toml \
 #            --set run.mode=realtime --set run.duration=3600 --quiet
 #
 # OUT.tsv gets one line per process and sample:

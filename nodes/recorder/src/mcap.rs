@@ -51,7 +51,7 @@ pub struct ChannelSpec {
 pub struct McapStats {
     /// Messages written.
     pub messages: u64,
-    /// Chunks written.
+    /// Chunks written: the first one with the schemas and channels, then one per flush.
     pub chunks: u64,
 }
 
@@ -73,7 +73,8 @@ pub type McapError = mcap::McapError;
 ///     }
 /// }
 /// let stats = w.finish().unwrap();
-/// assert_eq!((stats.messages, stats.chunks), (10, 2));
+/// // The schemas and channels' chunk, then the two flushes' chunks.
+/// assert_eq!((stats.messages, stats.chunks), (10, 3));
 /// let bytes = std::fs::read(&path).unwrap();
 /// let n = mcap::MessageStream::new(&bytes).unwrap().count();
 /// assert_eq!(n, 10);
