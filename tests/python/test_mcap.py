@@ -16,19 +16,13 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from railcosim_bin import binary
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-def binary() -> str:
-    b = os.environ.get("RAILCOSIM_BIN", str(REPO / "target" / "release" / "railcosim"))
-    if not Path(b).exists():
-        pytest.fail(f"railcosim binary not found at {b}: build it or set RAILCOSIM_BIN")
-    return b
 
 
 @pytest.fixture(scope="module")

@@ -21,17 +21,11 @@ import time
 from pathlib import Path
 
 import pytest
+from railcosim_bin import binary
 import zenoh  # noqa: F401  (eclipse-zenoh; .ci/run installs it)
 
 REPO = Path(__file__).resolve().parents[2]
 MONITOR = REPO / "examples" / "python" / "monitor.py"
-
-
-def binary() -> str:
-    b = os.environ.get("RAILCOSIM_BIN", str(REPO / "target" / "release" / "railcosim"))
-    if not Path(b).exists():
-        pytest.fail(f"railcosim binary not found at {b}: build it or set RAILCOSIM_BIN")
-    return b
 
 
 def load_monitor():

@@ -17,17 +17,11 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from railcosim_bin import binary
 
 websockets = pytest.importorskip("websockets")
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-def binary() -> str:
-    b = os.environ.get("RAILCOSIM_BIN", str(REPO / "target" / "release" / "railcosim"))
-    if not Path(b).exists():
-        pytest.fail(f"railcosim binary not found at {b}: build it or set RAILCOSIM_BIN")
-    return b
 
 
 def chromium() -> str:
