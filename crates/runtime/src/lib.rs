@@ -7,11 +7,13 @@
 //! delay breaks the plant -> damper -> plant loop identically in every mode, so the
 //! in-process and the multi-process lockstep runs give byte-identical traces.
 
+pub mod cpu;
 pub mod event;
 pub mod inbox;
 pub mod inproc;
 pub mod key_identity;
 pub mod node;
+pub mod priority;
 pub mod rng;
 pub mod schedule;
 

@@ -48,6 +48,11 @@ impl FailSafe {
         self.token_lost = lost;
     }
 
+    /// Consecutive ticks without a fresh command that are tolerated [-].
+    pub fn after_ticks(&self) -> u64 {
+        self.after
+    }
+
     /// Starts counting missing ticks afresh (after a controller swap).
     pub fn reset_missing(&mut self) {
         self.missing = 0;

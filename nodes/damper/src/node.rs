@@ -17,7 +17,11 @@
 //!
 //! **Commands.** Only the active controller's commands are used (the shell selects them
 //! through [`Node::expected_sender`]; the node checks the sender again). A command is
-//! fresh when stamped k−1 (older stamps count as missing), all four values are finite
+//! fresh when it is newer than the last one applied and at most `failsafe_after_ticks`
+//! ticks older than k−1 (in lockstep it is always stamped k−1; in realtime a command that
+//! arrived a tick or two late still comes from a live controller and holds the fail-safe
+//! off, one older than the fail-safe limit does not; a repeated one counts as missing),
+//! all four values are finite
 //! (non-finite values cannot pass the codec; here they make the message count as missing)
 //! and, after a liveliness loss, it was stamped after the loss was seen. Values outside
 //! [0, 1] are clamped, counted, flagged with [`STATUS_CLAMPED`] in that tick's force and
@@ -162,6 +166,8 @@ pub struct DamperNode {
     last_tick: u64,
     /// Commands stamped at or before this tick do not prove a lost controller alive.
     lost_at: Option<u64>,
+    /// Stamp of the last fresh command applied (`None` before the first and after a swap).
+    applied_stamp: Option<u64>,
     held: [f64; CORNERS],
     clamped_total: u64,
     clamped_prev: bool,
@@ -244,6 +250,7 @@ impl DamperNode {
             lost: LostTokens::default(),
             last_tick: 0,
             lost_at: None,
+            applied_stamp: None,
             held: [failsafe_command; CORNERS],
             clamped_total: 0,
             clamped_prev: false,
@@ -305,6 +312,7 @@ impl DamperNode {
         self.active = to;
         self.swaps += 1;
         self.failsafe.reset_missing();
+        self.applied_stamp = None;
         let lost = self.lost.contains(to);
         self.failsafe.set_token_lost(lost);
         self.lost_at = lost.then_some(self.last_tick);
@@ -319,12 +327,18 @@ impl DamperNode {
         }
     }
 
-    fn fresh_command(&self, k: u64, c: Option<Stamped<DamperCommand>>) -> Option<[f64; CORNERS]> {
+    fn fresh_command(
+        &self,
+        k: u64,
+        c: Option<Stamped<DamperCommand>>,
+    ) -> Option<(u64, [f64; CORNERS])> {
         let c = c?;
-        let stamped_ok = c.tick.saturating_add(1) >= k && c.tick < k;
+        let newer = self.applied_stamp.is_none_or(|s| c.tick > s);
+        let recent = c.tick < k && k - 1 - c.tick <= self.failsafe.after_ticks();
         let alive = self.lost_at.is_none_or(|t| c.tick > t);
         let finite = c.body.command.iter().all(|u| u.is_finite());
-        (c.sender == self.active && stamped_ok && alive && finite).then_some(c.body.command)
+        let ok = c.sender == self.active && newer && recent && alive && finite;
+        ok.then_some((c.tick, c.body.command))
     }
 
     /// Stroke motion of `corner` over [t_{k−1}, t_k] (τ from t_{k−1}).
@@ -405,7 +419,8 @@ impl Node for DamperNode {
         // Commands: clamp, count, fail-safe.
         let fresh = self.fresh_command(k, inbox.command);
         let mut clamped_now = 0u64;
-        if let Some(cmd) = fresh {
+        if let Some((stamp, cmd)) = fresh {
+            self.applied_stamp = Some(stamp);
             self.lost_at = None;
             self.lost.set(self.active, true);
             for (h, u) in self.held.iter_mut().zip(cmd) {

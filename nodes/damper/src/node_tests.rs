@@ -133,11 +133,11 @@ fn failsafe_after_n_missing_ticks_and_exit_on_resume() {
     );
     assert!(!r.node.must_wait_for(MsgKind::Command));
     assert!(r.node.must_wait_for(MsgKind::State));
-    // A command stamped k-2 (late) still counts as missing.
-    let f = r.step_with(Some((id("ctl-a"), 2, [0.9; 4])));
+    // A command older than the limit (stamped k-7, 6 ticks before k-1) does not count.
+    let f = r.step_with(Some((id("ctl-a"), 7, [0.9; 4])));
     assert!(f.status & STATUS_FAILSAFE != 0 && r.events().is_empty());
-    // Fresh commands resume.
-    let f = r.step(0.4);
+    // A late one within it (stamped k-2), newer than the last applied, resumes.
+    let f = r.step_with(Some((id("ctl-a"), 2, [0.4; 4])));
     assert_eq!((f.status, f.command), (0, [0.4; 4]));
     assert_eq!(r.events(), vec![NodeEvent::FailSafeExit]);
     assert!(r.node.must_wait_for(MsgKind::Command));
@@ -145,6 +145,47 @@ fn failsafe_after_n_missing_ticks_and_exit_on_resume() {
     assert_eq!(
         (s["failsafe_entries"].as_u64(), s["failsafe_ticks"].as_u64()),
         (Some(1), Some(2))
+    );
+}
+
+#[test]
+fn late_commands_hold_the_failsafe_off_and_a_repeated_one_does_not() {
+    let mut r = Rig::mr();
+    for _ in 0..10 {
+        r.step(0.7);
+    }
+    // From now on every command arrives a tick late (stamped k-2): a live controller, each
+    // command applied as it comes. The first repeats the stamp already applied: held.
+    let f = r.step_with(Some((id("ctl-a"), 2, [0.1; 4])));
+    assert_eq!(
+        (f.status, f.command),
+        (0, [0.7; 4]),
+        "a repeated stamp is not fresh"
+    );
+    for i in 1..50 {
+        let c = 0.1 + 0.01 * i as f64;
+        let f = r.step_with(Some((id("ctl-a"), 2, [c; 4])));
+        assert_eq!((f.status, f.command), (0, [c; 4]), "late command {i}");
+        assert!(r.events().is_empty());
+    }
+    // The same command again and again (its stamp stays put): missing from the first repeat.
+    for age in 3..=7 {
+        let f = r.step_with(Some((id("ctl-a"), age, [0.9; 4])));
+        assert_eq!(f.status & STATUS_FAILSAFE, 0, "repeat {}", age - 2);
+        assert_eq!(
+            f.command,
+            [0.1 + 0.01 * 49.0; 4],
+            "the last fresh command is held"
+        );
+    }
+    let f = r.step_with(Some((id("ctl-a"), 8, [0.9; 4])));
+    assert_eq!(f.status & STATUS_FAILSAFE, STATUS_FAILSAFE);
+    assert_eq!(
+        r.events(),
+        vec![NodeEvent::FailSafeEnter {
+            token_lost: false,
+            missing_ticks: 6
+        }]
     );
 }
 

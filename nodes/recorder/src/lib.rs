@@ -10,10 +10,11 @@
 //!
 //! Memory does not grow with the run: `step` feeds the tick into streaming accumulators
 //! (ride indices: [`railcosim_ride::RideStream`]; rms and peaks; plot data thinned on the
-//! fly: [`plot_data::PlotData`]) and keeps the row until the next flush; the CSV rows and MCAP chunks are written in
-//! [`railcosim_runtime::Node::flush`], which the shell calls every 1000 ticks, each with a
+//! fly: [`plot_data::PlotData`]) and keeps the row until the next flush;
+//! [`railcosim_runtime::Node::flush`], which the shell calls every 1000 ticks, hands the rows
+//! to the writer thread ([`writer`]), which writes the CSV rows and the MCAP chunk, each with a
 //! single `write`, so a recorder killed mid-run leaves both files readable up to the last
-//! flushed tick. The live window (every flush, over the last `window_s` = 5 s) is handed to
+//! flush written. The live window (every flush, over the last `window_s` = 5 s) is handed to
 //! the Zenoh shell by [`railcosim_runtime::Node::publications`] (`recorder/indices`).
 
 pub mod cdr;
@@ -30,6 +31,7 @@ pub mod ride;
 pub mod summary;
 pub mod tick_files;
 pub mod topics;
+pub mod writer;
 
 pub use node::{RecorderConfig, RecorderNode};
 pub use options::RecorderOptions;

@@ -8,6 +8,7 @@ use crate::plots::{self, PlotInput};
 use crate::ride::{PointRide, POINT_NAMES};
 use crate::summary::{Gap, Interval, PointStats, RunSummary};
 use crate::tick_files::{TickFileOptions, TickFiles};
+use crate::writer::TickWriter;
 use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::force::STATUS_FAILSAFE;
 use railcosim_msgs::{MsgKind, SenderId, POINTS};
@@ -93,8 +94,8 @@ impl OnlineStats {
 ///
 /// `step` feeds the tick into the streaming ride indices, statistics and plot data and
 /// keeps its row until the next flush (no I/O; memory independent of the run's length:
-/// O(1) in simulated time); [`Node::flush`] writes the pending rows (one `write` per file)
-/// and evaluates the live window, which [`Node::publications`] hands to the shell.
+/// O(1) in simulated time); [`Node::flush`] hands the pending rows to the writer thread
+/// ([`crate::writer`]: one `write` per file and flush) and evaluates the live window, which [`Node::publications`] hands to the shell.
 pub struct RecorderNode {
     cfg: RecorderConfig,
     ride: RideConfig,
@@ -104,7 +105,7 @@ pub struct RecorderNode {
     stats: OnlineStats,
     streams: Result<Vec<RideStream>, String>,
     plot: Option<PlotData>,
-    files: TickFiles,
+    files: TickWriter,
     live: Option<LiveIndices>,
     window: Option<LiveWindow>,
     window_fresh: bool,
@@ -176,13 +177,13 @@ impl RecorderNode {
         let timeseries = cfg.options.timeseries_mode().map_err(NodeError::Config)?;
         let csv_rows = cfg.options.csv_mode().map_err(NodeError::Config)?;
         std::fs::create_dir_all(&cfg.out_dir)?;
-        let files = TickFiles::create(TickFileOptions {
+        let files = TickWriter::start(TickFiles::create(TickFileOptions {
             dir: cfg.out_dir.clone(),
             timeseries,
             csv_rows,
             mcap: cfg.options.mcap,
             rotate_s: cfg.options.rotate_s,
-        })?;
+        })?)?;
         let mut summary = RunSummary {
             version: env!("CARGO_PKG_VERSION").to_owned(),
             settle_s: cfg.settle_s,
@@ -330,7 +331,7 @@ impl Node for RecorderNode {
     fn init(&mut self, ctx: &TickCtx, _out: &mut Outbox) -> Result<(), NodeError> {
         self.dt = ctx.dt;
         self.summary.dt = ctx.dt;
-        self.files.set_dt(ctx.dt);
+        self.files.set_dt(ctx.dt)?;
         let live = LiveIndices::new(
             1.0 / ctx.dt,
             self.cfg.options.window_s,
@@ -456,14 +457,17 @@ impl Node for RecorderNode {
                 self.summary.windows += 1;
             }
         }
-        let window = match (new_window, self.window.as_ref()) {
+        let mut batch = self.files.spare();
+        batch.window = match (new_window, self.window.as_ref()) {
             (true, Some(w)) => serde_json::to_vec(w).ok().map(|b| (w.tick, b)),
             _ => None,
         };
-        let window = window.as_ref().map(|(t, b)| (*t, b.as_slice()));
-        self.files
-            .write(&self.pending, &mut self.pending_events, window)?;
-        self.pending.clear();
+        std::mem::swap(&mut batch.rows, &mut self.pending);
+        std::mem::swap(&mut batch.events, &mut self.pending_events);
+        if self.pending.capacity() == 0 {
+            self.pending.reserve(2 * FLUSH_EVERY as usize);
+        }
+        self.files.write(batch)?;
         self.note_closed_intervals();
         Ok(())
     }

@@ -5,11 +5,15 @@
 //! forwards everything else; the wrapper's own cost (two clock reads per call, about
 //! 40 ns per node and tick) is in the timed run only, not in the untimed pipeline figure.
 //! The graph is assembled as in `crate::inprocess::run` (same sources, same schedule).
+//! Work a node hands to threads of its own (the recorder's file writer) is the process's
+//! CPU time minus the tick thread's over the timed run, reported as "other threads" and
+//! counted in the sum.
 
 use anyhow::Context;
 use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
 use railcosim_msgs::events::Event;
 use railcosim_msgs::{MsgKind, SenderId};
+use railcosim_runtime::cpu;
 use railcosim_runtime::inproc::{self, InprocNode};
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
 use serde::Serialize;
@@ -106,7 +110,9 @@ pub struct Components {
     pub ticks: u64,
     /// Per node, in plan order.
     pub nodes: Vec<NodeCost>,
-    /// Sum of every node's step and flush [ns/tick].
+    /// CPU time of the run's other threads (the recorder's file writer) [ns/tick].
+    pub off_thread_ns: f64,
+    /// Sum of every node's step and flush and the other threads' CPU time [ns/tick].
     pub sum_ns: f64,
     /// Untimed in-process run, everything included (bus, scheduler, finish) [ns/tick].
     pub pipeline_ns: f64,
@@ -168,7 +174,10 @@ pub fn measure(plan: &LaunchPlan, dir: &Path) -> anyhow::Result<Components> {
         clocks.push(c.clone());
         Box::new(Timed { inner, clocks: c })
     })?;
+    let (process0, thread0) = (cpu::process_cpu_ns(), cpu::thread_cpu_ns());
     inproc::run(&mut timed, clock, &[], &mut |_| {}, &mut |_| {})?;
+    let off_thread =
+        (cpu::process_cpu_ns() - process0).saturating_sub(cpu::thread_cpu_ns() - thread0);
     let per_tick = |ns: &AtomicU64| ns.load(Ordering::Relaxed) as f64 / ticks as f64;
     let nodes: Vec<NodeCost> = timed
         .iter()
@@ -180,10 +189,12 @@ pub fn measure(plan: &LaunchPlan, dir: &Path) -> anyhow::Result<Components> {
             flush_ns: per_tick(&c.flush_ns),
         })
         .collect();
-    let sum_ns = nodes.iter().map(|n| n.step_ns + n.flush_ns).sum();
+    let off_thread_ns = off_thread as f64 / ticks as f64;
+    let sum_ns = nodes.iter().map(|n| n.step_ns + n.flush_ns).sum::<f64>() + off_thread_ns;
     Ok(Components {
         ticks,
         nodes,
+        off_thread_ns,
         sum_ns,
         pipeline_ns: pipeline_s * 1e9 / ticks as f64,
         pipeline_ticks_per_s: ticks as f64 / pipeline_s,
@@ -203,6 +214,10 @@ pub fn print(c: &Components) {
             n.node, n.kind, n.step_ns, n.flush_ns
         );
     }
+    println!(
+        "    {:<24} {:>25.0}",
+        "other threads (writer)", c.off_thread_ns
+    );
     println!(
         "    sum of the nodes {:>10.0} ns/tick; whole pipeline {:.0} ns/tick ({:.0} ticks/s, {:.2}x the sum)",
         c.sum_ns,

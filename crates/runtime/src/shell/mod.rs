@@ -19,9 +19,10 @@ mod queue;
 mod state;
 mod ticks;
 
-use crate::clock::{instant_of_unix_ns, set_rt_priority_all};
+use crate::clock::instant_of_unix_ns;
 use crate::inbox::Outbox;
 use crate::node::{Node, NodeError, TickCtx};
+use crate::priority::set_rt_priority_all;
 use crate::schedule::{ClockMode, RunClock};
 use railcosim_msgs::{keys, MsgKind, SenderId};
 use serde::{Deserialize, Serialize};
@@ -59,7 +60,7 @@ pub struct ShellConfig {
     /// Also publish the node's final summary on `recorder/summary` and answer queries there.
     pub serves_summary: bool,
     /// Realtime: `SCHED_FIFO` priority for every thread of the process (the tick thread and
-    /// Zenoh's), if any ([`crate::clock::set_rt_priority_all`]).
+    /// Zenoh's), if any ([`crate::priority::set_rt_priority_all`]).
     pub rt_priority: Option<i32>,
     /// With `serves_summary`: keep answering summary queries with the final summary this
     /// long after the end (zero: stop at once).
