@@ -6,6 +6,7 @@ pub mod bench;
 pub mod compare;
 pub mod damper;
 pub mod describe;
+pub mod foxglove;
 pub mod launch;
 pub mod node;
 pub mod ride_index;
@@ -67,6 +68,9 @@ pub enum Command {
     Anfis(anfis::AnfisArgs),
     /// The paper's controller comparison on the 2-DOF model (rise, settling, overshoot, force).
     CompareControllers(compare::CompareArgs),
+    /// Live view of a running run in Foxglove: a Foxglove WebSocket server on a local port
+    /// with the carbody accelerations, damper forces, active controller and ride indices.
+    Foxglove(foxglove::FoxgloveArgs),
 }
 
 /// Runs the parsed command line.
@@ -88,5 +92,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Acl(a) => acl::run(a),
         Command::Anfis(a) => anfis::run(a),
         Command::CompareControllers(a) => compare::run(a),
+        Command::Foxglove(a) => foxglove::run(a),
     }
 }
