@@ -5,7 +5,7 @@
 //! `--connect <router>` for a run started with `launch --connect <router> --run-id <id>`),
 //! subscribes to the plant's `state`, the damper's `force` and the recorder's windowed
 //! `indices` of that run, and serves them with the Foxglove SDK's WebSocket server (the
-//! `foxglove` crate, MIT; protocol `foxglove.websocket.v1`) as JSON channels with JSON
+//! `foxglove` crate, MIT; subprotocol `foxglove.sdk.v1`) as JSON channels with JSON
 //! schemas ([`channels`]). Open it in Foxglove with *Open connection* -> *Foxglove
 //! WebSocket* -> `ws://localhost:8765`. A client may join, leave and join again at any time
 //! while the run goes on; it gets what arrives from then on.

@@ -1,6 +1,6 @@
 """``railcosim foxglove``: the Foxglove WebSocket live view of a running co-simulation, tested
 with a plain ``websockets`` client speaking the Foxglove WebSocket protocol (subprotocol
-``foxglove.websocket.v1``), as Foxglove itself would.
+``foxglove.sdk.v1``, what the SDK 0.30 server negotiates), as Foxglove itself would.
 
 A default five-process run (embedded router, secure: the bridge joins with the run's
 ``access/monitor.json5``, read-only monitor rights) goes on in realtime; the bridge starts
@@ -32,7 +32,7 @@ websockets = pytest.importorskip("websockets")
 
 REPO = Path(__file__).resolve().parents[2]
 TOPICS = ["/carbody/acceleration", "/damper/force", "/controller/active", "/ride/indices"]
-SUBPROTOCOL = "foxglove.websocket.v1"
+SUBPROTOCOL = "foxglove.sdk.v1"  # the Foxglove WebSocket protocol as the SDK 0.30 names it (inline schemas)
 DURATION_S = 16
 
 
