@@ -199,3 +199,52 @@ def test_foxglove_clients_join_a_running_launch_and_receive_increasing_ticks():
     assert status is not None and "ended" in status["message"], status
     assert f"run {run_id} ended (final summary" in bridge_err, bridge_err
     assert bridge_err.count(" 0 rejected") == 4, bridge_err
+
+
+def test_undecodable_samples_are_counted_and_logged_not_forwarded():
+    """On an ``--insecure`` run (anyone may publish) an outsider puts garbage, a force record
+    and malformed JSON on keys only the bridge listens to (``<run>/rogue/state``,
+    ``<run>/rogue/force``, ``<run>/recorder/indices`` is the recorder's own: not touched);
+    the bridge counts and logs each rejection, keeps serving and ends with the run."""
+    zenoh = pytest.importorskip("zenoh")
+    out = Path(tempfile.mkdtemp(prefix="railcosim-pyfox-bad-")) / "run"
+    run_id = f"pyfoxbad-{os.getpid()}"
+    run = subprocess.Popen(
+        [binary(), "launch", str(REPO / "launch" / "vehicle-eq19.toml"), "--quiet", "--insecure",
+         "--run-id", run_id, "--out", str(out),
+         "--set", "run.duration=6", "--set", "run.mode=realtime"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    bridge = session = None
+    try:
+        endpoint = wait_file(out / "endpoint", run).read_text().split()[0]
+        bridge = subprocess.Popen(
+            [binary(), "foxglove", "--connect", endpoint, "--run", run_id, "--port", "0"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        assert "serving run" in bridge.stderr.readline()
+        c = zenoh.Config()
+        c.insert_json5("mode", '"client"')
+        c.insert_json5("connect/endpoints", json.dumps([endpoint]))
+        c.insert_json5("scouting/multicast/enabled", "false")
+        session = zenoh.open(c)
+        time.sleep(0.5)
+        force = struct.pack("<HHQ16s8d16sI", 1, 4, 10, b"rogue".ljust(16, b"\0"),
+                            *([0.0] * 8), b"x".ljust(16, b"\0"), 0)
+        for payload in (b"garbage", b"", force):
+            session.put(f"railcosim/{run_id}/rogue/state", payload)
+        session.put(f"railcosim/{run_id}/rogue/force", b"\x01\x00\x04")
+        stdout, stderr = run.communicate(timeout=120)
+        assert run.returncode == 0, stderr
+        err = bridge.stderr.read()
+        assert bridge.wait(timeout=30) == 0, err
+    finally:
+        if session is not None:
+            session.close()
+        for p in (run, bridge):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait()
+    assert "/carbody/acceleration sample rejected (1 so far)" in err, err
+    assert "/damper/force sample rejected (1 so far)" in err, err
+    assert "/carbody/acceleration 0 forwarded, 3 rejected" in err, err
+    assert "/damper/force 0 forwarded, 1 rejected" in err, err
+    assert f"run {run_id} ended (final summary" in err, err
