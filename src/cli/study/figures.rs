@@ -165,6 +165,28 @@ pub struct Drawn {
     pub figure: Figure,
 }
 
+/// Draws one per-strategy figure: `(track, speed [km/h], point, curves)`.
+type DrawCurves = fn(&str, f64, &str, &[Curve]) -> Figure;
+
+/// The per-strategy figures at the top speed: `(stem prefix, data file, panel, caption,
+/// drawing)`.
+const PER_STRATEGY: [(&str, &str, &str, &str, DrawCurves); 2] = [
+    (
+        "fig16",
+        "acceleration",
+        ACC_PANEL,
+        "Carbody vertical acceleration",
+        fig16,
+    ),
+    (
+        "fig17",
+        "psd",
+        PSD_PANEL,
+        "Vertical acceleration PSD",
+        fig17,
+    ),
+];
+
 /// Every figure of the study, in report order.
 pub fn draw(
     tracks: &[String],
@@ -186,31 +208,15 @@ pub fn draw(
                 cases.len(),
             ),
         });
-        let acc = curves(
-            results,
-            cases,
-            track,
-            speed,
-            ("acceleration", ACC_PANEL, pname),
-        );
-        if !acc.is_empty() {
-            out.push(Drawn {
-                stem: format!("fig16-{s}-{speed}kmh"),
-                caption: format!(
-                    "Carbody vertical acceleration per strategy, track {track}, {speed} km/h"
-                ),
-                figure: fig16(track, speed, pname, &acc),
-            });
-        }
-        let psd = curves(results, cases, track, speed, ("psd", PSD_PANEL, pname));
-        if !psd.is_empty() {
-            out.push(Drawn {
-                stem: format!("fig17-{s}-{speed}kmh"),
-                caption: format!(
-                    "Vertical acceleration PSD per strategy, track {track}, {speed} km/h"
-                ),
-                figure: fig17(track, speed, pname, &psd),
-            });
+        for (fig, file, panel, what, draw) in PER_STRATEGY {
+            let c = curves(results, cases, track, speed, (file, panel, pname));
+            if !c.is_empty() {
+                out.push(Drawn {
+                    stem: format!("{fig}-{s}-{speed}kmh"),
+                    caption: format!("{what} per strategy, track {track}, {speed} km/h"),
+                    figure: draw(track, speed, pname, &c),
+                });
+            }
         }
     }
     out
