@@ -6,7 +6,7 @@ use crate::options::RecorderOptions;
 use crate::plot_data::PlotData;
 use crate::plots::{self, PlotInput};
 use crate::ride::{PointRide, POINT_NAMES};
-use crate::summary::{Gap, Interval, PointStats, RunSummary};
+use crate::summary::{Interval, PointStats, RunSummary};
 use crate::tick_files::{TickFileOptions, TickFiles};
 use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::force::STATUS_FAILSAFE;
@@ -196,6 +196,7 @@ impl RecorderNode {
             summary
                 .gaps
                 .insert(k.port().to_owned(), Vec::with_capacity(64));
+            summary.gap_ticks.insert(k.port().to_owned(), 0);
         }
         summary.failsafe.reserve(64);
         summary.active_controllers.reserve(16);
@@ -237,14 +238,8 @@ impl RecorderNode {
     }
 
     fn close_gap(&mut self, kind: MsgKind, from: u64, to: u64) {
-        if let Some(v) = self.summary.gaps.get_mut(kind.port()) {
-            // Preallocated; past the reserve a gap is still kept (the vector grows), which
-            // only happens on a badly broken run.
-            v.push(Gap {
-                from_tick: from,
-                ticks: to - from,
-            });
-        }
+        // Listed up to SUMMARY_GAPS_MAX per port, then counted (bounded over hours).
+        self.summary.add_gap(kind.port(), from, to - from);
     }
 
     fn close_failsafe(&mut self, to: u64) {

@@ -105,6 +105,11 @@ impl Counts {
     }
 }
 
+/// Gaps listed per input port in `summary.json`. A run with more is badly broken (its first
+/// gaps say where it started to fail); the list is capped, like the events, so that the
+/// summary and the recorder's memory stay bounded over hours.
+pub const SUMMARY_GAPS_MAX: usize = 1000;
+
 fn is_zero(n: &u64) -> bool {
     *n == 0
 }
@@ -132,8 +137,16 @@ pub struct RunSummary {
     pub ride: Vec<PointRide>,
     /// Ride-index settings used.
     pub ride_config: serde_json::Value,
-    /// Gaps per input port.
+    /// Gaps per input port: the first [`SUMMARY_GAPS_MAX`] of each port, in tick order
+    /// (every gap is also a `gap` event in `run.mcap` while the events are listed; the
+    /// totals below are exact). Add them with [`RunSummary::add_gap`].
     pub gaps: std::collections::BTreeMap<String, Vec<Gap>>,
+    /// Gaps per port past [`SUMMARY_GAPS_MAX`], counted but not listed (absent when none).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub gaps_dropped: BTreeMap<String, u64>,
+    /// Ticks without (fresh) input per port, over every gap, listed or dropped: exact.
+    #[serde(default)]
+    pub gap_ticks: BTreeMap<String, u64>,
     /// Ticks with a stale (held) input.
     pub stale_ticks: u64,
     /// Fail-safe intervals reported by the damper node's status bits.
@@ -168,6 +181,22 @@ pub struct RunSummary {
     /// kept as they are when the summary is read and written back.
     #[serde(flatten)]
     pub extra: BTreeMap<String, serde_json::Value>,
+}
+
+impl RunSummary {
+    /// Accounts for a gap of `ticks` ticks from `from_tick` on `port`: listed while the port
+    /// has fewer than [`SUMMARY_GAPS_MAX`], else counted in `gaps_dropped`; always added to
+    /// `gap_ticks`. Returns whether it was listed.
+    pub fn add_gap(&mut self, port: &str, from_tick: u64, ticks: u64) -> bool {
+        *self.gap_ticks.entry(port.to_owned()).or_insert(0) += ticks;
+        let list = self.gaps.entry(port.to_owned()).or_default();
+        if list.len() < SUMMARY_GAPS_MAX {
+            list.push(Gap { from_tick, ticks });
+            return true;
+        }
+        *self.gaps_dropped.entry(port.to_owned()).or_insert(0) += 1;
+        false
+    }
 }
 
 /// One part of the rotated per-tick files (`recorder.rotate_s`).
@@ -297,6 +326,42 @@ mod tests {
         assert_eq!(c.stale_total(), 8);
         assert_eq!(c.events["rejected"], 3);
         assert_eq!(c.events["fail-safe-enter"], 1);
+    }
+
+    #[test]
+    fn gaps_past_the_cap_are_counted_and_their_ticks_exact() {
+        let mut s = RunSummary::default();
+        let n = SUMMARY_GAPS_MAX as u64 + 250;
+        for i in 0..n {
+            // Gap i is i % 7 + 1 ticks long, from tick 10 i.
+            s.add_gap("command", 10 * i, i % 7 + 1);
+        }
+        s.add_gap("state", 5, 3);
+        let listed = &s.gaps["command"];
+        assert_eq!(listed.len(), SUMMARY_GAPS_MAX);
+        assert_eq!(
+            listed[0],
+            Gap {
+                from_tick: 0,
+                ticks: 1
+            }
+        );
+        assert_eq!(
+            listed.last().unwrap().from_tick,
+            10 * (SUMMARY_GAPS_MAX as u64 - 1)
+        );
+        assert_eq!(s.gaps_dropped["command"], 250);
+        assert_eq!(
+            s.gap_ticks["command"],
+            (0..n).map(|i| i % 7 + 1).sum::<u64>()
+        );
+        assert_eq!((s.gaps["state"].len(), s.gap_ticks["state"]), (1, 3));
+        assert!(!s.gaps_dropped.contains_key("state"));
+        // The JSON names them; a summary without drops has no `gaps_dropped` key.
+        let doc = serde_json::to_value(&s).unwrap();
+        assert_eq!(doc["gaps_dropped"]["command"], 250);
+        let clean = serde_json::to_value(RunSummary::default()).unwrap();
+        assert!(clean.get("gaps_dropped").is_none());
     }
 
     #[test]
