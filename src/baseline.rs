@@ -1,6 +1,15 @@
 //! `[run] baseline = "passive"`: after the run, the baseline suspension runs in-process on
 //! the same track and seed into `<out>/baseline-<name>/`, and the run's `summary.json` gets
 //! the comparison (each index in both runs and its PRI, docs/ride-indices.md §4).
+//!
+//! Memory: the baseline is the in-process runner on the same nodes as the run, so it keeps
+//! no per-tick buffer (its peak heap is the same at 200 s and 600 s simulated: the test
+//! below counts it). What does grow with the run's length is bounded elsewhere: the random
+//! track's grid (synthesised at start-up, capped at `MAX_GRID_POINTS`, README: long runs),
+//! and the run's `summary.json` this module reads and writes back (events and gaps listed
+//! up to 1000, `events_dropped`, `gaps_dropped`). The 1.2 GB seen at the end of a realtime
+//! hour came with the old recorder's unbounded events list, held as JSON in several copies
+//! by the launcher while the baseline ran.
 
 use crate::inprocess;
 use anyhow::Context;
@@ -131,6 +140,44 @@ pub fn print(c: &BaselineComparison) {
             num(r.run, 4),
             num(r.baseline, 4),
             num(r.pri, 2)
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::alloc_probe::peak_during;
+    use railcosim_launch::LaunchPlan;
+
+    /// Peak heap of the passive baseline of the shipped `vehicle-eq19.toml` run (with
+    /// `run.baseline = "passive"`) for `duration` [s], MCAP and plots on, CSV off [bytes].
+    fn baseline_peak(duration: f64) -> i64 {
+        let text = include_str!("../launch/vehicle-eq19.toml");
+        let sets = [
+            format!("run.duration={duration}"),
+            "run.baseline=passive".into(),
+            "recorder.csv=off".into(),
+        ];
+        let plan = LaunchPlan::from_text("vehicle-eq19.toml", text, &sets).unwrap();
+        let base = plan.baseline_plan().unwrap().expect("a baseline was named");
+        let dir = tempfile::tempdir().unwrap();
+        let (r, peak) = peak_during(|| crate::inprocess::run(&base, dir.path(), &[], false));
+        r.unwrap();
+        peak
+    }
+
+    /// The baseline keeps no per-tick buffer: 600 s against 200 s (both past the ride
+    /// indices' exact-record limit of 2^17 samples, on the same periodic track) leave its
+    /// peak heap within 1 MB, where one f64 per tick would add 3.2 MB.
+    #[test]
+    fn baseline_peak_heap_does_not_grow_with_ticks() {
+        let short = baseline_peak(200.0);
+        let long = baseline_peak(600.0);
+        eprintln!("baseline peak heap: {short} B at 200 s, {long} B at 600 s");
+        assert!(short > 1_000_000, "the probe saw the run: {short} B");
+        assert!(
+            long - short < 1 << 20,
+            "peak heap {short} B at 200 s, {long} B at 600 s"
         );
     }
 }

@@ -19,6 +19,8 @@ macro_rules! print {
     };
 }
 
+#[cfg(test)]
+mod alloc_probe;
 mod baseline;
 mod cli;
 mod compare;
