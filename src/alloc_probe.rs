@@ -53,3 +53,46 @@ pub fn peak_during<T>(f: impl FnOnce() -> T) -> (T, i64) {
     let v = f();
     (v, PEAK.with(Cell::get) - start)
 }
+
+/// Live heap bytes of this thread now [bytes].
+pub fn live() -> i64 {
+    LIVE.with(Cell::get)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::live;
+    use railcosim_recorder::mcap::McapWriter;
+    use railcosim_recorder::topics::CHANNELS;
+
+    /// Heap kept by an open MCAP writer after `flushes` recorder flushes of 1000 ticks (1 ms
+    /// each) of two channels, each flush calling `flush_if_spanned` [bytes].
+    fn kept_after(flushes: u64) -> i64 {
+        let dir = tempfile::tempdir().unwrap();
+        let start = live();
+        let mut w = McapWriter::create(&dir.path().join("x.mcap"), "probe", &CHANNELS).unwrap();
+        let msg = [0u8; 64];
+        for k in 0..flushes * 1000 {
+            for ch in 1..=2 {
+                w.message(ch, k * 1_000_000, &msg).unwrap();
+            }
+            if k % 1000 == 999 {
+                w.flush_if_spanned((k + 1) * 1_000_000).unwrap();
+            }
+        }
+        let kept = live() - start;
+        drop(w);
+        kept
+    }
+
+    /// The MCAP writer's in-memory index grows by one chunk index per 10 s: 1000 more
+    /// flushes (1000 s) keep under 64 kB more (100 chunks of about 330 B). One chunk per
+    /// flush, as before, kept 331 kB more.
+    #[test]
+    fn mcap_index_grows_per_chunk_not_per_flush() {
+        let a = kept_after(100);
+        let b = kept_after(1100);
+        eprintln!("mcap writer kept {a} B after 100 s, {b} B after 1100 s");
+        assert!(b - a < 64 * 1024, "{a} B after 100 s, {b} B after 1100 s");
+    }
+}

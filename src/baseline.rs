@@ -8,8 +8,9 @@
 //! track's grid (synthesised at start-up, capped at `MAX_GRID_POINTS`, README: long runs),
 //! and the run's `summary.json` this module reads and writes back (events and gaps listed
 //! up to 1000, `events_dropped`, `gaps_dropped`). The 1.2 GB seen at the end of a realtime
-//! hour came with the old recorder's unbounded events list, held as JSON in several copies
-//! by the launcher while the baseline ran.
+//! hour (old binary) is not reproduced in-process; its likely cause is the old recorder's
+//! unbounded events list, held as JSON in several copies by the launcher (node reports,
+//! summaries, `summary.json` read back) while the baseline ran.
 
 use crate::inprocess;
 use anyhow::Context;

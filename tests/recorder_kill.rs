@@ -1,6 +1,7 @@
 //! A recorder process killed with SIGKILL mid-run leaves `timeseries.csv` and `run.mcap`
 //! readable up to the last flushed tick: whole CSV rows in blocks of 1000 ticks, and MCAP
-//! chunks with valid CRCs carrying the same ticks.
+//! chunks (10 s each, `recorder::mcap::CHUNK_SPAN_NS`) with valid CRCs carrying the same
+//! ticks up to the last whole chunk.
 
 mod common;
 #[path = "recorder_common/mod.rs"]
@@ -57,15 +58,15 @@ fn killed_recorder_leaves_readable_files() {
     let dir = scratch("rec-kill");
     let out = dir.join("run");
     let (child, pid) = start_run(&out, &[]);
-    // At least seven flushes (7000 ticks) in both files.
-    wait_for("seven flushed blocks", || {
+    // At least 21 flushes (21 000 ticks): two whole 10-s MCAP chunks.
+    wait_for("21 flushed blocks", || {
         let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
         let rows = csv
             .iter()
             .filter(|&&b| b == b'\n')
             .count()
             .saturating_sub(1);
-        (rows >= 7000).then_some(())
+        (rows >= 21_000).then_some(())
     });
     let st = Command::new("kill")
         .args(["-9", &pid.to_string()])
@@ -87,7 +88,7 @@ fn killed_recorder_leaves_readable_files() {
     let csv = read_csv(&out.join("timeseries.csv"));
     assert!(!csv.partial_last_line, "the last row is cut");
     let n = csv.rows.len();
-    assert!(n >= 7000 && n % 1000 == 0, "{n} rows");
+    assert!(n >= 21_000 && n % 1000 == 0, "{n} rows");
     assert!(
         csv.rows.iter().all(|r| r.len() == csv.header.len()),
         "ragged row"
@@ -100,13 +101,14 @@ fn killed_recorder_leaves_readable_files() {
     );
 
     // MCAP: no footer, but every complete chunk reads (CRC checked) and holds the CSV's ticks
-    // (the kill may fall between the CSV and the MCAP write of one flush).
+    // in whole 10-s chunks (10 000 ticks), at most one chunk behind the CSV (the kill may
+    // also fall between the CSV and the MCAP write of the flush that ends a chunk).
     let m = parse(&std::fs::read(out.join("run.mcap")).unwrap());
     assert!(m.truncated);
     let counts = m.counts();
     let carbody = counts["/carbody"];
     assert!(
-        carbody == n || carbody + 1000 == n,
+        carbody >= 10_000 && carbody % 10_000 == 0 && carbody <= n && n - carbody <= 10_000,
         "{carbody} MCAP ticks vs {n} CSV rows"
     );
     assert_eq!(counts["/suspension"], carbody);
@@ -159,15 +161,15 @@ fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
             assert!(!m.truncated, "part {k} has its footer");
             assert_eq!(carbody, 2000, "part {k}");
         } else {
-            // The open part: whole flushes of 1000 ticks (the kill may fall between the CSV
-            // and the MCAP write of one flush), no footer.
+            // The open part: whole flushes of 1000 ticks, no footer; its MCAP chunk (10 s,
+            // longer than the 2-s part) is not yet written.
             assert!(
                 ticks.len() % 1000 == 0 && ticks.len() <= 2000,
                 "{}",
                 ticks.len()
             );
             assert!(m.truncated, "the killed part has no footer");
-            assert!(carbody == ticks.len() || carbody + 1000 == ticks.len());
+            assert_eq!(carbody, 0, "{} CSV ticks", ticks.len());
         }
     }
 }

@@ -53,8 +53,9 @@ def test_seeking_reader_with_crcs_and_summary(run_dir):
         stats = summary.statistics
         by_topic = {summary.channels[i].topic: n for i, n in stats.channel_message_counts.items()}
         assert by_topic["/carbody"] == by_topic["/suspension"] == by_topic["/track"] == 8000
-        # The schemas and channels in a first chunk (written at creation), then one per flush.
-        assert stats.chunk_count == 1 + 8 and len(summary.chunk_indexes) == 1 + 8
+        # The schemas and channels in a first chunk (written at creation), then one per 10 s
+        # of simulated time: this 8-s run's chunk is written when the file is finished.
+        assert stats.chunk_count == 1 + 1 and len(summary.chunk_indexes) == 1 + 1
         # Messages in log-time order, timestamps = simulation time.
         times = [m.log_time for _, _, m in reader.iter_messages(topics=["/carbody"])]
         assert times == sorted(times) and times[0] == 0 and times[-1] == 7_999_000_000
