@@ -11,6 +11,7 @@ import csv
 import io
 import json
 import os
+import struct
 import subprocess
 import tempfile
 from pathlib import Path
@@ -27,10 +28,14 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def run_dir() -> Path:
+    return german_high_run(8)
+
+
+def german_high_run(duration_s: float) -> Path:
     out = Path(tempfile.mkdtemp(prefix="railcosim-pymcap-")) / "run"
     subprocess.run(
         [binary(), "launch", str(REPO / "launch" / "vehicle-german-high.toml"), "--in-process", "--quiet",
-         "--out", str(out), "--set", "run.duration=8", "--set", "speed_kmh=60"],
+         "--out", str(out), "--set", f"run.duration={duration_s}", "--set", "speed_kmh=60"],
         check=True, capture_output=True)
     return out
 
@@ -87,19 +92,27 @@ def test_messages_carry_the_csv(run_dir):
     assert any(float(r["ay_cg[m/s^2]"]) != 0.0 for r in rows)
 
 
-def test_truncated_file_streams_up_to_the_cut(run_dir):
-    data = (run_dir / "run.mcap").read_bytes()
-    cut = data[: int(len(data) * 0.6)]
+def test_truncated_file_streams_up_to_the_cut():
+    # 25 s: three chunks (10 s of simulated time each, then the last 5 s).
+    run = german_high_run(25)
+    dt = json.loads((run / "summary.json").read_text())["dt"]
+    data = (run / "run.mcap").read_bytes()
+    cut = data[: int(len(data) * 0.75)]
     # No footer: the seeking reader refuses it ...
     with pytest.raises(McapError):
         make_reader(io.BytesIO(cut)).get_summary()
     # ... the streaming reader reads every complete record, chunk CRCs checked.
-    got = 0
+    got, tick_channels = 0, set()
     try:
         for rec in StreamReader(io.BytesIO(cut), validate_crcs=True).records:
-            if type(rec).__name__ == "Message":
+            kind = type(rec).__name__
+            if kind == "Channel" and rec.topic in ("/carbody", "/suspension", "/track"):
+                tick_channels.add(rec.id)
+            elif kind == "Message" and rec.channel_id in tick_channels:
                 got += 1
-    except McapError:
+    except (McapError, struct.error):
         pass  # the cut record
-    # Three tick messages per tick: the complete chunks before the 60 % cut, at least 4 s.
-    assert got >= 3 * 4000 and got % 3000 == 0, got
+    # Three tick messages per tick, in whole flushes of 1000 ticks: the 75 % cut lies past
+    # the first chunk (10 s, 40 % of the ticks) and before the end of the run.
+    ticks_per_chunk = round(10.0 / dt)
+    assert 3 * ticks_per_chunk <= got < 3 * round(25.0 / dt) and got % 3000 == 0, got

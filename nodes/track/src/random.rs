@@ -210,8 +210,17 @@ fn simpson4(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 }
 
 impl RandomTrack {
-    /// Synthesises the track. Errors on a bad parameter or a grid above
-    /// [`MAX_GRID_POINTS`]. Takes about 0.1 s for 20 km.
+    /// Whether the requested length is longer than the period, so the rails repeat within
+    /// the run (only past the largest grid, [`MAX_GRID_POINTS`]).
+    pub fn repeats(&self) -> bool {
+        self.spec.length > self.period
+    }
+
+    /// Synthesises the track. Errors on a bad parameter or a band whose lines alone need a
+    /// grid above [`MAX_GRID_POINTS`]. A track longer than the largest period
+    /// (`MAX_GRID_POINTS` x dx, 262 144 m at dx = 1/16 m) repeats with that period
+    /// ([`RandomTrack::repeats`]), so memory stops growing with the run's length there.
+    /// Takes about 0.1 s for 20 km.
     pub fn new(spec: &RandomTrackSpec) -> Result<Self, TrackError> {
         let s = spec;
         check(
@@ -239,22 +248,22 @@ impl RandomTrack {
         })?;
 
         let (om1, om2) = (2.0 * PI / s.wavelength_max, 2.0 * PI / s.wavelength_min);
-        let p_min = s
-            .length
-            .max(2.0 * s.wavelength_max)
+        let p_band = (2.0 * s.wavelength_max)
             .max(s.n_freq as f64 * 2.0 * PI / (om2 - om1))
             .max(1.0);
-        let period = 2f64.powi(p_min.log2().ceil() as i32);
+        let pow2 = |p: f64| 2f64.powi(p.log2().ceil() as i32);
         let mut dx = MAX_GRID_STEP;
         while dx > s.wavelength_min / 16.0 {
             dx *= 0.5;
         }
-        let points = period / dx;
+        // The band alone must fit in the largest grid; a longer track then repeats with the
+        // largest period (a power of two, as dx and MAX_GRID_POINTS are).
+        let points = pow2(p_band) / dx;
         // `points` may be infinite; NaN is excluded by the checks above.
         if points > MAX_GRID_POINTS as f64 {
             return Err(TrackError::TooLong {
                 length: s.length,
-                period,
+                period: pow2(p_band),
                 dx,
                 points: if points.is_finite() {
                     points as usize
@@ -264,8 +273,9 @@ impl RandomTrack {
                 limit: MAX_GRID_POINTS,
             });
         }
+        let period = pow2(s.length.max(p_band)).min(MAX_GRID_POINTS as f64 * dx);
         // Exact: period and dx are powers of two.
-        let n = points as usize;
+        let n = (period / dx) as usize;
         let d_omega = 2.0 * PI / period;
 
         let mut grid = vec![[0.0f64; 6]; n + 1];
@@ -436,7 +446,7 @@ impl Profile for RandomTrack {
             .unwrap_or(0);
         format!(
             "random track: spectrum = {}, seed = {}, band = {}-{} m, components = {}, \
-             scale = {}, fade-in = {} m, {} lines on a {} m period (wraps), dx = {} m; \
+             scale = {}, fade-in = {} m, {} lines on a {} m period ({}), dx = {} m; \
              band rms (before scale) vertical = {:.3} mm, half cross-level = {:.3} mm, \
              alignment = {:.3} mm",
             s.spectrum,
@@ -448,6 +458,11 @@ impl Profile for RandomTrack {
             s.fade_in,
             lines,
             self.period,
+            if self.repeats() {
+                "the run's track repeats with it: longer than the largest grid"
+            } else {
+                "wraps"
+            },
             self.dx,
             1e3 * self.band_rms(Component::Vertical),
             1e3 * self.band_rms(Component::CrossLevel),
@@ -618,8 +633,42 @@ mod tests {
             let e = RandomTrack::new(&s).unwrap_err().to_string();
             assert!(e.contains(what), "{what}: {e}");
         }
-        let e = RandomTrack::new(&RandomTrackSpec { length: 1e6, ..ok }).unwrap_err();
+        // A band whose lines alone need more than the largest grid (dx = 2^-18 m for
+        // lambda_min = 0.1 mm: 16 m of grid, less than 2 lambda_max).
+        let fine = RandomTrackSpec {
+            wavelength_min: 1e-4,
+            ..ok.clone()
+        };
+        let e = RandomTrack::new(&fine).unwrap_err();
         assert!(matches!(e, TrackError::TooLong { .. }), "{e}");
         assert!(e.to_string().contains("limit"), "{e}");
+    }
+
+    #[test]
+    fn a_track_longer_than_the_largest_grid_repeats_with_it() {
+        let ok = RandomTrackSpec::default();
+        // 960 km (8 h at 120 km/h): the period stops at 2^22 x 1/16 m = 262 144 m.
+        let long = RandomTrack::new(&RandomTrackSpec {
+            length: 960_117.0,
+            ..ok.clone()
+        })
+        .unwrap();
+        assert!(long.repeats());
+        assert_eq!(long.period, (MAX_GRID_POINTS as f64) * MAX_GRID_STEP);
+        assert_eq!(long.grid.len(), MAX_GRID_POINTS + 1);
+        assert!(long.describe().contains("repeats"), "{}", long.describe());
+        for x in [1_000.0, 54_321.5, 200_000.25] {
+            let (a, b) = (long.sample(x), long.sample(x + long.period));
+            assert_eq!(a, b, "x = {x}: the rails repeat after one period");
+        }
+        // Just inside the cap nothing changes: the same rails as before the cap existed.
+        let inside = RandomTrack::new(&RandomTrackSpec {
+            length: 200_000.0,
+            ..ok
+        })
+        .unwrap();
+        assert!(!inside.repeats());
+        assert_eq!(inside.period, long.period);
+        assert_eq!(inside.sample(54_321.5), long.sample(54_321.5));
     }
 }
