@@ -154,6 +154,19 @@ pub struct Csv {
     pub partial_last_line: bool,
 }
 
+impl Csv {
+    /// The rows of a file a killed recorder left: a SIGKILL can end the `write` of the last
+    /// flush part-way (Linux stops a write at a page boundary on a fatal signal), so a last
+    /// line without its newline is a cut row, dropped as a reader must.
+    pub fn without_cut_line(mut self) -> Self {
+        if self.partial_last_line {
+            self.rows.pop();
+            self.partial_last_line = false;
+        }
+        self
+    }
+}
+
 pub fn read_csv(path: &std::path::Path) -> Csv {
     let text = std::fs::read_to_string(path).unwrap();
     let partial_last_line = !text.ends_with('\n');
