@@ -62,37 +62,55 @@ pub fn live() -> i64 {
 #[cfg(test)]
 mod tests {
     use super::live;
-    use railcosim_recorder::mcap::McapWriter;
-    use railcosim_recorder::topics::CHANNELS;
+    use railcosim_recorder::channels::Row;
+    use railcosim_recorder::options::Timeseries;
+    use railcosim_recorder::tick_files::{TickFileOptions, TickFiles};
 
-    /// Heap kept by an open MCAP writer after `flushes` recorder flushes of 1000 ticks (1 ms
-    /// each) of two channels, each flush calling `flush_if_spanned` [bytes].
-    fn kept_after(flushes: u64) -> i64 {
+    /// Heap kept by the recorder's per-tick files after `flushes` flushes of 10 ticks (1 ms
+    /// each, so one MCAP chunk per flush as in a run), rotated every `rotate_s` [bytes].
+    fn kept_after(flushes: u64, rotate_s: Option<f64>) -> i64 {
         let dir = tempfile::tempdir().unwrap();
         let start = live();
-        let mut w = McapWriter::create(&dir.path().join("x.mcap"), "probe", &CHANNELS).unwrap();
-        let msg = [0u8; 64];
-        for k in 0..flushes * 1000 {
-            for ch in 1..=2 {
-                w.message(ch, k * 1_000_000, &msg).unwrap();
-            }
-            if k % 1000 == 999 {
-                w.flush_if_spanned((k + 1) * 1_000_000).unwrap();
-            }
+        let mut f = TickFiles::create(TickFileOptions {
+            dir: dir.path().to_path_buf(),
+            timeseries: Timeseries::Every,
+            csv_rows: Timeseries::Off,
+            mcap: true,
+            rotate_s,
+        })
+        .unwrap();
+        f.set_dt(1e-3);
+        let (mut rows, mut events) = (Vec::with_capacity(10), Vec::new());
+        for k in 0..flushes {
+            rows.clear();
+            rows.extend((10 * k..10 * k + 10).map(|tick| Row {
+                tick,
+                ..Default::default()
+            }));
+            f.write(&rows, &mut events, None).unwrap();
         }
         let kept = live() - start;
-        drop(w);
+        drop(f);
         kept
     }
 
-    /// The MCAP writer's in-memory index grows by one chunk index per 10 s: 1000 more
-    /// flushes (1000 s) keep under 64 kB more (100 chunks of about 330 B). One chunk per
-    /// flush, as before, kept 331 kB more.
+    /// One MCAP file keeps about 330 B of chunk index per flush until it ends (the `mcap`
+    /// crate's summary); parts (`rotate_s`, hourly by default past an hour) keep it bounded:
+    /// 1000 more flushes in parts of 100 flushes keep under 16 kB more, in one file over
+    /// 256 kB more.
     #[test]
-    fn mcap_index_grows_per_chunk_not_per_flush() {
-        let a = kept_after(100);
-        let b = kept_after(1100);
-        eprintln!("mcap writer kept {a} B after 100 s, {b} B after 1100 s");
-        assert!(b - a < 64 * 1024, "{a} B after 100 s, {b} B after 1100 s");
+    fn mcap_index_is_bounded_by_the_part_not_the_run() {
+        let (a, b) = (kept_after(100, Some(1.0)), kept_after(1100, Some(1.0)));
+        eprintln!("parts of 1 s: {a} B after 100 flushes, {b} B after 1100");
+        assert!(
+            b - a < 16 * 1024,
+            "parts: {a} B after 100 flushes, {b} B after 1100"
+        );
+        let (a, b) = (kept_after(100, None), kept_after(1100, None));
+        eprintln!("one file: {a} B after 100 flushes, {b} B after 1100");
+        assert!(
+            b - a > 256 * 1024,
+            "one file: {a} B after 100 flushes, {b} B after 1100"
+        );
     }
 }

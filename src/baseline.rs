@@ -5,7 +5,8 @@
 //! Memory: the baseline is the in-process runner on the same nodes as the run, so it keeps
 //! no per-tick buffer (its peak heap is the same at 200 s and 600 s simulated: the test
 //! below counts it). What does grow with the run's length is bounded elsewhere: the random
-//! track's grid (synthesised at start-up, capped at `MAX_GRID_POINTS`, README: long runs),
+//! track's grid (synthesised at start-up; the run's length lengthens it up to 8 192 m only,
+//! `railcosim_track::random::LENGTH_PERIOD_MAX`, README: long runs),
 //! and the run's `summary.json` this module reads and writes back (events and gaps listed
 //! up to 1000, `events_dropped`, `gaps_dropped`). The 1.2 GB seen at the end of a realtime
 //! hour (old binary) is not reproduced in-process; its likely cause is the old recorder's

@@ -1,7 +1,7 @@
 //! A recorder process killed with SIGKILL mid-run leaves `timeseries.csv` and `run.mcap`
-//! readable up to the last flushed tick: whole CSV rows in blocks of 1000 ticks, and MCAP
-//! chunks (10 s each, `recorder::mcap::CHUNK_SPAN_NS`) with valid CRCs carrying the same
-//! ticks up to the last whole chunk.
+//! readable up to the last flushed tick: whole CSV rows in blocks of 1000 ticks (the last
+//! line may be cut by the kill), and MCAP chunks, one per flush, with valid CRCs carrying
+//! the same ticks.
 
 mod common;
 #[path = "recorder_common/mod.rs"]
@@ -58,15 +58,15 @@ fn killed_recorder_leaves_readable_files() {
     let dir = scratch("rec-kill");
     let out = dir.join("run");
     let (child, pid) = start_run(&out, &[]);
-    // At least 21 flushes (21 000 ticks): two whole 10-s MCAP chunks.
-    wait_for("21 flushed blocks", || {
+    // At least seven flushes (7000 ticks) in both files.
+    wait_for("seven flushed blocks", || {
         let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
         let rows = csv
             .iter()
             .filter(|&&b| b == b'\n')
             .count()
             .saturating_sub(1);
-        (rows >= 21_000).then_some(())
+        (rows >= 7000).then_some(())
     });
     let st = Command::new("kill")
         .args(["-9", &pid.to_string()])
@@ -84,11 +84,11 @@ fn killed_recorder_leaves_readable_files() {
         "{msg}"
     );
 
-    // CSV: whole rows, ticks 0.. consecutive, at least the 21 flushes seen (a cut last
+    // CSV: whole rows, ticks 0.. consecutive, at least the seven flushes seen (a cut last
     // row, see `Csv::without_cut_line`, is dropped as a reader must).
     let csv = read_csv(&out.join("timeseries.csv")).without_cut_line();
     let n = csv.rows.len();
-    assert!(n >= 21_000, "{n} rows");
+    assert!(n >= 7000, "{n} rows");
     assert!(
         csv.rows.iter().all(|r| r.len() == csv.header.len()),
         "ragged row"
@@ -101,14 +101,14 @@ fn killed_recorder_leaves_readable_files() {
     );
 
     // MCAP: no footer, but every complete chunk reads (CRC checked) and holds the CSV's ticks
-    // in whole 10-s chunks (10 000 ticks), at most one chunk behind the CSV (the kill may
-    // also fall between the CSV and the MCAP write of the flush that ends a chunk).
+    // in whole flushes, at most the killed flush behind the CSV (each flush writes the CSV,
+    // then the MCAP chunk: the kill may fall between the two, or cut either).
     let m = parse(&std::fs::read(out.join("run.mcap")).unwrap());
     assert!(m.truncated);
     let counts = m.counts();
     let carbody = counts["/carbody"];
     assert!(
-        carbody >= 10_000 && carbody % 10_000 == 0 && carbody <= n && n - carbody < 11_000,
+        carbody >= 6000 && carbody % 1000 == 0 && carbody <= n && n - carbody <= 1000,
         "{carbody} MCAP ticks vs {n} CSV rows"
     );
     assert_eq!(counts["/suspension"], carbody);
@@ -171,7 +171,7 @@ fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
             assert_eq!(carbody, 2000, "part {k}");
         } else {
             // The open part: whole flushes of 1000 ticks (or a flush cut by the kill), no
-            // footer; its MCAP chunk (10 s, longer than the 2-s part) is not yet written.
+            // footer, its MCAP chunks at most the killed flush behind the CSV.
             assert!(
                 (cut || ticks.len() % 1000 == 0) && ticks.len() <= 2000,
                 "{}",
@@ -179,7 +179,11 @@ fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
             );
             assert!(ticks.iter().zip(2000 * k..).all(|(t, i)| *t == i as f64));
             assert!(m.truncated, "the killed part has no footer");
-            assert_eq!(carbody, 0, "{} CSV ticks", ticks.len());
+            assert!(
+                carbody % 1000 == 0 && carbody <= ticks.len() && ticks.len() - carbody <= 1000,
+                "{carbody} MCAP ticks vs {} CSV ticks",
+                ticks.len()
+            );
         }
     }
 }

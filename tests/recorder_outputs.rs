@@ -155,11 +155,10 @@ fn run_folder_holds_every_output_and_they_agree() {
         }
     }
     // A first zstd chunk with the schemas and channels (written when the file is created),
-    // then one per 10 s of simulated time (recorder::mcap::CHUNK_SPAN_NS: this 10-s run is
-    // one chunk), compressed well below the raw messages (three CDR messages and their
-    // record headers per tick: about 440 bytes).
+    // then one per flush (every 1000 ticks), compressed well below the raw messages (three
+    // CDR messages and their record headers per tick: about 440 bytes).
     let chunks = m.chunks();
-    assert_eq!(chunks.len(), 1 + 1, "{chunks:?}");
+    assert_eq!(chunks.len(), 1 + 10, "{chunks:?}");
     assert!(chunks.iter().all(|(c, _)| c == "zstd"), "{chunks:?}");
     let stored: usize = chunks.iter().map(|c| c.1).sum();
     assert!(stored < 10_000 * 440 * 3 / 4, "{stored} bytes of chunks");

@@ -58,9 +58,8 @@ def test_seeking_reader_with_crcs_and_summary(run_dir):
         stats = summary.statistics
         by_topic = {summary.channels[i].topic: n for i, n in stats.channel_message_counts.items()}
         assert by_topic["/carbody"] == by_topic["/suspension"] == by_topic["/track"] == 8000
-        # The schemas and channels in a first chunk (written at creation), then one per 10 s
-        # of simulated time: this 8-s run's chunk is written when the file is finished.
-        assert stats.chunk_count == 1 + 1 and len(summary.chunk_indexes) == 1 + 1
+        # The schemas and channels in a first chunk (written at creation), then one per flush.
+        assert stats.chunk_count == 1 + 8 and len(summary.chunk_indexes) == 1 + 8
         # Messages in log-time order, timestamps = simulation time.
         times = [m.log_time for _, _, m in reader.iter_messages(topics=["/carbody"])]
         assert times == sorted(times) and times[0] == 0 and times[-1] == 7_999_000_000
@@ -92,12 +91,10 @@ def test_messages_carry_the_csv(run_dir):
     assert any(float(r["ay_cg[m/s^2]"]) != 0.0 for r in rows)
 
 
-def test_truncated_file_streams_up_to_the_cut():
-    # 25 s: three chunks (10 s of simulated time each, then the last 5 s).
-    run = german_high_run(25)
-    dt = json.loads((run / "summary.json").read_text())["dt"]
-    data = (run / "run.mcap").read_bytes()
-    cut = data[: int(len(data) * 0.75)]
+def test_truncated_file_streams_up_to_the_cut(run_dir):
+    dt = json.loads((run_dir / "summary.json").read_text())["dt"]
+    data = (run_dir / "run.mcap").read_bytes()
+    cut = data[: int(len(data) * 0.6)]
     # No footer: the seeking reader refuses it ...
     with pytest.raises(McapError):
         make_reader(io.BytesIO(cut)).get_summary()
@@ -112,7 +109,6 @@ def test_truncated_file_streams_up_to_the_cut():
                 got += 1
     except (McapError, struct.error):
         pass  # the cut record
-    # Three tick messages per tick, in whole flushes of 1000 ticks: the 75 % cut lies past
-    # the first chunk (10 s, 40 % of the ticks) and before the end of the run.
-    ticks_per_chunk = round(10.0 / dt)
-    assert 3 * ticks_per_chunk <= got < 3 * round(25.0 / dt) and got % 3000 == 0, got
+    # Three tick messages per tick, in whole flushes of 1000 ticks (one chunk each): the
+    # 60 % cut of this 8-s run keeps at least 4 s and loses at least the last flush.
+    assert 3 * round(4.0 / dt) <= got < 3 * round(8.0 / dt) and got % 3000 == 0, got

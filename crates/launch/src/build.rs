@@ -79,7 +79,7 @@ pub fn build_node(
                     end_tick: plan.clock().end_tick,
                     inputs: node.inputs.iter().map(|(k, _)| *k).collect(),
                     meta: ctx.meta.clone(),
-                    options: options.clone(),
+                    options: options.for_run(run.duration),
                 })
                 .map_err(err)?,
             )

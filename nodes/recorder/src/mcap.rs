@@ -1,27 +1,25 @@
-//! `run.mcap` through the `mcap` crate: indexed, zstd-compressed chunks of
-//! [`CHUNK_SPAN_NS`] (10 s) of simulated time, each ended at the recorder flush that
-//! completes it, so a file cut short (a killed recorder) is readable up to its last whole
-//! chunk: at most 10 s of simulated time behind `timeseries.csv` (which is whole to its last
-//! flush, 1000 ticks).
+//! `run.mcap` through the `mcap` crate: indexed, zstd-compressed chunks, one per recorder
+//! flush (1000 ticks), so a file cut short (a killed recorder) is readable up to its last
+//! flush, like `timeseries.csv`.
 //!
 //! Layout written (MCAP format version 0, <https://mcap.dev/spec>):
 //!
 //! ```text
 //! Magic Header Chunk(Schema* Channel*)           (at creation: the crate writes them in a chunk)
-//! [Chunk(zstd) MessageIndex*]*                   (one chunk per 10 s, buffered and appended whole)
+//! [Chunk(zstd) MessageIndex*]*                   (one chunk per flush, buffered and appended whole)
 //! DataEnd Summary* SummaryOffset* Footer Magic   (at finish: statistics, chunk indexes)
 //! ```
 //!
 //! Settings, and why:
 //!
-//! - **10-s chunks, not one per flush**: the crate keeps every chunk's index (about 330 B
-//!   with its message-index offsets) in memory until the file's summary is written, so one
-//!   chunk per 1-s flush grew the recorder by 9.5 MB over 8 simulated hours (measured:
-//!   331 B per flush). Chunks of 10 s keep that under 1 MB for 8 h (0.12 MB per hour) and
-//!   are the size Foxglove seeks well in (about 1.5 MB compressed, 30 000 messages; Foxglove
-//!   reads the chunk index to seek, then decompresses one chunk). Longer runs bound it
-//!   further with `recorder.rotate_s` (each part has its own index). The price: a recorder
-//!   killed mid-chunk loses up to 10 s of MCAP (never of CSV);
+//! - **one chunk per flush**: the file is then whole to its last flush, which is the
+//!   recorder's guarantee for every per-tick file (docs/cosim-protocol.md §7). The crate keeps
+//!   every chunk's index in memory until it writes the file's summary (about 330 B a chunk
+//!   with its message-index offsets, measured: 331 B per flush), i.e. 1.2 MB per simulated
+//!   hour at 1 kHz; runs longer than an hour are therefore rotated hourly by default
+//!   (`crate::options::AUTO_ROTATE_S`), each part with its own index, so the index never
+//!   exceeds 1.2 MB. A chunk (about 150 kB compressed, 3000 messages) is small enough for
+//!   Foxglove, which seeks by chunk index and decompresses one chunk at a time;
 //! - chunks are built in memory (`disable_seeking`) and written at the flush that ends them
 //!   through a 1 MiB buffer; no automatic chunk split (`chunk_size(None)`), the recorder
 //!   decides where chunks end;
@@ -62,13 +60,9 @@ pub struct McapStats {
     /// Messages written.
     pub messages: u64,
     /// Chunks written: the first one with the schemas and channels, then one per
-    /// [`McapWriter::flush_chunk`] (at most one per 10 s through
-    /// [`McapWriter::flush_if_spanned`]) and the last one at finish.
+    /// [`McapWriter::flush_chunk`] that had messages, and the last one at finish.
     pub chunks: u64,
 }
-
-/// Simulated time a chunk spans [ns]: 10 s (see the module documentation).
-pub const CHUNK_SPAN_NS: u64 = 10_000_000_000;
 
 /// Errors of the MCAP file (the crate's, with the file named by the caller).
 pub type McapError = mcap::McapError;
@@ -99,8 +93,6 @@ pub struct McapWriter {
     /// The crate's channel id of each channel, in the order given to `create`.
     ids: Vec<u16>,
     sequence: Vec<u32>,
-    /// Log time of the open chunk's first message [ns] (`None`: no chunk open).
-    chunk_from: Option<u64>,
 }
 
 impl std::fmt::Debug for McapWriter {
@@ -139,7 +131,6 @@ impl McapWriter {
             sequence: vec![0; ids.len()],
             ids,
             out,
-            chunk_from: None,
         })
     }
 
@@ -153,7 +144,6 @@ impl McapWriter {
         else {
             return Ok(());
         };
-        self.chunk_from.get_or_insert(log_time);
         let sequence = self.sequence[i];
         self.sequence[i] = sequence.wrapping_add(1);
         let header = MessageHeader {
@@ -168,18 +158,7 @@ impl McapWriter {
     /// Ends the open chunk (compressed, with its message indexes) and writes it to the file
     /// (nothing if no message was added since the last flush).
     pub fn flush_chunk(&mut self) -> Result<(), McapError> {
-        self.chunk_from = None;
         self.out.flush()
-    }
-
-    /// Ends the open chunk (as [`McapWriter::flush_chunk`]) if it spans [`CHUNK_SPAN_NS`]
-    /// once the data up to `until` [ns] (exclusive: the log time of the next tick) is in it;
-    /// otherwise keeps it open. The recorder calls this at every flush.
-    pub fn flush_if_spanned(&mut self, until: u64) -> Result<(), McapError> {
-        match self.chunk_from {
-            Some(from) if until.saturating_sub(from) >= CHUNK_SPAN_NS => self.flush_chunk(),
-            _ => Ok(()),
-        }
     }
 
     /// Writes the last chunk, the data end, the summary section, the summary offsets and the
@@ -220,24 +199,25 @@ mod tests {
     }
 
     #[test]
-    fn chunks_end_at_the_flush_that_completes_10_s() {
+    fn each_flush_with_messages_is_one_chunk() {
         let tmp = tempfile::tempdir().unwrap();
-        let path = tmp.path().join("span.mcap");
+        let path = tmp.path().join("flushes.mcap");
         let mut w = McapWriter::create(&path, "test", &CH).unwrap();
         let ms = 1_000_000;
-        // 25 s at 1 ms, a flush every 1000 ticks.
-        for k in 0..25_000u64 {
+        // 2.5 s at 1 ms, a flush every 1000 ticks, and a second flush with nothing new.
+        for k in 0..2500u64 {
             w.message(1, k * ms, b"{}").unwrap();
             if k % 1000 == 999 {
-                w.flush_if_spanned((k + 1) * ms).unwrap();
+                w.flush_chunk().unwrap();
+                w.flush_chunk().unwrap();
             }
         }
         let before_finish = std::fs::read(&path).unwrap();
         let stats = w.finish().unwrap();
-        // Schemas' chunk, [0, 10 s), [10 s, 20 s), then [20 s, 25 s) written by finish.
-        assert_eq!((stats.messages, stats.chunks), (25_000, 4));
+        // Schemas' chunk, [0, 1 s), [1 s, 2 s), then [2 s, 2.5 s) written by finish.
+        assert_eq!((stats.messages, stats.chunks), (2500, 4));
         let (times, _) = messages(&before_finish);
-        assert_eq!(times, (0..20_000).map(|k| k * ms).collect::<Vec<_>>());
+        assert_eq!(times, (0..2000).map(|k| k * ms).collect::<Vec<_>>());
     }
 
     #[test]

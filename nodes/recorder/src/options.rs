@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 /// mcap = true               # write run.mcap
 /// timeseries = "every"      # per-tick rows in timeseries.csv / run.mcap: "every", "decimate:N" (every N-th tick) or "off"
 /// csv = "every"             # of those, the rows of timeseries.csv: "every", "decimate:N" or "off" (MCAP only)
-/// rotate_s = 600            # start new per-tick files every 600 simulated seconds (default: one file each)
+/// rotate_s = 600            # start new per-tick files every 600 simulated seconds (default: one file each, hourly parts past an hour)
 /// plots = true              # write the SVG plots
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
@@ -49,7 +49,9 @@ pub struct RecorderOptions {
     pub csv: String,
     /// Rotate the per-tick files every `rotate_s` simulated seconds (>= 1 s):
     /// `timeseries-00000.csv` + `run-00000.mcap` hold the ticks of the first `rotate_s`
-    /// seconds, and so on (see [`crate::tick_files`]); default `None`, one file each.
+    /// seconds, and so on (see [`crate::tick_files`]); default `None`: one file each for a
+    /// run of up to an hour, parts of [`AUTO_ROTATE_S`] for a longer one
+    /// ([`RecorderOptions::for_run`]). A long run in one file: `rotate_s` >= its duration.
     pub rotate_s: Option<f64>,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
@@ -143,7 +145,32 @@ pub fn method_by_name(name: &str) -> Result<WeightingMethod, String> {
     }
 }
 
+/// Part length of a run longer than this when `rotate_s` is not set [s]: an hour. The `mcap`
+/// crate keeps each chunk's index in memory until the file ends (one chunk per 1000-tick
+/// flush, about 330 B each; `crate::mcap`), so hourly parts bound it to 1.2 MB at 1 kHz and
+/// keep the recorder's memory flat over runs of any length (docs/cosim-protocol.md §7).
+pub const AUTO_ROTATE_S: f64 = 3600.0;
+
 impl RecorderOptions {
+    /// These options as used by a run of `duration` [s]: without `rotate_s`, a run longer
+    /// than [`AUTO_ROTATE_S`] is rotated every [`AUTO_ROTATE_S`].
+    ///
+    /// ```
+    /// use railcosim_recorder::options::{RecorderOptions, AUTO_ROTATE_S};
+    /// let o = RecorderOptions::default();
+    /// assert_eq!(o.for_run(3600.0).rotate_s, None);
+    /// assert_eq!(o.for_run(8.0 * 3600.0).rotate_s, Some(AUTO_ROTATE_S));
+    /// let one_file = RecorderOptions { rotate_s: Some(8.0 * 3600.0), ..o };
+    /// assert_eq!(one_file.for_run(8.0 * 3600.0).rotate_s, Some(8.0 * 3600.0));
+    /// ```
+    pub fn for_run(&self, duration: f64) -> Self {
+        let auto = (duration > AUTO_ROTATE_S).then_some(AUTO_ROTATE_S);
+        Self {
+            rotate_s: self.rotate_s.or(auto),
+            ..self.clone()
+        }
+    }
+
     /// The ride-index settings these options select.
     pub fn ride_config(&self) -> Result<RideConfig, String> {
         let mut c = RideConfig::default();

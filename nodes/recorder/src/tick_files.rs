@@ -8,8 +8,8 @@
 //! whole file on its own: the CSV with its header, the MCAP file with its schemas and channels,
 //! and, once the part is over, its summary section and footer, written by the flush that
 //! reaches the next part's first tick (which opens the next part). A recorder killed mid-run
-//! so leaves every earlier part complete and the open one readable up to its last flush (CSV)
-//! and its last whole 10-s chunk (MCAP, [`crate::mcap::CHUNK_SPAN_NS`]).
+//! so leaves every earlier part complete and the open one readable up to its last flush (both
+//! files: the MCAP file has one chunk per flush).
 //! Events and live-index messages go to the MCAP part open at the end of the flush that
 //! writes them (their log time is their tick). The ride indices and statistics in
 //! `summary.json` are computed over the whole run, whatever the rotation.
@@ -251,7 +251,7 @@ impl TickFiles {
     }
 }
 
-/// The MCAP messages of one segment, then the chunk written if it spans 10 s.
+/// The MCAP messages of one segment, then its chunk written.
 fn mcap_segment(
     m: &mut McapWriter,
     buf: &mut Vec<u8>,
@@ -279,9 +279,5 @@ fn mcap_segment(
             m.message(topics::INDICES, tick * dt_ns, json)?;
         }
     }
-    // Chunks of 10 s simulated (crate::mcap: the crate keeps each chunk's index in memory).
-    match rows.last() {
-        Some(r) => m.flush_if_spanned((r.tick + 1) * dt_ns),
-        None => Ok(()),
-    }
+    m.flush_chunk()
 }

@@ -18,11 +18,13 @@
 //! the midpoint rule poor.
 //!
 //! Because every Ω_k is a multiple of 2π/P, q has period P exactly. P is the smallest power of
-//! two (in metres) that is at least the track length, twice the longest wavelength, and
-//! `n_freq` × 2π/(Ω2 − Ω1) (so the band holds at least `n_freq` lines). Sampling beyond P
-//! **wraps periodically** (x is reduced modulo P): no error is possible, and the track
-//! never repeats within the requested length. Rounding P up to a power of two keeps the track
-//! identical for every length in the same octave (a 60 s and a 90 s run see the same rails).
+//! two (in metres) that is at least the track length up to [`LENGTH_PERIOD_MAX`] (8 192 m),
+//! twice the longest wavelength, and `n_freq` × 2π/(Ω2 − Ω1) (so the band holds at least
+//! `n_freq` lines). Sampling beyond P **wraps periodically** (x is reduced modulo P): no
+//! error is possible, a track up to P never repeats within the requested length, and a
+//! longer one repeats with period P, so memory does not grow with the run. Rounding P up to a power of two
+//! keeps the track identical for every length in the same octave (a 60 s and a 90 s run see
+//! the same rails).
 //!
 //! The sum is evaluated **exactly** on the grid x_n = n dx, n = 0 .. M − 1, M = P/dx (a power
 //! of two), values and derivatives together, by one complex inverse FFT per process:
@@ -52,8 +54,17 @@ pub const DEFAULT_N_FREQ: usize = 3000;
 pub const DEFAULT_FADE_IN: f64 = 50.0;
 /// Coarsest grid step [m].
 pub const MAX_GRID_STEP: f64 = 1.0 / 16.0;
-/// Largest grid (points per period); 2^22 points are 200 MB of premixed rails.
+/// Largest grid (points per period) a band may need; 2^22 points are 200 MB of premixed
+/// rails. Only a band whose lines alone need more is refused.
 pub const MAX_GRID_POINTS: usize = 1 << 22;
+/// Longest period a track's length asks for [m]: 8 192 m. A longer track repeats with the
+/// band's period or this one, whichever is longer ([`RandomTrack::repeats`]): with the
+/// shipped bands every 8 192 m, at 120 km/h every 4.1 min, at 300 km/h every 98 s. So the
+/// grid depends on the band, not on the run's duration: 6.3 MB at 1/16 m (10.5 MB at
+/// start-up with the FFT's buffers) for an 8-hour run as for a 2-minute one
+/// (docs/vehicle-model.md §4.3). 8 192 m is 27 times the longest wavelength of the shipped
+/// bands (FRA: 304.8 m) and holds over 8 000 lines of a band down to 1 m.
+pub const LENGTH_PERIOD_MAX: f64 = 8192.0;
 
 /// Which of the three processes a random track contains.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -211,15 +222,15 @@ fn simpson4(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 
 impl RandomTrack {
     /// Whether the requested length is longer than the period, so the rails repeat within
-    /// the run (only past the largest grid, [`MAX_GRID_POINTS`]).
+    /// the run (only past [`LENGTH_PERIOD_MAX`], or the band's own longer period).
     pub fn repeats(&self) -> bool {
         self.spec.length > self.period
     }
 
     /// Synthesises the track. Errors on a bad parameter or a band whose lines alone need a
-    /// grid above [`MAX_GRID_POINTS`]. A track longer than the largest period
-    /// (`MAX_GRID_POINTS` x dx, 262 144 m at dx = 1/16 m) repeats with that period
-    /// ([`RandomTrack::repeats`]), so memory stops growing with the run's length there.
+    /// grid above [`MAX_GRID_POINTS`]. A track longer than [`LENGTH_PERIOD_MAX`] (8 192 m)
+    /// repeats with the period ([`RandomTrack::repeats`]), so memory does not grow with the
+    /// run's length past it.
     /// Takes about 0.1 s for 20 km.
     pub fn new(spec: &RandomTrackSpec) -> Result<Self, TrackError> {
         let s = spec;
@@ -256,8 +267,8 @@ impl RandomTrack {
         while dx > s.wavelength_min / 16.0 {
             dx *= 0.5;
         }
-        // The band alone must fit in the largest grid; a longer track then repeats with the
-        // largest period (a power of two, as dx and MAX_GRID_POINTS are).
+        // The band alone must fit in the largest grid; the track's length lengthens the period
+        // up to LENGTH_PERIOD_MAX only (powers of two, as dx and MAX_GRID_POINTS are).
         let points = pow2(p_band) / dx;
         // `points` may be infinite; NaN is excluded by the checks above.
         if points > MAX_GRID_POINTS as f64 {
@@ -273,7 +284,7 @@ impl RandomTrack {
                 limit: MAX_GRID_POINTS,
             });
         }
-        let period = pow2(s.length.max(p_band)).min(MAX_GRID_POINTS as f64 * dx);
+        let period = pow2(s.length.min(LENGTH_PERIOD_MAX).max(p_band));
         // Exact: period and dx are powers of two.
         let n = (period / dx) as usize;
         let d_omega = 2.0 * PI / period;
@@ -459,7 +470,7 @@ impl Profile for RandomTrack {
             lines,
             self.period,
             if self.repeats() {
-                "the run's track repeats with it: longer than the largest grid"
+                "the run's track is longer and repeats with it"
             } else {
                 "wraps"
             },
@@ -488,9 +499,15 @@ mod tests {
         assert_eq!(t.period(), 8192.0);
         assert_eq!(t.grid_step(), 1.0 / 16.0);
         assert!(t.lines(Component::Vertical) >= DEFAULT_N_FREQ);
+        // A longer track stops lengthening the period at LENGTH_PERIOD_MAX.
         let long =
             RandomTrack::new(&RandomTrackSpec::new(Spectrum::GermanHigh, 1, 20_000.0)).unwrap();
-        assert_eq!(long.period(), 32768.0);
+        assert_eq!(long.period(), LENGTH_PERIOD_MAX);
+        assert!(long.repeats() && !t.repeats());
+        // A band that needs more than LENGTH_PERIOD_MAX gets its own period, whatever the length.
+        let mut dense = RandomTrackSpec::new(Spectrum::Fra5, 1, 100.0);
+        dense.n_freq = 6000;
+        assert_eq!(RandomTrack::new(&dense).unwrap().period(), 16384.0);
         let mut fine = RandomTrackSpec::new(Spectrum::GermanHigh, 1, 100.0);
         fine.wavelength_min = 0.5;
         assert_eq!(RandomTrack::new(&fine).unwrap().grid_step(), 1.0 / 32.0);
@@ -647,28 +664,31 @@ mod tests {
     #[test]
     fn a_track_longer_than_the_largest_grid_repeats_with_it() {
         let ok = RandomTrackSpec::default();
-        // 960 km (8 h at 120 km/h): the period stops at 2^22 x 1/16 m = 262 144 m.
+        // 960 km (8 h at 120 km/h): the period stops at LENGTH_PERIOD_MAX = 8 192 m.
         let long = RandomTrack::new(&RandomTrackSpec {
             length: 960_117.0,
             ..ok.clone()
         })
         .unwrap();
         assert!(long.repeats());
-        assert_eq!(long.period, (MAX_GRID_POINTS as f64) * MAX_GRID_STEP);
-        assert_eq!(long.grid.len(), MAX_GRID_POINTS + 1);
+        assert_eq!(long.period, LENGTH_PERIOD_MAX);
+        assert_eq!(
+            long.grid.len(),
+            (LENGTH_PERIOD_MAX / MAX_GRID_STEP) as usize + 1
+        );
         assert!(long.describe().contains("repeats"), "{}", long.describe());
-        for x in [1_000.0, 54_321.5, 200_000.25] {
+        for x in [1_000.0, 5_432.5, 200_000.25] {
             let (a, b) = (long.sample(x), long.sample(x + long.period));
             assert_eq!(a, b, "x = {x}: the rails repeat after one period");
         }
         // Just inside the cap nothing changes: the same rails as before the cap existed.
         let inside = RandomTrack::new(&RandomTrackSpec {
-            length: 200_000.0,
+            length: 8_000.0,
             ..ok
         })
         .unwrap();
         assert!(!inside.repeats());
         assert_eq!(inside.period, long.period);
-        assert_eq!(inside.sample(54_321.5), long.sample(54_321.5));
+        assert_eq!(inside.sample(5_432.5), long.sample(5_432.5));
     }
 }
