@@ -10,7 +10,10 @@
 //! start wins; two leaders whose barriers complete at the same moment can still both
 //! publish, hence `--follower`). Every launcher answers
 //! start queries (`control/start`) once the run has started, which is how a respawned
-//! realtime controller learns t0. A launcher whose node fails publishes the stop with the
+//! realtime controller learns t0. The barrier also waits until the launcher of every node
+//! agrees on the resolved launch file and the version ([`crate::agreement`]); a launcher
+//! that differs ends the run before its start, naming both hashes and the first differing
+//! key. A launcher whose node fails publishes the stop with the
 //! reason, and the other hosts' launchers report that reason.
 //!
 //! **Respawn** (`--respawn controller`, realtime only, controller nodes only): a lost
@@ -20,6 +23,7 @@
 //! damper stays in fail-safe to the end and the run completes, with a warning. Any other
 //! lost node ends the run with an error naming it.
 
+use crate::agreement;
 use crate::local_link::{self, LinkKind, SocketDir};
 use crate::progress::Progress;
 use crate::secure::{self, RunSecrets};
@@ -450,6 +454,14 @@ pub fn run(
         .wait()
         .map_err(|e| anyhow!("zenoh: {e}"))?;
 
+    // Several hosts: what this launcher runs, for the others to compare (src/agreement.rs).
+    let manifest = agreement::Manifest::new(plan, &mine);
+    let _manifest_q = if mine.len() < plan.nodes.len() {
+        Some(agreement::serve(&session, &run_id, &manifest)?)
+    } else {
+        None
+    };
+
     // Spawn.
     let spawner = Spawner {
         exe: std::env::current_exe().context("locating the railcosim executable")?,
@@ -482,6 +494,7 @@ pub fn run(
         spawner: &spawner,
         respawn: &transport.respawn,
         out_dir,
+        manifest: &manifest,
     };
     let result = sup.supervise(&mut procs, &mut respawns, show_progress);
     if let Err(e) = result {
@@ -659,6 +672,7 @@ struct Supervision<'a> {
     spawner: &'a Spawner<'a>,
     respawn: &'a [String],
     out_dir: &'a Path,
+    manifest: &'a agreement::Manifest,
 }
 
 impl Supervision<'_> {
@@ -737,20 +751,40 @@ impl Supervision<'_> {
         respawns: &mut Vec<Respawn>,
         show_progress: bool,
     ) -> anyhow::Result<f64> {
-        // Start barrier: every node of the run (on every host) has declared its token.
+        // Start barrier: every node of the run (on every host) has declared its token, and
+        // the launcher of every node agrees with this one on the launch file and version.
         let deadline = Instant::now() + Duration::from_secs(60);
+        let mut agreed = agreement::Agreement::new(self.manifest);
+        let nodes: Vec<&String> = self.plan.nodes.iter().map(|n| &n.name).collect();
+        let mut next_ask = Instant::now();
         loop {
             if INTERRUPTED.load(Ordering::SeqCst) {
                 bail!("interrupted before the start");
             }
             self.check_children(procs, None, respawns)?;
+            let covered = agreed.covers(nodes.iter().copied());
+            if !covered && Instant::now() >= next_ask {
+                agreement::ask(self.session, self.run_id, self.manifest, &mut agreed)?;
+                next_ask = Instant::now() + Duration::from_millis(200);
+            }
             let up = self.alive.lock().map(|s| s.clone()).unwrap_or_default();
-            if self.all.iter().all(|n| up.contains(n)) {
+            if covered && self.all.iter().all(|n| up.contains(n)) {
                 break;
             }
             if Instant::now() > deadline {
                 let missing: Vec<_> = self.all.iter().filter(|n| !up.contains(*n)).collect();
-                bail!("nodes {missing:?} did not declare their liveliness token within 60 s");
+                if !missing.is_empty() {
+                    bail!("nodes {missing:?} did not declare their liveliness token within 60 s");
+                }
+                let unanswered: Vec<_> = nodes
+                    .iter()
+                    .filter(|n| !agreed.covers(std::iter::once(**n)))
+                    .collect();
+                bail!(
+                    "no launcher answered for nodes {unanswered:?} within 60 s \
+                     (every host's launcher serves its manifest on {})",
+                    keys::launchers_all(self.run_id)
+                );
             }
             std::thread::sleep(Duration::from_millis(5));
         }

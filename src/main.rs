@@ -19,6 +19,7 @@ macro_rules! print {
     };
 }
 
+mod agreement;
 #[cfg(test)]
 mod alloc_probe;
 mod baseline;

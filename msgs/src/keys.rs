@@ -51,6 +51,18 @@ pub fn done_ack(run: &str, node: &str) -> String {
     format!("{ROOT}/{run}/control/done-ack/{node}")
 }
 
+/// What one launcher of a several-hosts run runs (JSON manifest: its nodes, the hash of its
+/// resolved launch file, its version), answered as a query:
+/// `railcosim/<run>/control/launcher/<id>` (docs/cosim-protocol.md §6).
+pub fn launcher(run: &str, id: &str) -> String {
+    format!("{ROOT}/{run}/control/launcher/{id}")
+}
+
+/// Every launcher's manifest of a run.
+pub fn launchers_all(run: &str) -> String {
+    format!("{ROOT}/{run}/control/launcher/*")
+}
+
 /// Events (JSON): `railcosim/<run>/events`.
 pub fn events(run: &str) -> String {
     format!("{ROOT}/{run}/events")

@@ -19,8 +19,9 @@
 //! - **a foreign controller** (`[access] controllers`, e.g. a Python controller under test)
 //!   reads like a monitor and publishes only its own command port and liveliness token.
 //! - **the launcher** (`launcher`; only a router the launcher joins with `--connect` sees
-//!   it, the embedded router *is* the launcher's session) publishes start and stop and
-//!   answers start queries.
+//!   it, the embedded router *is* the launcher's session) publishes start and stop,
+//!   answers start queries, and serves and asks for the launchers' manifests (the hosts'
+//!   agreement on the launch file).
 //! - **routers** of a multi-host run (`router`, and a spoke's uplink interface) relay
 //!   everything: each router checks the sessions that connect to it.
 //!
@@ -189,7 +190,8 @@ pub fn grants(plan: &LaunchPlan, run: &str, name: &str, role: Role<'_>) -> Grant
                 keys::progress(run),
             ],
             watch_liveliness: vec![keys::alive_all(run)],
-            serve: vec![keys::start(run)],
+            serve: vec![keys::start(run), keys::launchers_all(run)],
+            query: vec![keys::launchers_all(run)],
             ..Default::default()
         },
     }
