@@ -151,3 +151,38 @@ fn the_binary_refuses_before_spawning() {
     );
     assert!(!out.join("logs").exists(), "nothing may be spawned");
 }
+
+#[test]
+fn a_crafted_run_id_is_refused_before_anything_starts() {
+    let dir = scratch("launch-run-id");
+    let out = dir.join("out");
+    let good = shipped("quarter-bump.toml");
+    for bad in ["x/**", "*", "a$*", "r?x"] {
+        let o = railcosim(&[
+            "launch",
+            good.to_str().unwrap(),
+            "--run-id",
+            bad,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", text(&o));
+        let t = text(&o);
+        assert!(t.contains(&format!("run id {bad:?}")), "{t}");
+        assert!(!out.exists(), "{bad}: nothing may be written or spawned");
+        let o = railcosim(&[
+            "node",
+            "plant",
+            "--name",
+            "plant",
+            "--launch",
+            good.to_str().unwrap(),
+            "--run-id",
+            bad,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", text(&o));
+        assert!(text(&o).contains("only [A-Za-z0-9_.-]"), "{}", text(&o));
+    }
+}

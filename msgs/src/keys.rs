@@ -90,12 +90,32 @@ pub fn admin(run: &str, node: &str, what: &str) -> String {
     format!("{ROOT}/{run}/{node}/admin/{what}")
 }
 
-/// Checks that a run id is usable inside a key expression.
+/// Checks that a run id is usable inside a key expression: one key segment of
+/// `[A-Za-z0-9_.-]`, so no id can add a segment (`/`) or widen a key to other runs (`*`,
+/// `**`, `$*`, `?`, `#`).
 pub fn valid_run_id(run: &str) -> bool {
     !run.is_empty()
         && run
             .bytes()
             .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-' || b == b'.')
+}
+
+/// A run id given on a command line (`--run-id`), or the error that names it.
+///
+/// ```
+/// use railcosim_msgs::keys::parse_run_id;
+/// assert_eq!(parse_run_id("lab-7.a"), Ok("lab-7.a".to_owned()));
+/// assert!(parse_run_id("x/**").unwrap_err().contains("\"x/**\""));
+/// ```
+pub fn parse_run_id(run: &str) -> Result<String, String> {
+    if valid_run_id(run) {
+        Ok(run.to_owned())
+    } else {
+        Err(format!(
+            "run id {run:?}: only [A-Za-z0-9_.-] may appear in a run id (it is one segment of \
+             every key, {ROOT}/<run>/...; '/', '*', '$', '?' and '#' would split or widen it)"
+        ))
+    }
 }
 
 /// Last segment of a key expression: the node name of a liveliness token, the request of

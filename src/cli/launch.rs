@@ -31,8 +31,9 @@ pub struct LaunchArgs {
     /// Start only these nodes on this host (comma-separated); the others run elsewhere.
     #[arg(long, value_delimiter = ',')]
     pub only: Option<Vec<String>>,
-    /// Run id shared by the launchers of a multi-host run (default: generated).
-    #[arg(long)]
+    /// Run id shared by the launchers of a multi-host run (default: generated;
+    /// `[A-Za-z0-9_.-]`).
+    #[arg(long, value_parser = railcosim_msgs::keys::parse_run_id)]
     pub run_id: Option<String>,
     /// Multi-host: do not publish the start signal; the leader launcher on another host
     /// does once every node of the file, on every host, is up.

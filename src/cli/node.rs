@@ -21,8 +21,8 @@ pub struct NodeArgs {
     /// Launch file (the launcher passes the resolved copy in the run folder).
     #[arg(long)]
     pub launch: PathBuf,
-    /// Run id (key prefix).
-    #[arg(long)]
+    /// Run id (key prefix; `[A-Za-z0-9_.-]`).
+    #[arg(long, value_parser = railcosim_msgs::keys::parse_run_id)]
     pub run_id: String,
     /// Run folder.
     #[arg(long)]
