@@ -15,7 +15,7 @@ mod common;
 mod netns;
 
 use common::*;
-use netns::{launch_args, Hosts};
+use netns::Hosts;
 use std::time::{Duration, Instant};
 
 const CUT: Duration = Duration::from_secs(2);
@@ -38,21 +38,7 @@ fn cut_controller_link_failsafe_and_resume() {
     let sets = ["run.duration=12", "run.mode=realtime"];
     let run_id = format!("cut-{}", std::process::id());
     let out: Vec<_> = ["a", "b", "c"].iter().map(|h| dir.join(h)).collect();
-    let c = hosts.spawn(
-        2,
-        "launch-C",
-        &launch_args(&file, "recorder", &run_id, &out[2], true, &sets),
-    );
-    let b = hosts.spawn(
-        1,
-        "launch-B",
-        &launch_args(&file, "controller", &run_id, &out[1], true, &sets),
-    );
-    let a = hosts.spawn(
-        0,
-        "launch-A",
-        &launch_args(&file, "plant,track,damper", &run_id, &out[0], false, &sets),
-    );
+    let [a, b, c] = hosts.launch_all(&file, &run_id, &out, [&sets, &sets, &sets]);
 
     // Cut once the run has recorded about 4 s.
     let csv = out[2].join("timeseries.csv");

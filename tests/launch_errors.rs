@@ -157,32 +157,20 @@ fn a_crafted_run_id_is_refused_before_anything_starts() {
     let dir = scratch("launch-run-id");
     let out = dir.join("out");
     let good = shipped("quarter-bump.toml");
+    // Refused by the argument parser (exit status 2), the error naming the run id.
+    let refused = |args: &[&str]| {
+        let o = railcosim(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        text(&o)
+    };
+    let (file, folder) = (good.to_str().unwrap(), out.to_str().unwrap());
     for bad in ["x/**", "*", "a$*", "r?x"] {
-        let o = railcosim(&[
-            "launch",
-            good.to_str().unwrap(),
-            "--run-id",
-            bad,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(o.status.code(), Some(2), "{bad}: {}", text(&o));
-        let t = text(&o);
+        let t = refused(&["launch", file, "--run-id", bad, "--out", folder]);
         assert!(t.contains(&format!("run id {bad:?}")), "{t}");
         assert!(!out.exists(), "{bad}: nothing may be written or spawned");
-        let o = railcosim(&[
-            "node",
-            "plant",
-            "--name",
-            "plant",
-            "--launch",
-            good.to_str().unwrap(),
-            "--run-id",
-            bad,
-            "--out",
-            out.to_str().unwrap(),
+        let t = refused(&[
+            "node", "plant", "--name", "plant", "--launch", file, "--run-id", bad, "--out", folder,
         ]);
-        assert_eq!(o.status.code(), Some(2), "{bad}: {}", text(&o));
-        assert!(text(&o).contains("only [A-Za-z0-9_.-]"), "{}", text(&o));
+        assert!(t.contains("only [A-Za-z0-9_.-]"), "{t}");
     }
 }

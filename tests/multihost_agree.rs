@@ -8,7 +8,7 @@ mod common;
 mod netns;
 
 use common::*;
-use netns::{launch_args, Hosts};
+use netns::Hosts;
 use std::time::Duration;
 
 /// The distinct 64-digit hex words of `text` (the SHA-256 hashes it names).
@@ -34,21 +34,7 @@ fn hosts_with_different_launch_files_refuse_to_start() {
     let out: Vec<_> = ["a", "b", "c"].iter().map(|h| dir.join(h)).collect();
     let same = ["run.duration=6"];
     let other = ["run.duration=6", "run.seed=2"];
-    let c = hosts.spawn(
-        2,
-        "launch-C",
-        &launch_args(&file, "recorder", &run_id, &out[2], true, &same),
-    );
-    let b = hosts.spawn(
-        1,
-        "launch-B",
-        &launch_args(&file, "controller", &run_id, &out[1], true, &other),
-    );
-    let a = hosts.spawn(
-        0,
-        "launch-A",
-        &launch_args(&file, "plant,track,damper", &run_id, &out[0], false, &same),
-    );
+    let [a, b, c] = hosts.launch_all(&file, &run_id, &out, [&same, &other, &same]);
     let mut errors = Vec::new();
     for (i, h) in [(a, "A"), (b, "B"), (c, "C")] {
         let (ok, stdout, stderr) = hosts.wait(i, Duration::from_secs(120));

@@ -8,7 +8,7 @@ mod common;
 mod netns;
 
 use common::*;
-use netns::{launch_args, Hosts};
+use netns::Hosts;
 use std::time::Duration;
 
 #[test]
@@ -21,23 +21,9 @@ fn three_hosts_lockstep_equals_in_process() {
     let sets = ["run.duration=6"];
     let run_id = format!("mh-{}", std::process::id());
     let out: Vec<_> = ["a", "b", "c"].iter().map(|h| dir.join(h)).collect();
-    // Followers first: the start barrier of every launcher waits for all five tokens, so
-    // the order of the hosts does not matter; the leader (A) publishes the start.
-    let c = hosts.spawn(
-        2,
-        "launch-C",
-        &launch_args(&file, "recorder", &run_id, &out[2], true, &sets),
-    );
-    let b = hosts.spawn(
-        1,
-        "launch-B",
-        &launch_args(&file, "controller", &run_id, &out[1], true, &sets),
-    );
-    let a = hosts.spawn(
-        0,
-        "launch-A",
-        &launch_args(&file, "plant,track,damper", &run_id, &out[0], false, &sets),
-    );
+    // Followers first (the start barrier of every launcher waits for all five tokens, so
+    // the order of the hosts does not matter); the leader (A) publishes the start.
+    let [a, b, c] = hosts.launch_all(&file, &run_id, &out, [&sets, &sets, &sets]);
     for (i, h) in [(a, "A"), (b, "B"), (c, "C")] {
         let (ok, stdout, stderr) = hosts.wait(i, Duration::from_secs(120));
         assert!(ok, "launcher of host {h} failed:\n{stdout}\n{stderr}");

@@ -19,6 +19,10 @@ pub const LOCAL_ROUTER: &str = "tcp/127.0.0.1:7447";
 /// Host names used in messages, by index.
 pub const HOST: [&str; 3] = ["A", "B", "C"];
 
+/// The nodes each host's launcher starts ([`Hosts::launch_all`]): A the plant, track and
+/// damper (the leader), B the controller, C the recorder.
+pub const SHARES: [&str; 3] = ["plant,track,damper", "controller", "recorder"];
+
 /// Runs `ip` with `args`.
 fn ip(args: &[&str]) -> Result<(), String> {
     let o = Command::new("ip")
@@ -175,6 +179,25 @@ impl Hosts {
             .expect("spawning in a namespace");
         self.children.push((name.to_owned(), child));
         self.children.len() - 1
+    }
+
+    /// Starts one launcher per host on `file` with the same `run_id`, host `i`'s run folder
+    /// `out[i]` and overrides `sets[i]`, each host starting its [`SHARES`]: the followers C
+    /// and B first, then the leader A (the start barrier makes the order irrelevant).
+    /// Returns the indices for [`Hosts::wait`], by host.
+    pub fn launch_all(
+        &mut self,
+        file: &Path,
+        run_id: &str,
+        out: &[PathBuf],
+        sets: [&[&str]; 3],
+    ) -> [usize; 3] {
+        let mut idx = [0; 3];
+        for i in [2, 1, 0] {
+            let args = launch_args(file, SHARES[i], run_id, &out[i], i != 0, sets[i]);
+            idx[i] = self.spawn(i, &format!("launch-{}", HOST[i]), &args);
+        }
+        idx
     }
 
     /// Waits for process `idx` (at most `limit`) and returns its exit status, stdout, stderr.
