@@ -9,6 +9,7 @@
 
 pub mod codec;
 pub mod command;
+pub mod command_map;
 pub mod envelope;
 pub mod events;
 pub mod force;
@@ -20,6 +21,9 @@ pub mod track;
 
 pub use codec::{decode, encode, encoded_len, DecodeError, EncodeError};
 pub use command::DamperCommand;
+pub use command_map::{
+    parse_command_list, CommandError, CommandMap, CommandValue, SA_H_AMPS, SA_L_AMPS,
+};
 pub use envelope::{Envelope, Header, SCHEMA_VERSION};
 pub use force::DamperForce;
 pub use kind::{Message, MsgKind};

@@ -2,9 +2,9 @@
 
 use clap::{Args, Subcommand};
 use railcosim_damper::{
-    hysteresis, hysteresis_figure, parse_command_list, write_hysteresis_csv, HysteresisOptions,
-    HysteresisReport,
+    hysteresis, hysteresis_figure, write_hysteresis_csv, HysteresisOptions, HysteresisReport,
 };
+use railcosim_msgs::parse_command_list;
 use std::path::Path;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -10,6 +10,7 @@
 pub mod acl;
 pub mod baseline;
 pub mod build;
+mod command_maps;
 pub mod describe;
 pub mod error;
 pub mod file;

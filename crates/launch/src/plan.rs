@@ -5,8 +5,8 @@ use crate::file::{LaunchFile, RunSection};
 use crate::kinds::NodeKind;
 use crate::overrides;
 use railcosim_controller::StrategyConfig;
-use railcosim_damper::{CommandValue, DamperModelConfig};
-use railcosim_msgs::{MsgKind, SenderId};
+use railcosim_damper::DamperModelConfig;
+use railcosim_msgs::{CommandValue, MsgKind, SenderId};
 use railcosim_plant::PlantModelConfig;
 use railcosim_track::node::ProfileConfig;
 use serde::de::DeserializeOwned;
@@ -301,6 +301,7 @@ impl LaunchPlan {
                 }
             }
         }
+        crate::command_maps::check_command_maps(file, &nodes)?;
         check_settle(file, &launch.run, &nodes)?;
         Ok(Self {
             file: file.to_owned(),

@@ -22,7 +22,9 @@
 //! ([`crate::realise`]); `f_max` (8 000 N) is the modified clipped law's force scale and
 //! the PI/PID saturation force; `model` a path to an inverse model file (default: the
 //! shipped one). Levels given as strings (`"0.25A"`, `"1.5V"`) are resolved with
-//! `command_map` (`v_max` 2.25 V, `i_max` 3 A by default, as the damper's).
+//! `command_map` ([`railcosim_msgs::CommandMap`]: `v_max` 2.25 V, `i_max` 3 A by default,
+//! the damper's type and default); the launch planner refuses a file in which it differs
+//! from a damper's map ([`StrategyConfig::command_map`]).
 
 use crate::clipped_optimal::{ClippedOptimal, DesiredForce, Nominal};
 use crate::fuzzy::{Fuzzy, DEFAULT_V_R, DEFAULT_V_S};
@@ -38,8 +40,9 @@ use crate::sa_high::{SaHigh, DEFAULT_THRESHOLD};
 use crate::sa_low::SaLow;
 use crate::skyhook_continuous::{SkyhookContinuous, DEFAULT_C_SKY};
 use crate::skyhook_onoff::SkyhookOnOff;
-use railcosim_damper::{CommandMap, CommandValue, SA_H_AMPS, SA_L_AMPS};
-use railcosim_msgs::{DamperForce, PlantState, CORNERS};
+use railcosim_msgs::{
+    CommandMap, CommandValue, DamperForce, PlantState, CORNERS, SA_H_AMPS, SA_L_AMPS,
+};
 use railcosim_runtime::NodeError;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -335,6 +338,17 @@ impl StrategyConfig {
         }
     }
 
+    /// The map this law resolves its volt / ampere levels with (`sa-low`, `sa-high`,
+    /// `skyhook-onoff`); `None` for the laws that compute their command without one.
+    pub fn command_map(&self) -> Option<&CommandMap> {
+        match self {
+            StrategyConfig::SaLow { command_map, .. }
+            | StrategyConfig::SaHigh { command_map, .. }
+            | StrategyConfig::SkyhookOnoff { command_map, .. } => Some(command_map),
+            _ => None,
+        }
+    }
+
     /// Builds the strategy (may read an inverse model file; never called inside `step`).
     pub fn build(&self) -> Result<Box<dyn Strategy>, NodeError> {
         let realiser = |kind: &Realisation, f_max: f64, model: &Option<PathBuf>| {
@@ -442,8 +456,7 @@ fn resolve(map: &CommandMap, v: CommandValue) -> Result<f64, NodeError> {
     let c = map.resolve(v);
     if !(0.0..=1.0).contains(&c) {
         return Err(NodeError::Config(format!(
-            "{v} is {c:.4} as a normalised command, outside [0, 1] (v_max = {} V, i_max = {} A)",
-            map.v_max, map.i_max
+            "{v} is {c:.4} as a normalised command, outside [0, 1] ({map})"
         )));
     }
     Ok(c)

@@ -2,13 +2,13 @@
 //! scaling, dissipation, the choice of S, and the integration error of every scheme against
 //! a 1 µs RK4 reference.
 
-use crate::command_map::CommandValue;
 use crate::hysteresis::{hysteresis, HysteresisOptions};
 use crate::integrate::{Integrator, Scheme};
 use crate::mr::{MrConfig, StaticPreload};
 use crate::node::{DamperConfig, DamperModelConfig, DamperNode};
 use crate::passive::SineDamper;
 use crate::spencer::{SpencerParams, SpencerState};
+use railcosim_msgs::command_map::CommandValue;
 use railcosim_msgs::{DamperCommand, PlantState, SenderId};
 use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
 use std::f64::consts::PI;

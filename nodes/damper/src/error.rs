@@ -8,14 +8,9 @@ pub enum DamperError {
     /// A model or option value is unusable.
     #[error("bad damper configuration: {0}")]
     Config(String),
-    /// A command such as `0.25A`, `1.5V` or `0.5` could not be read.
-    #[error("bad damper command {text:?}: {reason}")]
-    Command {
-        /// The text given.
-        text: String,
-        /// What is wrong with it.
-        reason: String,
-    },
+    /// A command such as `0.25A`, `1.5V` or `0.5` could not be read or is out of range.
+    #[error(transparent)]
+    Command(#[from] railcosim_msgs::CommandError),
     /// Writing an output file failed.
     #[error("cannot write {path}: {source}")]
     Io {

@@ -8,9 +8,9 @@
 //! interval is integrated with the configured scheme (sub-steps no longer than the sample
 //! interval) under the analytic stroke, and the last of `cycles` cycles is reported.
 
-use crate::command_map::CommandValue;
 use crate::error::DamperError;
 use crate::mr::{MrConfig, MrDamper, StaticPreload};
+use railcosim_msgs::command_map::CommandValue;
 use railcosim_plot::{Chart, Figure, LegendPosition, Series};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -178,13 +178,11 @@ pub fn hysteresis(opts: &HysteresisOptions) -> Result<HysteresisReport, DamperEr
     for &cv in &opts.commands {
         let command = map.resolve(cv);
         if !(0.0..=1.0 + 1e-12).contains(&command) {
-            return Err(DamperError::Command {
+            return Err(railcosim_msgs::CommandError::Text {
                 text: cv.to_string(),
-                reason: format!(
-                    "is {command:.4} as a normalised command, outside [0, 1] (v_max = {} V, i_max = {} A)",
-                    map.v_max, map.i_max
-                ),
-            });
+                reason: format!("is {command:.4} as a normalised command, outside [0, 1] ({map})"),
+            }
+            .into());
         }
         let command = command.min(1.0);
         let mut s = damper.initial_state(command);

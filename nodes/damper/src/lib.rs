@@ -5,7 +5,8 @@
 //!   parameters in SI, exact force scaling, static preload; [`hysteretic`]: the exact
 //!   z(ξ) map; [`integrate`]: the stiff-state integration across a tick; [`mr`]: one
 //!   configured rail-size damper (scale S, scheme, command map).
-//! * [`command_map`]: normalised command ↔ volts ↔ amperes, command parsing.
+//! * The command map (normalised command ↔ volts ↔ amperes, command parsing) is part of the
+//!   wire contract and lives in [`railcosim_msgs::command_map`].
 //! * [`failsafe`], [`node`]: the damper node ([`DamperNode`]) with fail-safe, clamping and
 //!   live controller swap.
 //! * [`mod@hysteresis`]: characterisation under a sinusoidal stroke, CSV and SVG output.
@@ -16,7 +17,6 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod bench;
-pub mod command_map;
 pub mod error;
 pub mod failsafe;
 pub mod hysteresis;
@@ -33,7 +33,6 @@ mod accuracy_tests;
 mod node_tests;
 
 pub use bench::bench_four_dampers;
-pub use command_map::{parse_command_list, CommandMap, CommandValue, SA_H_AMPS, SA_L_AMPS};
 pub use error::DamperError;
 pub use hysteresis::{
     hysteresis, hysteresis_figure, plot_hysteresis_svg, write_hysteresis_csv, HysteresisCurve,

@@ -15,10 +15,10 @@
 //! below about 0.1 m/s, where most secondary strokes are, so a semi-active strategy
 //! could never be softer than passive there; docs/vehicle-model.md §3.7 suggests S = 5-7.
 
-use crate::command_map::CommandMap;
 use crate::error::DamperError;
 use crate::integrate::{Integrator, Motion, Scheme, TickPlan};
 use crate::spencer::{SpencerParams, SpencerState};
+use railcosim_msgs::command_map::CommandMap;
 use serde::{Deserialize, Serialize};
 
 /// Default force scale S of the rail-size MR damper (see the module docs).
@@ -127,7 +127,9 @@ impl MrDamper {
                 cfg.scale
             )));
         }
-        cfg.command_map.validate()?;
+        cfg.command_map
+            .validate()
+            .map_err(|e| DamperError::Config(e.to_string()))?;
         let params = cfg.params.scaled(cfg.scale);
         let integ = Integrator::new(params, cfg.scheme, cfg.substep_us())?;
         let offset = match cfg.static_preload {

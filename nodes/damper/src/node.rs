@@ -39,12 +39,12 @@
 //! **Swap.** `admin("active-controller", {"controller": "<id>", "at_tick": k})` changes the
 //! active controller at tick k (default: the tick of the call); see [`DamperNode::admin`].
 
-use crate::command_map::{CommandMap, CommandValue};
 use crate::failsafe::{FailSafe, LostTokens, Transition};
 use crate::integrate::{Cubic, Motion, TickPlan};
 use crate::mr::{MrConfig, MrDamper};
 use crate::passive::SineDamper;
 use crate::spencer::SpencerState;
+use railcosim_msgs::command_map::{CommandMap, CommandValue};
 use railcosim_msgs::force::{STATUS_CLAMPED, STATUS_FAILSAFE};
 use railcosim_msgs::{DamperCommand, DamperForce, MsgKind, SenderId, CORNERS};
 use railcosim_runtime::{AdminReply, Inbox, Node, NodeError, NodeEvent, Outbox, Stamped, TickCtx};
@@ -91,6 +91,18 @@ impl Default for DamperModelConfig {
             fmax: default_fmax(),
             g: default_g(),
             h: default_h(),
+        }
+    }
+}
+
+impl DamperModelConfig {
+    /// The map that turns received commands into the model's volts, if commands drive the
+    /// model: the MR damper's `command_map`; `None` for the passive law, whose force no
+    /// command changes (docs/damper-and-control.md §1.3).
+    pub fn command_map(&self) -> Option<&CommandMap> {
+        match self {
+            DamperModelConfig::Passive { .. } => None,
+            DamperModelConfig::Mr(mr) => Some(&mr.command_map),
         }
     }
 }

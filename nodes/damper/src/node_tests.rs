@@ -1,9 +1,9 @@
 //! Tests of the damper node through the `Node` trait (no Zenoh), plus one run in the
 //! in-process scheduler for the live swap.
 
-use crate::command_map::CommandValue;
 use crate::mr::MrConfig;
 use crate::node::{DamperConfig, DamperModelConfig, DamperNode};
+use railcosim_msgs::command_map::CommandValue;
 use railcosim_msgs::force::{STATUS_CLAMPED, STATUS_FAILSAFE};
 use railcosim_msgs::{DamperCommand, DamperForce, MsgKind, PlantState, SenderId};
 use railcosim_runtime::inproc::{run, InprocNode, ScheduledAdmin};

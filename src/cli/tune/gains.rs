@@ -10,7 +10,7 @@
 
 use anyhow::{bail, Context};
 use railcosim_controller::{StrategyConfig, STRATEGY_NAMES};
-use railcosim_damper::{CommandMap, CommandValue};
+use railcosim_msgs::{CommandMap, CommandValue};
 
 /// One tuned parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,10 +1,13 @@
-//! The one place where the normalised damper command meets volts and amperes.
+//! The one place where the normalised damper command meets volts and amperes: part of
+//! the wire contract (docs/damper-and-control.md §1.3, docs/cosim-protocol.md §4).
 //!
 //! Controllers and messages carry one normalised command `c` in [0, 1] per damper
-//! ([`railcosim_msgs::DamperCommand`]). The Spencer model is driven in volts,
-//! `v = v_max c` (0-2.25 V, Spencer et al. 1997); currents are reported as `i = i_max c`,
-//! which is a linear current driver `i = (i_max / v_max) v` (docs/damper-and-control.md §1.3,
-//! option b).
+//! ([`crate::DamperCommand`]). The Spencer model is driven in volts, `v = v_max c`
+//! (0-2.25 V, Spencer et al. 1997); currents are reported as `i = i_max c`, which is a
+//! linear current driver `i = (i_max / v_max) v` (docs/damper-and-control.md §1.3,
+//! option b). A controller resolves its levels (`"0.25A"`, `"1.5V"`) with a map and the
+//! damper turns the number back into volts with its own, so the two must be the same map:
+//! the launch planner refuses a file where a controller's map and a damper's differ.
 //!
 //! **Choice of `i_max` = 3 A.** The target paper trains its ANFIS on 0-3 A and quotes its
 //! levels in amperes (Sa-L 0.25 A, Sa-H 1 A, Fig. 15 at 0.25 / 0.75 / 1.25 A). Mapping 3 A
@@ -15,7 +18,6 @@
 //! range rather than a real coil rating; set `i_max = 2.0` to follow the RD-1005 and the
 //! RD-3002 driver's 0-2 A instead.)
 
-use crate::error::DamperError;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 use std::str::FromStr;
@@ -25,7 +27,31 @@ pub const SA_L_AMPS: f64 = 0.25;
 /// Target paper's passive-high current, Sa-H [A].
 pub const SA_H_AMPS: f64 = 1.0;
 
+/// A command map or a command text that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CommandError {
+    /// A map end is zero, negative or not finite.
+    #[error("command map needs v_max > 0 and i_max > 0, got v_max = {v_max} V, i_max = {i_max} A")]
+    Map {
+        /// Voltage at command 1 [V].
+        v_max: f64,
+        /// Current at command 1 [A].
+        i_max: f64,
+    },
+    /// A command such as `0.25A`, `1.5V` or `0.5` could not be read or is out of range.
+    #[error("bad damper command {text:?}: {reason}")]
+    Text {
+        /// The text given.
+        text: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
 /// Linear map between the normalised command and volts / amperes.
+///
+/// `Default` is v_max = 2.25 V (Spencer et al. 1997), i_max = 3 A (the target paper's
+/// training range; module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CommandMap {
@@ -46,16 +72,16 @@ impl Default for CommandMap {
 
 impl CommandMap {
     /// Checks both ends are finite and positive.
-    pub fn validate(&self) -> Result<(), DamperError> {
+    pub fn validate(&self) -> Result<(), CommandError> {
         if !(self.v_max.is_finite()
             && self.v_max > 0.0
             && self.i_max.is_finite()
             && self.i_max > 0.0)
         {
-            return Err(DamperError::Config(format!(
-                "command map needs v_max > 0 and i_max > 0, got v_max = {} V, i_max = {} A",
-                self.v_max, self.i_max
-            )));
+            return Err(CommandError::Map {
+                v_max: self.v_max,
+                i_max: self.i_max,
+            });
         }
         Ok(())
     }
@@ -97,6 +123,13 @@ impl CommandMap {
     }
 }
 
+impl fmt::Display for CommandMap {
+    /// `v_max = 2.25 V, i_max = 3 A`: both ends, as errors name them.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "v_max = {} V, i_max = {} A", self.v_max, self.i_max)
+    }
+}
+
 /// A command given by a user: normalised, in volts or in amperes.
 ///
 /// Text forms: `0.5` (normalised), `1.5V` / `1.5 V` (volts), `0.25A` / `250mA` (amperes).
@@ -129,10 +162,10 @@ impl fmt::Display for CommandValue {
 }
 
 impl FromStr for CommandValue {
-    type Err = DamperError;
-    fn from_str(text: &str) -> Result<Self, DamperError> {
+    type Err = CommandError;
+    fn from_str(text: &str) -> Result<Self, CommandError> {
         let t = text.trim();
-        let bad = |reason: &str| DamperError::Command {
+        let bad = |reason: &str| CommandError::Text {
             text: text.to_owned(),
             reason: reason.to_owned(),
         };
@@ -165,14 +198,14 @@ impl FromStr for CommandValue {
 
 /// Parses a comma-separated command list such as `0.25A,0.75A,1.25A` or `0V, 0.75V` or
 /// `0,0.5,1` (units may be mixed).
-pub fn parse_command_list(text: &str) -> Result<Vec<CommandValue>, DamperError> {
+pub fn parse_command_list(text: &str) -> Result<Vec<CommandValue>, CommandError> {
     let items: Vec<&str> = text
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
     if items.is_empty() {
-        return Err(DamperError::Command {
+        return Err(CommandError::Text {
             text: text.to_owned(),
             reason: "no command given".to_owned(),
         });
@@ -228,6 +261,39 @@ mod tests {
         assert!((m.command_to_amps(m.amps_to_command(1.25)) - 1.25).abs() < 1e-12);
         assert_eq!(m.command_to_volts(1.0), 2.25);
         assert_eq!(m.resolve(CommandValue::Volts(2.25)), 1.0);
+    }
+
+    #[test]
+    fn validate_names_both_ends_and_display_matches() {
+        assert!(CommandMap::default().validate().is_ok());
+        for (v_max, i_max) in [
+            (0.0, 3.0),
+            (2.25, -1.0),
+            (f64::NAN, 3.0),
+            (2.25, f64::INFINITY),
+        ] {
+            let e = CommandMap { v_max, i_max }.validate().unwrap_err();
+            assert!(matches!(e, CommandError::Map { .. }), "{e}");
+        }
+        let e = CommandMap {
+            v_max: 0.0,
+            i_max: 3.0,
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("v_max = 0 V") && e.contains("i_max = 3 A"),
+            "{e}"
+        );
+        assert_eq!(
+            CommandMap {
+                v_max: 2.25,
+                i_max: 2.0
+            }
+            .to_string(),
+            "v_max = 2.25 V, i_max = 2 A"
+        );
     }
 
     #[test]
