@@ -1,47 +1,24 @@
 //! An even-order Butterworth low-pass as a cascade of biquads (bilinear transform with
 //! pre-warping, direct form II transposed): the band limit of the identification
-//! excitation.
+//! excitation. The section is the ride crate's [`Biquad`] (one second-order section in
+//! the project); only the design of its coefficients is here.
 
+use railcosim_ride::filter::Biquad;
 use std::f64::consts::PI;
 
-/// One second-order section.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Biquad {
-    b0: f64,
-    b1: f64,
-    b2: f64,
-    a1: f64,
-    a2: f64,
-    z1: f64,
-    z2: f64,
-}
-
-impl Biquad {
-    /// Low-pass section with cut-off `fc` [Hz] at sample rate `fs` [Hz] and quality `q`.
-    fn low_pass(fc: f64, fs: f64, q: f64) -> Self {
-        let w0 = 2.0 * PI * fc / fs;
-        let (sin, cos) = w0.sin_cos();
-        let alpha = sin / (2.0 * q);
-        let a0 = 1.0 + alpha;
-        let b1 = (1.0 - cos) / a0;
-        Self {
-            b0: 0.5 * b1,
-            b1,
-            b2: 0.5 * b1,
-            a1: -2.0 * cos / a0,
-            a2: (1.0 - alpha) / a0,
-            z1: 0.0,
-            z2: 0.0,
-        }
-    }
-
-    #[inline]
-    fn run(&mut self, x: f64) -> f64 {
-        let y = self.b0 * x + self.z1;
-        self.z1 = self.b1 * x - self.a1 * y + self.z2;
-        self.z2 = self.b2 * x - self.a2 * y;
-        y
-    }
+/// Low-pass section with cut-off `fc` [Hz] at sample rate `fs` [Hz] and quality `q`: the
+/// bilinear transform of 1 / (s²/ω0² + s/(Q ω0) + 1) pre-warped at `fc` (the audio-EQ
+/// cookbook form), run by the ride crate's one second-order section.
+fn low_pass(fc: f64, fs: f64, q: f64) -> Biquad {
+    let w0 = 2.0 * PI * fc / fs;
+    let (sin, cos) = w0.sin_cos();
+    let alpha = sin / (2.0 * q);
+    let a0 = 1.0 + alpha;
+    let b1 = (1.0 - cos) / a0;
+    Biquad::from_coefficients(
+        [0.5 * b1, b1, 0.5 * b1],
+        [-2.0 * cos / a0, (1.0 - alpha) / a0],
+    )
 }
 
 /// Butterworth low-pass filter of even order.
@@ -67,7 +44,7 @@ impl Butterworth {
         let sections = (1..=order / 2)
             .map(|k| {
                 let q = 1.0 / (2.0 * ((2.0 * k as f64 - 1.0) * PI / (2.0 * n)).cos());
-                Biquad::low_pass(fc, fs, q)
+                low_pass(fc, fs, q)
             })
             .collect();
         Some(Self { sections })
@@ -76,7 +53,7 @@ impl Butterworth {
     /// Filters one sample.
     #[inline]
     pub fn run(&mut self, x: f64) -> f64 {
-        self.sections.iter_mut().fold(x, |v, s| s.run(v))
+        self.sections.iter_mut().fold(x, |v, s| s.process(v))
     }
 }
 
@@ -97,6 +74,29 @@ mod tests {
             }
         }
         peak
+    }
+
+    #[test]
+    fn the_cookbook_section_is_the_prewarped_bilinear_transform_of_the_analog_one() {
+        use railcosim_ride::filter::AnalogSection;
+        let (fc, fs, q) = (2.0, 1000.0, 1.3066);
+        let w = 2.0 * PI * fc;
+        let analog = AnalogSection {
+            num: [0.0, 0.0, 1.0],
+            den: [1.0 / (w * w), 1.0 / (q * w), 1.0],
+        };
+        let c = w / (w / (2.0 * fs)).tan();
+        let via_analog = Biquad::from_analog(&analog, c, 1.0).unwrap();
+        let cookbook = low_pass(fc, fs, q);
+        for f in [0.0, 0.5, 2.0, 10.0, 100.0, 499.0] {
+            let (a, b) = (cookbook.response(f, fs), via_analog.response(f, fs));
+            assert!(
+                (a - b).norm() <= 1e-9 * b.norm().max(1e-6),
+                "{f} Hz: {a} vs {b}"
+            );
+        }
+        // Pre-warped at fc: the analog |H(j ω0)| = Q holds exactly there.
+        assert!((cookbook.response(fc, fs).norm() - q).abs() < 1e-9);
     }
 
     #[test]

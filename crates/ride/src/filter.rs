@@ -131,6 +131,11 @@ impl Discretization {
 }
 
 /// One digital biquad (B0 + B1 z⁻¹ + B2 z⁻²)/(1 + A1 z⁻¹ + A2 z⁻²) in transposed direct form II.
+///
+/// The project's one second-order section: the ride weightings build it from analog
+/// sections ([`Biquad::from_analog`]), the identification's Butterworth band limit
+/// (`crates/identify/src/butterworth.rs`) from its own digital design
+/// ([`Biquad::from_coefficients`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Biquad {
     b0: f64,
@@ -171,6 +176,21 @@ impl Biquad {
             s1: 0.0,
             s2: 0.0,
         })
+    }
+
+    /// Section with normalised digital coefficients `b = [B0, B1, B2]`, `a = [A1, A2]`
+    /// (A0 = 1), at rest.
+    pub fn from_coefficients(b: [f64; 3], a: [f64; 2]) -> Self {
+        let ([b0, b1, b2], [a1, a2]) = (b, a);
+        Biquad {
+            b0,
+            b1,
+            b2,
+            a1,
+            a2,
+            s1: 0.0,
+            s2: 0.0,
+        }
     }
 
     /// Filter one sample (no allocation).
