@@ -5,7 +5,8 @@
 //! - One header row of column names, then one row per sample. Blank lines and lines starting with
 //!   `#` are skipped (before and after the header). A leading UTF-8 BOM is ignored.
 //! - Delimiter detected from the header: `,` if present, else `;`, else tab, else runs of
-//!   whitespace. Fields may be wrapped in double quotes; quoted delimiters are not supported.
+//!   whitespace. Fields may be wrapped in double quotes (RFC 4180, read by the `csv` crate),
+//!   which may hold the delimiter.
 //! - Every data row must have as many fields as the header. Only the selected columns are parsed;
 //!   their fields must be finite numbers.
 //! - Accelerations in \[m/s²\], displacements in \[m\], time in \[s\].
@@ -263,26 +264,65 @@ fn auto_axis(n: &str, axis: char, word: &str) -> bool {
         || n.contains(word)
 }
 
-fn strip_field(f: &str) -> &str {
-    let f = f.trim();
-    f.strip_prefix('"')
-        .and_then(|g| g.strip_suffix('"'))
-        .unwrap_or(f)
-        .trim()
+/// The `csv` crate over `text` with delimiter `delim`; `None` (runs of whitespace, which
+/// the crate has no delimiter for) reads single spaces and [`row_fields`] drops the empty
+/// fields between them, as `split_whitespace` would.
+fn csv_reader(text: &str, delim: Option<u8>) -> ::csv::Reader<&[u8]> {
+    ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .delimiter(delim.unwrap_or(b' '))
+        .from_reader(text.as_bytes())
 }
 
-fn split_fields(line: &str, delim: Option<char>) -> Vec<&str> {
-    let mut v = Vec::new();
-    split_fields_into(line, delim, &mut v);
-    v
-}
-
-/// [`split_fields`] into a reused buffer (no allocation per row once it has grown).
-fn split_fields_into<'a>(line: &'a str, delim: Option<char>, out: &mut Vec<&'a str>) {
+/// Indices into `rec` of the row's fields (empty ones dropped when whitespace-delimited)
+/// into `out`; false for a blank line or a `#` comment (skipped here, not by the crate's
+/// `comment` option, whose skipped lines its line count leaves out). Fields are trimmed where they are used ([`field`]): the
+/// crate's own `Trim::All` rebuilds every record and made a 1.2 M-row file 20 % slower.
+fn row_fields(rec: &::csv::ByteRecord, whitespace: bool, out: &mut Vec<usize>) -> bool {
     out.clear();
-    match delim {
-        Some(d) => out.extend(line.split(d).map(strip_field)),
-        None => out.extend(line.split_whitespace().map(strip_field)),
+    if whitespace {
+        out.extend((0..rec.len()).filter(|&i| !rec[i].is_empty()));
+    } else {
+        out.extend(0..rec.len());
+    }
+    match out.first().map(|&i| rec[i].trim_ascii()) {
+        None => false,
+        Some(first) => !(first.starts_with(b"#") || (out.len() == 1 && first.is_empty())),
+    }
+}
+
+/// Field `i` of `rec`, without surrounding spaces.
+fn field(rec: &::csv::ByteRecord, i: usize) -> &[u8] {
+    rec[i].trim_ascii()
+}
+
+/// 1-based line numbers of records, counted from their byte offsets in the text: the csv
+/// crate's own line count leaves out the blank lines it skips.
+struct LineCounter<'a> {
+    text: &'a [u8],
+    at: usize,
+    line: usize,
+}
+
+impl LineCounter<'_> {
+    fn line_of(&mut self, rec: &::csv::ByteRecord) -> usize {
+        let mut byte = rec
+            .position()
+            .map_or(self.at, |p| p.byte() as usize)
+            .min(self.text.len());
+        // The crate's offset may point at blank lines it skipped before the record.
+        while matches!(self.text.get(byte), Some(b'\n' | b'\r')) {
+            byte += 1;
+        }
+        if byte > self.at {
+            self.line += self.text[self.at..byte]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+            self.at = byte;
+        }
+        self.line
     }
 }
 
@@ -345,21 +385,34 @@ pub fn read_acceleration_csv(
         },
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l))
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header_line) = lines.next().ok_or_else(|| RideError::EmptyFile {
+    let empty = || RideError::EmptyFile {
         path: PathBuf::from(path),
-    })?;
-    let delim = [',', ';', '\t']
+    };
+    let header_line = text
+        .lines()
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .ok_or_else(empty)?;
+    let delim = [b',', b';', b'\t']
         .into_iter()
-        .find(|d| header_line.contains(*d));
+        .find(|d| header_line.as_bytes().contains(d));
+    let whitespace = delim.is_none();
+    let io = |e: ::csv::Error| RideError::Io {
+        path: path.to_path_buf(),
+        source: e.into(),
+    };
+    let mut rows = csv_reader(text, delim);
+    let (mut rec, mut idx) = (::csv::ByteRecord::new(), Vec::new());
+    let mut found = false;
+    while !found && rows.read_byte_record(&mut rec).map_err(io)? {
+        found = row_fields(&rec, whitespace, &mut idx);
+    }
+    if !found {
+        return Err(empty());
+    }
     let header = Header {
-        names: split_fields(header_line, delim)
-            .into_iter()
-            .map(str::to_string)
+        names: idx
+            .iter()
+            .map(|&i| String::from_utf8_lossy(field(&rec, i)).into_owned())
             .collect(),
     };
 
@@ -433,25 +486,33 @@ pub fn read_acceleration_csv(
         .map(|c| Vec::with_capacity(if wanted.contains(&c) { rows_hint } else { 0 }))
         .collect();
     let mut line_numbers = Vec::with_capacity(rows_hint);
-    let mut fields: Vec<&str> = Vec::with_capacity(header.names.len());
-    for (line_no, line) in lines {
-        split_fields_into(line, delim, &mut fields);
-        if fields.len() != header.names.len() {
+    let mut lines = LineCounter {
+        text: text.as_bytes(),
+        at: 0,
+        line: 1,
+    };
+    while rows.read_byte_record(&mut rec).map_err(io)? {
+        if !row_fields(&rec, whitespace, &mut idx) {
+            continue;
+        }
+        let line_no = lines.line_of(&rec);
+        if idx.len() != header.names.len() {
             return Err(RideError::RaggedRow {
                 line: line_no,
                 expected: header.names.len(),
-                found: fields.len(),
+                found: idx.len(),
             });
         }
         for &c in &wanted {
-            let v: f64 = fields[c]
-                .parse()
+            let field = field(&rec, idx[c]);
+            let v = std::str::from_utf8(field)
                 .ok()
-                .filter(|v: &f64| v.is_finite())
+                .and_then(|f| f.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
                 .ok_or_else(|| RideError::NonNumeric {
                     line: line_no,
                     column: header.names[c].clone(),
-                    value: fields[c].to_string(),
+                    value: String::from_utf8_lossy(field).into_owned(),
                 })?;
             data[c].push(v);
         }

@@ -391,3 +391,33 @@ fn header_only_file_says_no_data_rows() {
         assert!(e.to_string().contains("no data rows"), "{e}");
     }
 }
+
+#[test]
+fn quoted_delimiters_indented_comments_and_whitespace_runs() {
+    // Read by the csv crate: a quoted field may hold the delimiter; an indented comment and a
+    // line of spaces are skipped; a file without , ; or tab splits on runs of whitespace.
+    let (fs, n) = (100.0, 1000);
+    let z = tone(0.2, 4.0, fs, n);
+    let mut quoted = String::from("t,az_cg,ay_cg,\"note, with comma\"\n   # indented\n   \n\n");
+    let mut spaced = String::from("  t    az_cg   ay_cg\n");
+    for (k, zk) in z.iter().enumerate() {
+        let t = k as f64 / fs;
+        let _ = writeln!(quoted, "{t},{zk},{},\"a, b\"", 0.5 * zk);
+        let _ = writeln!(spaced, "   {t}   {zk}  {}", 0.5 * zk);
+    }
+    for (name, text) in [("quoted.csv", &quoted), ("spaced.txt", &spaced)] {
+        let p = temp_file(name, text);
+        let d = read_acceleration_csv(&p, &ColumnSpec::default(), None, 0.01).expect(name);
+        assert_eq!(d.vertical, z, "{name}");
+        assert!((d.fs_hz - fs).abs() < 1e-9, "{name}");
+    }
+    // Line numbers still count the comment and blank lines: the bad field is on line 7.
+    let bad = quoted.replacen("0.02,", "0.02,zz", 1);
+    let p = temp_file("bad.csv", &bad);
+    match read_acceleration_csv(&p, &ColumnSpec::default(), None, 0.01) {
+        Err(RideError::NonNumeric { line, column, .. }) => {
+            assert_eq!((line, column.as_str()), (7, "az_cg"))
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -18,8 +18,8 @@
 //! | `z_right` | right rail vertical irregularity, up positive | m |
 //! | `y_align` | alignment, left positive | m |
 //!
-//! Header names are matched case-insensitively after trimming spaces; fields may be padded
-//! with spaces. Spacing need not be uniform. [`write_profile_csv`] writes exactly this
+//! Read with the `csv` crate (RFC 4180: fields may be quoted). Header names are matched
+//! case-insensitively after trimming spaces; fields may be padded with spaces. Spacing need not be uniform. [`write_profile_csv`] writes exactly this
 //! format (with the profile's description as a leading `#` line and every number in Rust's
 //! shortest round-trip form), so a written profile reads back bit-identical at its nodes.
 
@@ -84,22 +84,49 @@ impl MeasuredProfile {
 
     /// Reads CSV text from `reader`; `path` is only used in errors and the description.
     pub fn from_reader(
-        reader: impl BufRead,
+        mut reader: impl BufRead,
         path: &Path,
         interpolation: Interpolation,
     ) -> Result<Self, TrackError> {
         let p = || path.to_path_buf();
+        let io = |source: std::io::Error| TrackError::Io { path: p(), source };
+        let mut text = String::new();
+        reader.read_to_string(&mut text).map_err(io)?;
+        // A UTF-8 byte-order mark (spreadsheet exports) is not part of the header.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+        // Line numbers from byte offsets: the csv crate's count leaves out blank lines.
+        let (mut at, mut line) = (0, 1);
+        let mut line_at = |byte: u64| {
+            // The crate's offset may point at blank lines it skipped before the record.
+            let mut byte = (byte as usize).clamp(at, text.len());
+            while matches!(text.as_bytes().get(byte), Some(b'\n' | b'\r')) {
+                byte += 1;
+            }
+            line += text.as_bytes()[at..byte]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+            at = byte;
+            line
+        };
+        let mut rows = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut record = csv::StringRecord::new();
         let mut header_seen = false;
         let (mut x, mut v) = (Vec::new(), Vec::new());
-        for (i, line) in reader.lines().enumerate() {
-            let lineno = i + 1;
-            let line = line.map_err(|source| TrackError::Io { path: p(), source })?;
-            // A UTF-8 byte-order mark (spreadsheet exports) is not part of the header.
-            let t = line.trim().trim_start_matches('\u{feff}').trim();
-            if t.is_empty() || t.starts_with('#') {
+        while rows.read_record(&mut record).map_err(|e| io(e.into()))? {
+            let lineno = record.position().map_or(0, |p| line_at(p.byte()));
+            let fields: Vec<&str> = record.iter().collect();
+            // Blank lines and `#` comments, skipped here: the csv crate's `comment` option
+            // leaves the lines it skips out of its line count.
+            if fields.first().is_none_or(|f| f.starts_with('#'))
+                || (fields.len() == 1 && fields[0].is_empty())
+            {
                 continue;
             }
-            let fields: Vec<&str> = t.split(',').map(str::trim).collect();
             if !header_seen {
                 let ok = fields.len() == CSV_COLUMNS.len()
                     && fields
@@ -110,7 +137,7 @@ impl MeasuredProfile {
                     return Err(TrackError::MissingHeader {
                         path: p(),
                         line: lineno,
-                        found: t.chars().take(80).collect(),
+                        found: fields.join(",").chars().take(80).collect(),
                     });
                 }
                 header_seen = true;
@@ -483,6 +510,9 @@ mod tests {
             .unwrap();
         assert_eq!(m.rows(), 2);
         assert_eq!(m.sample(0.0).z_right, 2e-3);
+        // Quoted fields and an indented comment (the csv crate reads the quotes).
+        let m = read("x,\"z_left\",z_right,y_align\n  # note\n0,\"1e-3\",0,0\n1,0,0,0\n").unwrap();
+        assert_eq!(m.sample(0.0).z_left, 1e-3);
         assert!(m.describe().contains("meas.csv") && m.describe().contains("cubic"));
     }
 
