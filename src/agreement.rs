@@ -169,16 +169,16 @@ impl Manifest {
     }
 
     /// Whether `other` runs what this launcher runs.
-    pub fn check(&self, other: &Manifest) -> Result<(), Disagreement> {
+    pub fn check(&self, other: &Manifest) -> Result<(), Box<Disagreement>> {
         if self.version != other.version {
-            return Err(Disagreement::Version {
+            return Err(Box::new(Disagreement::Version {
                 me_host: self.host.clone(),
                 me_nodes: self.nodes.clone(),
                 me: self.version.clone(),
                 other_host: other.host.clone(),
                 other_nodes: other.nodes.clone(),
                 other: other.version.clone(),
-            });
+            }));
         }
         // The other side's hash is recomputed: a manifest whose entries do not match its
         // own hash is a difference too.
@@ -187,7 +187,7 @@ impl Manifest {
         }
         let (key, mine, theirs) = first_difference(&self.entries, &other.entries)
             .unwrap_or_else(|| ("(none: the hash differs)".into(), "-".into(), "-".into()));
-        Err(Disagreement::LaunchFile {
+        Err(Box::new(Disagreement::LaunchFile {
             me_host: self.host.clone(),
             me_nodes: self.nodes.clone(),
             me_hash: self.hash.clone(),
@@ -197,7 +197,7 @@ impl Manifest {
             key,
             mine,
             theirs,
-        })
+        }))
     }
 }
 
@@ -242,7 +242,7 @@ impl Agreement {
     }
 
     /// Takes a manifest received from another launcher (its own is ignored).
-    pub fn add(&mut self, mine: &Manifest, other: &Manifest) -> Result<(), Disagreement> {
+    pub fn add(&mut self, mine: &Manifest, other: &Manifest) -> Result<(), Box<Disagreement>> {
         if other.id == mine.id {
             return Ok(());
         }
@@ -343,7 +343,7 @@ mod tests {
         let mut b = manifest(&["run.duration=6", "run.seed=2"], &["controller"]);
         b.host = "hostB".into();
         let e = a.check(&b).unwrap_err();
-        match &e {
+        match &*e {
             Disagreement::LaunchFile {
                 key, mine, theirs, ..
             } => assert_eq!(
@@ -389,12 +389,15 @@ mod tests {
         b.id = "b-2".into();
         b.version = "railcosim 9.9.9, wire schema 1".into();
         let e = a.check(&b).unwrap_err();
-        assert!(matches!(e, Disagreement::Version { .. }), "{e}");
+        assert!(matches!(*e, Disagreement::Version { .. }), "{e}");
         assert!(e.to_string().contains("9.9.9"), "{e}");
         // A manifest whose entries do not give its hash is refused too.
         let mut c = a.clone();
         c.entries[0].1 = "tampered".into();
-        assert!(matches!(a.check(&c), Err(Disagreement::LaunchFile { .. })));
+        assert!(matches!(
+            a.check(&c).map_err(|e| *e),
+            Err(Disagreement::LaunchFile { .. })
+        ));
     }
 
     #[test]
