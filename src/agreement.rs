@@ -309,6 +309,17 @@ pub fn ask(
 /// Longest wait for the launchers' answers to one [`ask`].
 pub const ASK_TIMEOUT: Duration = Duration::from_millis(500);
 
+/// How long a launcher that found a disagreement keeps serving its manifest before it
+/// exits: launchers started at about the same time (the usual way: one command per host)
+/// then still find the difference themselves, or get the stop, instead of waiting for a
+/// launcher that is gone. Its barrier asks every 200 ms, so 3 s are 15 chances.
+pub const LINGER: Duration = Duration::from_secs(3);
+
+/// Waits [`LINGER`] (the caller keeps its [`serve`] queryable alive meanwhile).
+pub fn linger() {
+    std::thread::sleep(LINGER);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -501,6 +501,9 @@ pub fn run(
         let first = e.to_string().lines().next().unwrap_or("").to_owned();
         let why = format!("stop from the launcher of {mine:?}: {first}");
         let killed = stop_all(&session, &run_id, &mut procs, &why);
+        if e.downcast_ref::<Box<agreement::Disagreement>>().is_some() {
+            agreement::linger();
+        }
         if killed.is_empty() {
             return Err(e);
         }
@@ -760,6 +763,10 @@ impl Supervision<'_> {
         loop {
             if INTERRUPTED.load(Ordering::SeqCst) {
                 bail!("interrupted before the start");
+            }
+            // Another host's launcher refused the run (or lost a node) before the start.
+            if let Some(why) = self.control.lock().ok().and_then(|c| c.stop_reason.clone()) {
+                bail!("the run was stopped before its start: {why}");
             }
             self.check_children(procs, None, respawns)?;
             let covered = agreed.covers(nodes.iter().copied());

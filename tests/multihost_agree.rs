@@ -2,7 +2,10 @@
 //! runs the same file with another seed (`--set run.seed=2`). Every launcher's start barrier
 //! compares the other launchers' manifests with its own (src/agreement.rs), so the run ends
 //! before its start with an error naming both hashes and the first differing key, and
-//! nothing is recorded.
+//! nothing is recorded. A launcher that finds the difference keeps serving its manifest for
+//! `agreement::LINGER` and publishes the stop, so launchers started at the same moment do
+//! not wait for one that is gone (CI once saw host C wait 60 s for the tokens: B had found
+//! the difference and exited between two of C's asks).
 
 mod common;
 mod netns;
@@ -42,21 +45,23 @@ fn hosts_with_different_launch_files_refuse_to_start() {
             !ok,
             "launcher of host {h} ran a disagreeing run:\n{stdout}\n{stderr}"
         );
-        assert!(
-            stderr.contains("run.seed"),
-            "host {h} does not name the key:\n{stderr}"
-        );
         errors.push(stderr);
     }
-    // The leader names both hashes, B's nodes and both values of the first differing key.
-    let a_err = &errors[0];
-    assert!(
-        a_err.contains("launch files differ between hosts"),
-        "{a_err}"
-    );
-    assert!(a_err.contains("[\"controller\"]"), "{a_err}");
-    assert!(a_err.contains("run.seed = 1 here, 2 there"), "{a_err}");
-    assert_eq!(hashes(a_err).len(), 2, "two different hashes: {a_err}");
+    // Each launcher found the difference itself or got the stop of one that did: either way
+    // its error names both hashes, B's controller and the first differing key with both
+    // values (their order depends on which launcher found it).
+    for (h, e) in ["A", "B", "C"].iter().zip(&errors) {
+        assert!(
+            e.contains("launch files differ between hosts"),
+            "host {h}: {e}"
+        );
+        assert!(e.contains("[\"controller\"]"), "host {h}: {e}");
+        assert!(
+            e.contains("run.seed = 1 here, 2 there") || e.contains("run.seed = 2 here, 1 there"),
+            "host {h}: {e}"
+        );
+        assert_eq!(hashes(e).len(), 2, "host {h}, two different hashes: {e}");
+    }
     // The run never started: the recorder wrote no tick (it records tick 0 on the start).
     let csv = std::fs::read_to_string(out[2].join("timeseries.csv")).unwrap_or_default();
     assert!(
