@@ -298,17 +298,27 @@ fn field(rec: &::csv::ByteRecord, i: usize) -> &[u8] {
 }
 
 /// 1-based line numbers of records, counted from their byte offsets in the text: the csv
-/// crate's own line count leaves out the blank lines it skips.
-struct LineCounter<'a> {
+/// crate's own line count leaves out the blank lines it skips. Records must be asked for
+/// in order (also used by the track's measured-profile reader).
+pub struct LineCounter<'a> {
     text: &'a [u8],
     at: usize,
     line: usize,
 }
 
-impl LineCounter<'_> {
-    fn line_of(&mut self, rec: &::csv::ByteRecord) -> usize {
-        let mut byte = rec
-            .position()
+impl<'a> LineCounter<'a> {
+    /// A counter over `text`, at line 1.
+    pub fn new(text: &'a [u8]) -> Self {
+        Self {
+            text,
+            at: 0,
+            line: 1,
+        }
+    }
+
+    /// The line of the record that starts at `position` (the crate's record position).
+    pub fn line_of_position(&mut self, position: Option<&::csv::Position>) -> usize {
+        let mut byte = position
             .map_or(self.at, |p| p.byte() as usize)
             .min(self.text.len());
         // The crate's offset may point at blank lines it skipped before the record.
@@ -486,16 +496,12 @@ pub fn read_acceleration_csv(
         .map(|c| Vec::with_capacity(if wanted.contains(&c) { rows_hint } else { 0 }))
         .collect();
     let mut line_numbers = Vec::with_capacity(rows_hint);
-    let mut lines = LineCounter {
-        text: text.as_bytes(),
-        at: 0,
-        line: 1,
-    };
+    let mut lines = LineCounter::new(text.as_bytes());
     while rows.read_byte_record(&mut rec).map_err(io)? {
         if !row_fields(&rec, whitespace, &mut idx) {
             continue;
         }
-        let line_no = lines.line_of(&rec);
+        let line_no = lines.line_of_position(rec.position());
         if idx.len() != header.names.len() {
             return Err(RideError::RaggedRow {
                 line: line_no,

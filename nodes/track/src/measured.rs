@@ -95,20 +95,7 @@ impl MeasuredProfile {
         // A UTF-8 byte-order mark (spreadsheet exports) is not part of the header.
         let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
         // Line numbers from byte offsets: the csv crate's count leaves out blank lines.
-        let (mut at, mut line) = (0, 1);
-        let mut line_at = |byte: u64| {
-            // The crate's offset may point at blank lines it skipped before the record.
-            let mut byte = (byte as usize).clamp(at, text.len());
-            while matches!(text.as_bytes().get(byte), Some(b'\n' | b'\r')) {
-                byte += 1;
-            }
-            line += text.as_bytes()[at..byte]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count();
-            at = byte;
-            line
-        };
+        let mut lines = railcosim_ride::csv::LineCounter::new(text.as_bytes());
         let mut rows = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -118,7 +105,7 @@ impl MeasuredProfile {
         let mut header_seen = false;
         let (mut x, mut v) = (Vec::new(), Vec::new());
         while rows.read_record(&mut record).map_err(|e| io(e.into()))? {
-            let lineno = record.position().map_or(0, |p| line_at(p.byte()));
+            let lineno = lines.line_of_position(record.position());
             let fields: Vec<&str> = record.iter().collect();
             // Blank lines and `#` comments, skipped here: the csv crate's `comment` option
             // leaves the lines it skips out of its line count.
