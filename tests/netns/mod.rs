@@ -1,6 +1,6 @@
 //! Three "hosts" on one machine: Linux network namespaces joined by veth pairs, each with
-//! its own `railcosim router`, made and removed by the test (removal in `Drop`, so also
-//! after a failed assertion). Traffic stays inside the namespaces: the veth ends live only
+//! its own router (`railcosim router`, or the upstream `zenohd`: [`router::RouterBin`]),
+//! made and removed by the test (removal in `Drop`, so also after a failed assertion). Traffic stays inside the namespaces: the veth ends live only
 //! there (10.77.1.0/24 between A and B, 10.77.2.0/24 between A and C) and each namespace
 //! has its own loopback. A is the hub: B's and C's routers connect to A's.
 //!
@@ -8,6 +8,10 @@
 //! the test is skipped and returns `None`.
 #![allow(dead_code)]
 
+pub mod certs;
+pub mod router;
+
+use router::{RouterBin, RouterSetup};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -52,20 +56,30 @@ pub struct Hosts {
 }
 
 impl Hosts {
-    /// Makes the namespaces and links and starts a router in each with the shipped
-    /// `launch/hosts/router.json5`; `None` (after printing why) where namespaces cannot be
-    /// made.
+    /// Makes the namespaces and links and starts a `railcosim router` in each with the
+    /// shipped `launch/hosts/router.json5`; `None` (after printing why) where namespaces
+    /// cannot be made.
     pub fn create(tag: &str, dir: &Path) -> Option<Hosts> {
-        let cfg = Self::router_config().display().to_string();
-        Self::create_with(tag, dir, |_, _| vec!["--config".into(), cfg.clone()])
+        Self::create_on(tag, dir, &RouterBin::Railcosim)
     }
 
-    /// [`Hosts::create`] with the router arguments besides the endpoints given by
+    /// [`Hosts::create`] with `bin` as every host's router.
+    pub fn create_on(tag: &str, dir: &Path, bin: &RouterBin) -> Option<Hosts> {
+        Self::create_with(
+            tag,
+            dir,
+            bin,
+            |_, _| RouterSetup::new(Self::router_config()),
+        )
+    }
+
+    /// [`Hosts::create`] with `bin` as the router and each host's router set up by
     /// `router(host, uplink)`, `uplink` being the host's interface towards A (empty for A).
     pub fn create_with(
         tag: &str,
         dir: &Path,
-        router: impl Fn(usize, &str) -> Vec<String>,
+        bin: &RouterBin,
+        router: impl Fn(usize, &str) -> RouterSetup,
     ) -> Option<Hosts> {
         let p = format!("r{}{}", std::process::id() % 1_000_000, tag);
         let ns = [format!("{p}a"), format!("{p}b"), format!("{p}c")];
@@ -90,8 +104,8 @@ impl Hosts {
             panic!("setting up the namespaces failed: {e}");
         }
         for i in 0..3 {
-            let extra = router(i, &h.link[i]);
-            h.start_router(i, extra);
+            let setup = router(i, &h.link[i]);
+            h.start_router(i, bin, &setup);
         }
         Some(h)
     }
@@ -132,51 +146,92 @@ impl Hosts {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("launch/hosts/router.json5")
     }
 
-    fn start_router(&mut self, i: usize, extra: Vec<String>) {
-        let mut args: Vec<String> = vec!["router".into()];
-        args.extend(extra);
-        args.extend(["--listen".into(), LOCAL_ROUTER.into()]);
+    /// Starts host `i`'s router: every host listens on [`LOCAL_ROUTER`]; A also on its two
+    /// links, B and C connect to A (with `setup.proto`).
+    fn start_router(&mut self, i: usize, bin: &RouterBin, setup: &RouterSetup) {
+        let p = setup.proto;
+        let mut listen = vec![LOCAL_ROUTER.to_owned()];
+        let mut connect = Vec::new();
         match i {
-            0 => args.extend([
-                "--listen".into(),
-                "tcp/10.77.1.1:7447".into(),
-                "--listen".into(),
-                "tcp/10.77.2.1:7447".into(),
-            ]),
-            1 => args.extend(["--connect".into(), "tcp/10.77.1.1:7447".into()]),
-            _ => args.extend(["--connect".into(), "tcp/10.77.2.1:7447".into()]),
+            0 => listen.extend([format!("{p}/10.77.1.1:7447"), format!("{p}/10.77.2.1:7447")]),
+            _ => connect.push(format!("{p}/10.77.{i}.1:7447")),
         }
         let log = self.dir.join(format!("router-{}.log", HOST[i]));
-        let mut child = Command::new("ip")
-            .args(["netns", "exec", &self.ns[i], crate::common::bin()])
-            .args(&args)
-            .stdout(Stdio::piped())
-            .stderr(std::fs::File::create(&log).expect("router log"))
-            .spawn()
-            .expect("starting a router");
-        // Wait for its "ready" line.
-        let out = child.stdout.take().expect("router stdout");
-        let mut line = String::new();
-        let n = BufReader::new(out).read_line(&mut line).unwrap_or(0);
+        let log_file = std::fs::File::create(&log).expect("router log");
+        let cmd = bin.command(setup, &listen, &connect);
+        let mut netns = Command::new("ip");
+        netns
+            .args(["netns", "exec", &self.ns[i]])
+            .arg(cmd.get_program())
+            .args(cmd.get_args())
+            .stderr(log_file.try_clone().expect("router log"));
+        if let Some(d) = cmd.get_current_dir() {
+            netns.current_dir(d);
+        }
+        let ready = match bin {
+            RouterBin::Railcosim => {
+                let mut child = netns
+                    .stdout(Stdio::piped())
+                    .spawn()
+                    .expect("starting a router");
+                // Wait for its "ready" line.
+                let out = child.stdout.take().expect("router stdout");
+                let mut line = String::new();
+                let n = BufReader::new(out).read_line(&mut line).unwrap_or(0);
+                (n > 0 && line.contains("ready"), child)
+            }
+            // zenohd logs to stdout and says nothing when it is up: wait until its local
+            // endpoint accepts a connection (or it exits, e.g. on a refused config).
+            RouterBin::Zenohd(_) => {
+                let mut child = netns.stdout(log_file).spawn().expect("starting zenohd");
+                (self.wait_listening(i, &mut child), child)
+            }
+        };
         assert!(
-            n > 0 && line.contains("ready"),
-            "router of host {} did not start: {line} {}",
+            ready.0,
+            "{} of host {} did not start: {}",
+            bin.name(),
             HOST[i],
             std::fs::read_to_string(&log).unwrap_or_default()
         );
-        self.children.push((format!("router-{}", HOST[i]), child));
+        self.children.push((format!("router-{}", HOST[i]), ready.1));
+    }
+
+    /// Whether host `i`'s [`LOCAL_ROUTER`] accepts a TCP connection within 20 s while
+    /// `child` runs.
+    fn wait_listening(&self, i: usize, child: &mut Child) -> bool {
+        let probe = ": </dev/tcp/127.0.0.1/7447";
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while Instant::now() < deadline {
+            if !matches!(child.try_wait(), Ok(None)) {
+                return false;
+            }
+            if self.exec(i, &["bash", "-c", probe]).status.success() {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        false
     }
 
     /// `railcosim <args>` inside host `i`, stdout to `<dir>/<name>.out`, stderr to
     /// `<dir>/<name>.err`; returns its index for [`Hosts::wait`].
     pub fn spawn(&mut self, i: usize, name: &str, args: &[String]) -> usize {
-        let child = Command::new("ip")
-            .args(["netns", "exec", &self.ns[i], crate::common::bin()])
+        self.spawn_in(i, name, args, None)
+    }
+
+    /// [`Hosts::spawn`] in the working folder `cwd` (relative paths of a Zenoh config,
+    /// such as certificates, resolve from there).
+    pub fn spawn_in(&mut self, i: usize, name: &str, args: &[String], cwd: Option<&Path>) -> usize {
+        let mut cmd = Command::new("ip");
+        cmd.args(["netns", "exec", &self.ns[i], crate::common::bin()])
             .args(args)
             .stdout(std::fs::File::create(self.dir.join(format!("{name}.out"))).expect("out file"))
-            .stderr(std::fs::File::create(self.dir.join(format!("{name}.err"))).expect("err file"))
-            .spawn()
-            .expect("spawning in a namespace");
+            .stderr(std::fs::File::create(self.dir.join(format!("{name}.err"))).expect("err file"));
+        if let Some(d) = cwd {
+            cmd.current_dir(d);
+        }
+        let child = cmd.spawn().expect("spawning in a namespace");
         self.children.push((name.to_owned(), child));
         self.children.len() - 1
     }
