@@ -223,15 +223,33 @@ impl Hosts {
     /// [`Hosts::spawn`] in the working folder `cwd` (relative paths of a Zenoh config,
     /// such as certificates, resolve from there).
     pub fn spawn_in(&mut self, i: usize, name: &str, args: &[String], cwd: Option<&Path>) -> usize {
-        let mut cmd = Command::new("ip");
-        cmd.args(["netns", "exec", &self.ns[i], crate::common::bin()])
-            .args(args)
-            .stdout(std::fs::File::create(self.dir.join(format!("{name}.out"))).expect("out file"))
-            .stderr(std::fs::File::create(self.dir.join(format!("{name}.err"))).expect("err file"));
+        let mut cmd = Command::new(crate::common::bin());
+        cmd.args(args);
         if let Some(d) = cwd {
             cmd.current_dir(d);
         }
-        let child = cmd.spawn().expect("spawning in a namespace");
+        self.spawn_cmd(i, name, &cmd)
+    }
+
+    /// `cmd` (program, arguments, environment, working folder) inside host `i`, output as
+    /// [`Hosts::spawn`]'s; returns its index for [`Hosts::wait`].
+    pub fn spawn_cmd(&mut self, i: usize, name: &str, cmd: &Command) -> usize {
+        let mut c = Command::new("ip");
+        c.args(["netns", "exec", &self.ns[i]])
+            .arg(cmd.get_program())
+            .args(cmd.get_args())
+            .stdout(std::fs::File::create(self.dir.join(format!("{name}.out"))).expect("out file"))
+            .stderr(std::fs::File::create(self.dir.join(format!("{name}.err"))).expect("err file"));
+        for (k, v) in cmd.get_envs() {
+            match v {
+                Some(v) => c.env(k, v),
+                None => c.env_remove(k),
+            };
+        }
+        if let Some(d) = cmd.get_current_dir() {
+            c.current_dir(d);
+        }
+        let child = c.spawn().expect("spawning in a namespace");
         self.children.push((name.to_owned(), child));
         self.children.len() - 1
     }

@@ -12,6 +12,13 @@
 //! 1000 ms with 4 keep-alives per lease (one every 250 ms), so a cut link is detected, and
 //! the liveliness tokens behind it are dropped, about 1 s after its last message
 //! (docs/cosim-protocol.md §6). A killed process closes its TCP connection and is seen at once.
+//!
+//! **TLS.** `tls/...` endpoints (Zenoh's `transport_tls`) take their certificates from the
+//! config file's `transport/link/tls` section (`root_ca_certificate`,
+//! `connect_certificate`, `connect_private_key`, `verify_name_on_connect`; relative paths
+//! from the process's working folder): `launch/hosts/session-tls.json5` is the session side,
+//! `launch/hosts/router-tls.json5` the router side (docs/several-hosts.md, "TLS"). The
+//! explicit options above still apply on top, so one file serves every process of a host.
 
 use std::path::{Path, PathBuf};
 use zenoh::{Session, Wait};
@@ -333,6 +340,46 @@ mod tests {
         );
         assert_eq!(c.get_json("transport/link/tx/batch_size").unwrap(), "8192");
         assert_eq!(LinkTuning::PROJECT.detection_ms(), 1000);
+    }
+
+    #[test]
+    fn tls_settings_come_from_the_file_and_options_apply_on_top() {
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch/hosts/session-tls.json5");
+        let o = SessionOptions {
+            config_file: Some(file),
+            mode: "client".into(),
+            connect: vec!["tls/10.0.0.1:7447".into()],
+            auth: Some(Credentials {
+                user: "recorder".into(),
+                password: "pw".into(),
+            }),
+            ..Default::default()
+        };
+        let c = o.to_config().unwrap();
+        let tls = "transport/link/tls";
+        assert_eq!(
+            c.get_json(&format!("{tls}/connect_certificate")).unwrap(),
+            "\"certs/node.pem\""
+        );
+        assert_eq!(
+            c.get_json(&format!("{tls}/root_ca_certificate")).unwrap(),
+            "\"certs/ca.pem\""
+        );
+        assert_eq!(
+            c.get_json(&format!("{tls}/verify_name_on_connect"))
+                .unwrap(),
+            "true"
+        );
+        assert_eq!(
+            c.get_json("connect/endpoints").unwrap(),
+            "[\"tls/10.0.0.1:7447\"]"
+        );
+        assert_eq!(
+            c.get_json("transport/auth/usrpwd/user").unwrap(),
+            "\"recorder\""
+        );
+        assert_eq!(c.get_json("transport/link/tx/lease").unwrap(), "1000");
     }
 
     #[test]
