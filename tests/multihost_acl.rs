@@ -20,31 +20,13 @@ fn three_hosts_with_access_control() {
     let dir = scratch("multihost-acl");
     let file = shipped("quarter-bump.toml");
     let sets = ["run.duration=4"];
-    let reference = dir.join("in-process");
-    let o = railcosim(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--in-process",
-        "--quiet",
-        "--set",
-        sets[0],
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let want = std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let want = netns::in_process_trace(&file, &sets, &dir);
     // One router program after the other (never two runs at once on a shared machine).
     for (bin, tag) in router::all().iter().zip(["a", "y"]) {
         let Some(got) = three_hosts(bin, tag, &dir.join(tag), &file, &sets) else {
             return;
         };
-        assert!(
-            got == want,
-            "{}: time series differ ({} vs {} bytes)",
-            bin.name(),
-            got.len(),
-            want.len()
-        );
+        netns::assert_same_trace(bin, &got, &want);
         eprintln!(
             "multihost acl ({}): three authenticated routers with access control, trace identical, intruder refused",
             bin.name()

@@ -19,20 +19,7 @@ fn three_hosts_lockstep_equals_in_process() {
     let dir = scratch("multihost-lockstep");
     let file = shipped("quarter-bump.toml");
     let sets = ["run.duration=6"];
-    // The in-process twin.
-    let reference = dir.join("in-process");
-    let o = railcosim(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--in-process",
-        "--quiet",
-        "--set",
-        sets[0],
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let want = std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let want = netns::in_process_trace(&file, &sets, &dir);
     let rows = want.iter().filter(|&&b| b == b'\n').count();
     assert_eq!(rows, 6001, "header and ticks 0..5999");
     // One router program after the other (never two runs at once on a shared machine).
@@ -40,13 +27,7 @@ fn three_hosts_lockstep_equals_in_process() {
         let Some(got) = three_hosts(bin, tag, &dir.join(tag), &file, &sets) else {
             return;
         };
-        assert!(
-            got == want,
-            "{}: time series differ ({} vs {} bytes)",
-            bin.name(),
-            got.len(),
-            want.len()
-        );
+        netns::assert_same_trace(bin, &got, &want);
         eprintln!(
             "multihost ({}): three namespaces, three routers, {rows} rows byte-identical to the in-process run",
             bin.name()

@@ -56,9 +56,7 @@ fn mutual_tls_refuses_rogue_sessions_and_admits_a_valid_one() {
     // One router program after the other (never two runs at once on a shared machine).
     for (bin, tag) in router::all().iter().zip(["t", "u"]) {
         let d = dir.join(tag);
-        std::fs::create_dir_all(&d).unwrap();
-        let folders = host_folders(&ca, &d);
-        let Some(mut hosts) = Hosts::create_with(tag, &d, bin, setups(&folders)) else {
+        let Some((mut hosts, _)) = tls_hosts(&ca, bin, tag, &d) else {
             return;
         };
         rogues_refused(&mut hosts, bin, &ca, &d);
@@ -76,36 +74,25 @@ fn three_hosts_lockstep_over_mutual_tls_equals_in_process() {
     let dir = scratch("multihost-tls-lockstep");
     let file = shipped("quarter-bump.toml");
     let sets = ["run.duration=4"];
-    let reference = dir.join("in-process");
-    let o = railcosim(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--in-process",
-        "--quiet",
-        "--set",
-        sets[0],
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let want = std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let want = netns::in_process_trace(&file, &sets, &dir);
     let ca = Ca::new("railcosim test CA");
     for (bin, tag) in router::all().iter().zip(["t", "u"]) {
         let d = dir.join(tag);
-        std::fs::create_dir_all(&d).unwrap();
-        let folders = host_folders(&ca, &d);
-        let Some(mut hosts) = Hosts::create_with(tag, &d, bin, setups(&folders)) else {
+        let Some((mut hosts, folders)) = tls_hosts(&ca, bin, tag, &d) else {
             return;
         };
         let got = lockstep(&mut hosts, bin, tag, &d, &folders, &file, &sets);
-        assert!(
-            got == want,
-            "{}: time series differ ({} vs {} bytes)",
-            bin.name(),
-            got.len(),
-            want.len()
-        );
+        netns::assert_same_trace(bin, &got, &want);
     }
+}
+
+/// The three hosts in `dir` with `bin` as their TLS routers, and each host's folder; `None`
+/// where namespaces cannot be made.
+fn tls_hosts(ca: &Ca, bin: &RouterBin, tag: &str, dir: &Path) -> Option<(Hosts, [PathBuf; 3])> {
+    std::fs::create_dir_all(dir).unwrap();
+    let folders = host_folders(ca, dir);
+    let hosts = Hosts::create_with(tag, dir, bin, setups(&folders))?;
+    Some((hosts, folders))
 }
 
 /// Each host's working folder with its `certs/`: the CA, the host's router certificate
