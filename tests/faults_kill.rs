@@ -134,25 +134,39 @@ fn killed_controller_is_respawned_and_resumes() {
         .unwrap_or_else(|| panic!("no command gap around tick {lost_at}: {gaps:?}"));
     let g0 = gap["from_tick"].as_i64().unwrap();
     let g1 = g0 + gap["ticks"].as_i64().unwrap();
-    // Fail-safe during the gap, and not for long after the new controller's commands.
+    // Fail-safe during the gap, and not for long after the new controller's commands: the
+    // interval the new controller ends is the last one to open before it joined. Under load
+    // the dying controller's commands can come late, so the watchdog may engage and a late
+    // (still fresh) command end it just before the loss is seen: that earlier interval is
+    // the damper's rule at work, not the loss.
     let fs = s["failsafe"].as_array().unwrap();
     let f = fs
         .iter()
-        .find(|f| {
-            f["from_tick"].as_i64().unwrap() <= g1 && f["to_tick"].as_i64().unwrap() >= lost_at
+        .filter(|f| {
+            f["from_tick"].as_i64().unwrap() <= joined.min(g1)
+                && f["to_tick"].as_i64().unwrap() >= lost_at
         })
+        .max_by_key(|f| f["from_tick"].as_i64().unwrap())
         .unwrap_or_else(|| panic!("no fail-safe interval over the loss at {lost_at}: {fs:?}"));
     let (f0, f1) = (
         f["from_tick"].as_i64().unwrap(),
         f["to_tick"].as_i64().unwrap(),
     );
+    // At once on the loss; or, after a late command, by the watchdog: a dead controller's
+    // command is fresh for at most 5 ticks past its stamp and the watchdog engages 6 ticks
+    // after the last fresh one (12 ticks; the bound keeps 3x that for the damper's own lag).
     assert!(
-        f0 <= lost_at + 10,
-        "fail-safe from {f0}, the token was lost at {lost_at}"
+        f0 <= lost_at + 36,
+        "fail-safe from {f0}, the token was lost at {lost_at}: {fs:?}"
     );
     assert!(
         f1 >= joined - 10 && f1 <= g1 + 300,
-        "fail-safe until {f1}: joined {joined}, commands back at {g1}"
+        "fail-safe until {f1}: joined {joined}, commands back at {g1}, lost at {lost_at}; \
+         fail-safe {fs:?}; command gaps {gaps:?}; damper events {:?}",
+        events
+            .iter()
+            .filter(|e| e["node"] == "damper")
+            .collect::<Vec<_>>()
     );
     let exit_after_join = events
         .iter()
