@@ -1,63 +1,12 @@
-//! Test-only global allocator that tracks the live heap bytes of the calling thread and
-//! their peak, so a test can show that a run's memory does not grow with its ticks without
-//! timing anything. Every allocation goes to [`System`]; the bookkeeping is two
-//! thread-local counters (const-initialised, so reading them allocates nothing).
+//! Test-only: the workspace's counting allocator (`railcosim-test-support`) as this
+//! binary's global allocator, so a test can show that a run's memory does not grow with its
+//! ticks without timing anything.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Probe;
-
-thread_local! {
-    static LIVE: Cell<i64> = const { Cell::new(0) };
-    static PEAK: Cell<i64> = const { Cell::new(0) };
-}
-
-fn add(bytes: i64) {
-    // `try_with`: during thread teardown the counters may be gone; then nothing is counted.
-    let _ = LIVE.try_with(|l| {
-        let now = l.get() + bytes;
-        l.set(now);
-        let _ = PEAK.try_with(|p| p.set(p.get().max(now)));
-    });
-}
-
-// SAFETY: every call is forwarded unchanged to `System`; only counters are updated.
-unsafe impl GlobalAlloc for Probe {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        add(layout.size() as i64);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        add(-(layout.size() as i64));
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        add(layout.size() as i64);
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        add(new_size as i64 - layout.size() as i64);
-        System.realloc(ptr, layout, new_size)
-    }
-}
+use railcosim_test_support::alloc::CountingAlloc;
+pub use railcosim_test_support::alloc::{live_bytes as live, peak_during};
 
 #[global_allocator]
-static PROBE: Probe = Probe;
-
-/// Runs `f` and returns its result with the peak of this thread's live heap during it,
-/// above the live bytes at its start [bytes].
-pub fn peak_during<T>(f: impl FnOnce() -> T) -> (T, i64) {
-    let start = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(start));
-    let v = f();
-    (v, PEAK.with(Cell::get) - start)
-}
-
-/// Live heap bytes of this thread now [bytes].
-pub fn live() -> i64 {
-    LIVE.with(Cell::get)
-}
+static PROBE: CountingAlloc = CountingAlloc;
 
 #[cfg(test)]
 mod tests {

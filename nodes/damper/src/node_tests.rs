@@ -8,35 +8,12 @@ use railcosim_msgs::force::{STATUS_CLAMPED, STATUS_FAILSAFE};
 use railcosim_msgs::{DamperCommand, DamperForce, MsgKind, PlantState, SenderId};
 use railcosim_runtime::inproc::{run, InprocNode, ScheduledAdmin};
 use railcosim_runtime::{Inbox, Node, NodeError, NodeEvent, Outbox, RunClock, Stamped, TickCtx};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use railcosim_test_support::alloc::{allocations, CountingAlloc};
 use std::sync::{Arc, Mutex};
 
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
 /// Counts allocations per thread, so a test can check that `step` allocates nothing.
-struct CountingAlloc;
-
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
 static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
 
 fn id(s: &str) -> SenderId {
     SenderId::new(s).unwrap()

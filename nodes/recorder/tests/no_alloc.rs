@@ -7,37 +7,10 @@ use railcosim_msgs::{
 };
 use railcosim_recorder::{RecorderConfig, RecorderNode};
 use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use railcosim_test_support::alloc::{allocations, allocations_during, CountingAlloc};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAlloc = CountingAlloc;
 
 fn stamp<T>(tick: u64, name: &str, body: T) -> Option<Stamped<T>> {
     Some(Stamped {
@@ -51,14 +24,9 @@ fn stamp<T>(tick: u64, name: &str, body: T) -> Option<Stamped<T>> {
 #[test]
 fn step_does_not_allocate() {
     // The counter works: an allocation in the counted window is seen.
-    COUNTING.with(|c| c.set(true));
-    let probe: Vec<u8> = std::hint::black_box(Vec::with_capacity(16));
-    COUNTING.with(|c| c.set(false));
+    let (probe, seen) = allocations_during(|| std::hint::black_box(Vec::<u8>::with_capacity(16)));
     drop(probe);
-    assert!(
-        ALLOCATIONS.swap(0, Ordering::Relaxed) > 0,
-        "the counting allocator counts"
-    );
+    assert!(seen > 0, "the counting allocator counts");
 
     let tmp = tempfile::tempdir().expect("temp dir");
     let dir = tmp.path().to_path_buf();
@@ -74,6 +42,7 @@ fn step_does_not_allocate() {
     let mut out = Outbox::default();
     rec.init(&TickCtx { tick: 0, dt: 1e-3 }, &mut out).unwrap();
     let mut counted_steps = 0;
+    let mut step_allocations = 0;
     for k in 1..=n {
         let t = (k - 1) as f64 * 1e-3;
         let s = PlantState {
@@ -103,10 +72,12 @@ fn step_does_not_allocate() {
         };
         // Count over the steps after the live windows are ready (the heaviest case).
         let count = k > 6000;
-        COUNTING.with(|c| c.set(count));
+        let before = allocations();
         rec.step(&TickCtx { tick: k, dt: 1e-3 }, &inbox, &mut out)
             .unwrap();
-        COUNTING.with(|c| c.set(false));
+        if count {
+            step_allocations += allocations() - before;
+        }
         counted_steps += count as u32;
         if k % 1000 == 0 {
             rec.flush().unwrap();
@@ -114,7 +85,7 @@ fn step_does_not_allocate() {
         }
     }
     assert_eq!(counted_steps, 2000);
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "step allocated");
+    assert_eq!(step_allocations, 0, "step allocated");
     let summary = rec.finish().unwrap();
     assert_eq!(summary["windows"], 3, "windows at 6, 7 and 8 s");
 }
