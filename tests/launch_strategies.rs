@@ -7,22 +7,8 @@
 
 mod common;
 use common::*;
+use railcosim_controller::STRATEGY_NAMES;
 use std::path::Path;
-
-const STRATEGIES: [&str; 12] = [
-    "passive",
-    "sa-low",
-    "sa-high",
-    "sa-c",
-    "skyhook-onoff",
-    "skyhook-continuous",
-    "groundhook",
-    "hybrid",
-    "clipped-optimal",
-    "pi",
-    "pid",
-    "fuzzy",
-];
 
 fn run(file: &str, out: &Path, sets: &[String]) -> serde_json::Value {
     let mut args = vec![
@@ -75,7 +61,8 @@ fn applied(out: &Path) -> Vec<f64> {
 #[test]
 fn every_strategy_runs_on_the_full_vehicle() {
     let dir = scratch("strategies");
-    for s in STRATEGIES {
+    // Every law the controller knows: a new law is run here without editing this file.
+    for s in STRATEGY_NAMES {
         let out = dir.join(s);
         let v = run(
             "vehicle-mr.toml",
