@@ -28,6 +28,10 @@ struct Out {
     channel: Arc<RawChannel>,
     forwarded: AtomicU64,
     rejected: AtomicU64,
+    /// 1 + the last tick logged (0: none yet), for [`Out::log_tick`].
+    next_tick: AtomicU64,
+    /// Samples not newer than the last one logged, skipped.
+    behind: AtomicU64,
 }
 
 impl Out {
@@ -45,6 +49,8 @@ impl Out {
             channel,
             forwarded: AtomicU64::new(0),
             rejected: AtomicU64::new(0),
+            next_tick: AtomicU64::new(0),
+            behind: AtomicU64::new(0),
         })
     }
 
@@ -57,6 +63,22 @@ impl Out {
             },
         );
         self.forwarded.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// [`Out::log`] for a per-tick sample: only one newer than the last logged, so each
+    /// channel's log times increase as Foxglove expects; a repeated or overtaken sample
+    /// is skipped and counted (logged the first and every 1000th time).
+    fn log_tick(&self, tick: u64, t: f64, msg: &[u8]) {
+        if self.next_tick.fetch_max(tick + 1, Ordering::AcqRel) <= tick {
+            return self.log(t, msg);
+        }
+        let n = self.behind.fetch_add(1, Ordering::Relaxed) + 1;
+        if n % 1000 == 1 {
+            tracing::info!(
+                "foxglove: {} sample of tick {tick} not newer than the last forwarded, skipped ({n} so far)",
+                self.channel.topic()
+            );
+        }
     }
 
     /// Counts a rejected sample; logs the first and every 1000th, so a wrong run id or a
@@ -119,7 +141,7 @@ impl Forwarder {
                     self.dt_bits.store(dt.to_bits(), Ordering::Relaxed);
                 }
                 if st.tick % self.every == 0 && self.acc.channel.has_sinks() {
-                    self.acc.log(st.t, &st.message());
+                    self.acc.log_tick(st.tick, st.t, &st.message());
                 }
             }
             Err(e) => self.acc.reject(&e),
@@ -133,7 +155,7 @@ impl Forwarder {
         };
         let t = d.tick as f64 * f64::from_bits(self.dt_bits.load(Ordering::Relaxed));
         if d.tick % self.every == 0 && self.damper.channel.has_sinks() {
-            self.damper.log(t, &d.message(t));
+            self.damper.log_tick(d.tick, t, &d.message(t));
         }
         let Ok(mut last) = self.last_active.lock() else {
             return;
@@ -238,4 +260,20 @@ fn watch_nodes(
         })
         .wait()
         .map_err(|e| anyhow::anyhow!("watching the run's liveliness tokens: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_repeated_or_overtaken_tick_is_skipped_and_counted() {
+        let (_, name, schema) = &channels::schemas()[0];
+        let out = Out::new("/test/log-tick", name, schema).unwrap();
+        for tick in [10, 20, 20, 15, 30, 0] {
+            out.log_tick(tick, tick as f64 * 1e-3, b"{}");
+        }
+        assert_eq!(out.forwarded.load(Ordering::Relaxed), 3, "10, 20 and 30");
+        assert_eq!(out.behind.load(Ordering::Relaxed), 3, "20 again, 15 and 0");
+    }
 }
