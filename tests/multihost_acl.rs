@@ -85,14 +85,7 @@ fn three_hosts(
         let args = launch_args(file, netns::SHARES[i], &run_id, &out[i], i != 0, sets);
         idx[i] = hosts.spawn(i, &format!("launch-{}", netns::HOST[i]), &with_creds(args));
     }
-    for (i, h) in idx.iter().zip(netns::HOST) {
-        let (ok, stdout, stderr) = hosts.wait(*i, Duration::from_secs(120));
-        assert!(
-            ok,
-            "{}: launcher of host {h} failed:\n{stdout}\n{stderr}",
-            bin.name()
-        );
-    }
+    hosts.wait_launchers(&idx, bin.name());
     // Without credentials, nothing joins the spoke router.
     let intruder = hosts.spawn(
         1,

@@ -164,14 +164,7 @@ fn lockstep(
         let name = format!("launch-{}", netns::HOST[i]);
         idx[i] = hosts.spawn_in(i, &name, &args, Some(&folders[i]));
     }
-    for (i, h) in idx.iter().zip(netns::HOST) {
-        let (ok, stdout, stderr) = hosts.wait(*i, Duration::from_secs(120));
-        assert!(
-            ok,
-            "{}: launcher of host {h} failed:\n{stdout}\n{stderr}",
-            bin.name()
-        );
-    }
+    hosts.wait_launchers(&idx, bin.name());
     std::fs::read(out[2].join("timeseries.csv")).unwrap()
 }
 

@@ -293,6 +293,18 @@ impl Hosts {
         (status.success(), read("out"), read("err"))
     }
 
+    /// Waits for the three launchers `idx` (by host) for up to 120 s each and asserts that
+    /// each succeeded, naming the host and the router program `label`.
+    pub fn wait_launchers(&mut self, idx: &[usize; 3], label: &str) {
+        for (i, h) in idx.iter().zip(HOST) {
+            let (ok, stdout, stderr) = self.wait(*i, Duration::from_secs(120));
+            assert!(
+                ok,
+                "{label}: launcher of host {h} failed:\n{stdout}\n{stderr}"
+            );
+        }
+    }
+
     /// Cuts host `i`'s link to A (B or C): its veth end goes down.
     pub fn cut(&self, i: usize) {
         ip(&["-n", &self.ns[i], "link", "set", &self.link[i], "down"]).expect("cutting the link");
