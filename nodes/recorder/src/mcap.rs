@@ -109,8 +109,16 @@ const FILE_BUFFER: usize = 1 << 20;
 impl McapWriter {
     /// Creates `path` and writes the magic, the header and every schema and channel (ids 1..,
     /// in the order of `channels`).
+    ///
+    /// The file gets its name only once these are on disk: it is written as `<path>.tmp`
+    /// and renamed, so a recorder killed while it opens a part leaves either no file under
+    /// `path` or one that a reader can open (a 0-byte `run-NNNNN.mcap` was seen when a kill
+    /// fell between the file's creation and its first write).
     pub fn create(path: &Path, library: &str, channels: &[ChannelSpec]) -> Result<Self, McapError> {
-        let file = BufWriter::with_capacity(FILE_BUFFER, File::create(path)?);
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = std::path::PathBuf::from(tmp);
+        let file = BufWriter::with_capacity(FILE_BUFFER, File::create(&tmp)?);
         let mut out = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .compression_level(1)
@@ -127,6 +135,7 @@ impl McapWriter {
         }
         // Schemas and channels reach the file now, in a chunk of their own.
         out.flush()?;
+        std::fs::rename(&tmp, path)?;
         Ok(Self {
             sequence: vec![0; ids.len()],
             ids,
@@ -196,6 +205,24 @@ mod tests {
             }
         }
         (times, None)
+    }
+
+    /// A created file is under its name only with its magic, header and channels on disk
+    /// (a reader can open it at once); the temporary name is gone.
+    #[test]
+    fn a_created_file_is_readable_before_its_first_flush() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("new.mcap");
+        let w = McapWriter::create(&path, "test", &CH).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(bytes.starts_with(mcap::MAGIC), "{} bytes", bytes.len());
+        assert!(!tmp.path().join("new.mcap.tmp").exists());
+        let stream = mcap::MessageStream::new_with_options(
+            &bytes,
+            mcap::read::Options::IgnoreEndMagic.into(),
+        );
+        assert_eq!(stream.unwrap().count(), 0);
+        drop(w);
     }
 
     #[test]

@@ -118,11 +118,7 @@ impl TickFiles {
             Some(r) => (tick / r, tick / r * r, (tick / r + 1).saturating_mul(r)),
         };
         let (csv_name, mcap_name) = self.names(index);
-        let csv = if self.csv_on() {
-            Some(CsvWriter::create(&self.opt.dir.join(&csv_name))?)
-        } else {
-            None
-        };
+        // The MCAP file first: once a part's CSV exists, its MCAP file is readable.
         let mut mcap = None;
         if self.opt.mcap && self.mcap_error.is_none() {
             match McapWriter::create(
@@ -134,6 +130,11 @@ impl TickFiles {
                 Err(e) => self.mcap_failed(&mcap_name, e),
             }
         }
+        let csv = if self.csv_on() {
+            Some(CsvWriter::create(&self.opt.dir.join(&csv_name))?)
+        } else {
+            None
+        };
         self.parts.push(FilePart {
             csv: csv.as_ref().map(|_| csv_name),
             mcap: mcap.as_ref().map(|_| mcap_name),
