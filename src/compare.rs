@@ -4,7 +4,7 @@
 
 use anyhow::{bail, Context};
 use railcosim_controller::transient::{first_peak, FirstPeak};
-use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
+use railcosim_launch::{build_node, BuildContext, LaunchPlan};
 use railcosim_msgs::MsgKind;
 use railcosim_runtime::inproc::{self, InprocNode};
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
@@ -187,7 +187,7 @@ fn run_one(case: &'static str, c: &Controller, case_sets: &[&str]) -> anyhow::Re
     };
     let end = plan.clock().end_tick as usize + 1;
     let mut nodes = Vec::new();
-    for n in plan.nodes.iter().filter(|n| n.kind != NodeKind::Recorder) {
+    for n in plan.nodes.iter().filter(|n| !n.kind.spec().is_sink()) {
         let model = build_node(&plan, n, &ctx)?;
         nodes.push((n.name.clone(), n.sender(), model, n.inputs.clone()));
     }

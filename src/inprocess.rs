@@ -3,7 +3,7 @@
 use crate::progress::Progress;
 use crate::run_dir;
 use anyhow::Context;
-use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
+use railcosim_launch::{build_node, BuildContext, LaunchPlan};
 use railcosim_msgs::MsgKind;
 use railcosim_runtime::inproc::{self, InprocNode, ScheduledAdmin};
 use std::path::Path;
@@ -62,7 +62,7 @@ pub fn run(
         .nodes
         .iter()
         .enumerate()
-        .filter(|(_, n)| n.kind == NodeKind::Controller)
+        .filter(|(_, n)| n.kind.outputs().contains(&MsgKind::Command))
         .map(|(i, _)| i)
         .collect();
     let mut nodes = Vec::with_capacity(plan.nodes.len());

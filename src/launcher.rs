@@ -585,9 +585,10 @@ fn check_respawn(plan: &LaunchPlan, transport: &Transport) -> anyhow::Result<()>
         let node = plan
             .node(name)
             .with_context(|| format!("--respawn {name}: {} has no node '{name}'", plan.file))?;
-        if node.kind != NodeKind::Controller {
+        if !node.kind.spec().caps.joinable {
             bail!(
-                "--respawn {name}: only controller nodes can be respawned ('{name}' is a {} node, whose state the run cannot lose)",
+                "--respawn {name}: only {} nodes can be respawned ('{name}' is a {} node, whose state the run cannot lose)",
+                NodeKind::names_with(|c| c.joinable),
                 node.kind.name()
             );
         }
@@ -707,11 +708,11 @@ impl Supervision<'_> {
             // A lost controller that is not respawned is survivable once the run is going:
             // the damper node falls back to its fail-safe command and the recorder marks
             // the interval.
-            let is_controller = self
+            let joinable = self
                 .plan
                 .node(&name)
-                .is_some_and(|n| n.kind == NodeKind::Controller);
-            if !may && is_controller && started.is_some() {
+                .is_some_and(|n| n.kind.spec().caps.joinable);
+            if !may && joinable && started.is_some() {
                 if !procs[i].lost {
                     procs[i].lost = true;
                     eprintln!(

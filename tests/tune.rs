@@ -71,7 +71,11 @@ fn clipped_optimal_is_tuned_through_its_lqr_weights() {
     assert_eq!(keys.len(), 4);
     assert!(keys.iter().all(|k| k.as_str().unwrap().starts_with("lqr.")));
     let cfg = fragment_config(&dir);
-    let StrategyConfig::ClippedOptimal { desired, .. } = &cfg else {
+    let StrategyConfig::ClippedOptimal(railcosim_controller::clipped_optimal::Params {
+        desired,
+        ..
+    }) = &cfg
+    else {
         panic!("{cfg:?}")
     };
     assert_eq!(

@@ -30,6 +30,16 @@ pub struct Envelope<T> {
     pub body: T,
 }
 
+impl<T> Envelope<T> {
+    /// The same header around `f(body)` (e.g. a body wrapped in a payload enum).
+    pub fn map<U>(self, f: impl FnOnce(T) -> U) -> Envelope<U> {
+        Envelope {
+            header: self.header,
+            body: f(self.body),
+        }
+    }
+}
+
 impl<T: crate::Message> Envelope<T> {
     /// Wraps `body` with the current schema version and `T`'s kind.
     pub fn new(tick: u64, sender: SenderId, body: T) -> Self {

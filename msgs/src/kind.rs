@@ -2,57 +2,68 @@
 
 use serde::{de::DeserializeOwned, Serialize};
 
-/// Kind tag of a hot-path message (the `kind` field of the header).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[repr(u16)]
-pub enum MsgKind {
-    /// [`crate::TrackIrregularity`]
-    Track = 1,
-    /// [`crate::PlantState`]
-    State = 2,
-    /// [`crate::DamperCommand`]
-    Command = 3,
-    /// [`crate::DamperForce`]
-    Force = 4,
+/// Calls macro `$m` with the list of hot-path message kinds, one line each:
+/// `Variant = wire tag, slot name, body type, "port", "human name";`.
+///
+/// This list is the one place a message kind is named. [`MsgKind`] is generated from it
+/// here; the runtime generates from it the step's input and output slots (`Inbox`,
+/// `Outbox`), the decoded payload and the shells' decode, delivery and publication
+/// (docs/cosim-protocol.md §4). A new message kind is its body type (a `Copy` struct
+/// implementing [`Message`], with its byte layout in docs/byte-layout.md) plus one line here.
+#[macro_export]
+macro_rules! for_each_message {
+    ($m:ident) => {
+        $m! {
+            Track = 1, track, $crate::TrackIrregularity, "irregularity", "track irregularity";
+            State = 2, state, $crate::PlantState, "state", "plant state";
+            Command = 3, command, $crate::DamperCommand, "command", "damper command";
+            Force = 4, force, $crate::DamperForce, "force", "damper force";
+        }
+    };
 }
 
-impl MsgKind {
-    /// Every kind, in tag order.
-    pub const ALL: [MsgKind; 4] = [
-        MsgKind::Track,
-        MsgKind::State,
-        MsgKind::Command,
-        MsgKind::Force,
-    ];
+/// Generates [`MsgKind`] from the [`for_each_message`] list.
+macro_rules! msg_kind {
+    ($($variant:ident = $tag:literal, $slot:ident, $ty:ty, $port:literal, $name:literal;)+) => {
+        /// Kind tag of a hot-path message (the `kind` field of the header).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[repr(u16)]
+        pub enum MsgKind {
+            $(#[doc = concat!("A ", $name, " message.")] $variant = $tag,)+
+        }
 
+        impl MsgKind {
+            /// Every kind, in tag order.
+            pub const ALL: [MsgKind; [$($tag,)+].len()] = [$(MsgKind::$variant,)+];
+
+            /// Port name used in launch files and key expressions (`<node>/<port>`).
+            pub fn port(self) -> &'static str {
+                match self {
+                    $(MsgKind::$variant => $port,)+
+                }
+            }
+
+            /// Short human name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(MsgKind::$variant => $name,)+
+                }
+            }
+        }
+    };
+}
+
+crate::for_each_message!(msg_kind);
+
+impl MsgKind {
     /// Kind for a wire tag.
     pub fn from_u16(tag: u16) -> Option<Self> {
         Self::ALL.into_iter().find(|k| *k as u16 == tag)
     }
 
-    /// Port name used in launch files and key expressions (`<node>/<port>`).
-    pub fn port(self) -> &'static str {
-        match self {
-            MsgKind::Track => "irregularity",
-            MsgKind::State => "state",
-            MsgKind::Command => "command",
-            MsgKind::Force => "force",
-        }
-    }
-
     /// Kind for a port name.
     pub fn from_port(port: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.port() == port)
-    }
-
-    /// Short human name.
-    pub fn name(self) -> &'static str {
-        match self {
-            MsgKind::Track => "track irregularity",
-            MsgKind::State => "plant state",
-            MsgKind::Command => "damper command",
-            MsgKind::Force => "damper force",
-        }
     }
 }
 

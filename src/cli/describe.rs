@@ -1,4 +1,4 @@
-//! `railcosim describe <file>`.
+//! `railcosim describe <file>` and `railcosim describe --kinds`.
 
 use clap::Args;
 use railcosim_launch::LaunchPlan;
@@ -9,7 +9,12 @@ use std::process::ExitCode;
 #[derive(Debug, Args)]
 pub struct DescribeArgs {
     /// Launch file.
-    pub file: PathBuf,
+    #[arg(required_unless_present = "kinds")]
+    pub file: Option<PathBuf>,
+    /// List the registered node kinds (ports, required inputs marked `*`, capabilities)
+    /// instead of a launch file's graph.
+    #[arg(long, conflicts_with = "file")]
+    pub kinds: bool,
     /// Override a launch-file value (`speed_kmh=120`, `track.amplitude=0.005`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -17,7 +22,11 @@ pub struct DescribeArgs {
 
 /// Prints the graph.
 pub fn run(a: DescribeArgs) -> anyhow::Result<ExitCode> {
-    let plan = LaunchPlan::load(&a.file, &a.set)?;
+    let Some(file) = a.file else {
+        print!("{}", railcosim_launch::describe_kinds());
+        return Ok(ExitCode::SUCCESS);
+    };
+    let plan = LaunchPlan::load(&file, &a.set)?;
     print!("{}", railcosim_launch::describe(&plan));
     Ok(ExitCode::SUCCESS)
 }

@@ -74,9 +74,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         );
     }
     // Before building: a recorder's build would truncate the run's files.
-    if a.join && node.kind != NodeKind::Controller {
+    if a.join && !node.kind.spec().caps.joinable {
         bail!(
-            "--join: only a controller can join a running run ('{}' is a {} node, whose state the run cannot lose)",
+            "--join: only a {} can join a running run ('{}' is a {} node, whose state the run cannot lose)",
+            NodeKind::names_with(|c| c.joinable),
             a.name,
             node.kind.name()
         );
@@ -97,13 +98,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         watchdog: Duration::from_secs_f64(run.watchdog_s),
         start_timeout: Duration::from_secs(120),
         pace: plan.pace_source(&a.name).map(|(n, k)| (n, k, 64)),
-        subscribe_events: node.kind == NodeKind::Recorder,
-        serves_summary: node.kind == NodeKind::Recorder,
+        subscribe_events: node.kind.spec().caps.events,
+        serves_summary: node.kind.spec().caps.summary,
         rt_priority: run.rt_priority,
-        linger: match &node.config {
-            railcosim_launch::plan::NodeConfig::Recorder(o) => Duration::from_secs_f64(o.linger_s),
-            _ => Duration::ZERO,
-        },
+        linger: node.config.linger(),
     };
     let (auth, peer_users) = match &a.credentials {
         Some(f) => {

@@ -4,7 +4,7 @@
 //! session sends it (`ingress`), default deny:
 //!
 //! - **a node** (user = node name) publishes only its own output ports
-//!   (`<run>/<node>/<port>`, [`NodeKind::outputs`]), its events, its own completion report
+//!   (`<run>/<node>/<port>`, [`crate::NodeKind::outputs`]), its events, its own completion report
 //!   and its own liveliness token; it subscribes only to its wired inputs (a damper's
 //!   `command` input is every node's command port, `<run>/*/command`, so a controller can
 //!   be swapped in), its pacing source, and the control keys every node needs (start, stop,
@@ -28,7 +28,7 @@
 //! The router forwards everything of the run to every identity (`egress`): a session only
 //! receives what it was allowed to subscribe to or query.
 
-use crate::{LaunchPlan, NodeKind, PlannedNode};
+use crate::{LaunchPlan, PlannedNode};
 use railcosim_msgs::{keys, MsgKind};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -203,7 +203,7 @@ fn node_grants(plan: &LaunchPlan, run: &str, n: &PlannedNode) -> Grants {
     put.push(keys::events(run));
     put.push(keys::done(run, &n.name));
     let mut serve = vec![own("summary"), own("admin/*")];
-    if n.kind == NodeKind::Recorder {
+    if n.kind.spec().caps.summary {
         put.push(own("**"));
         put.extend([keys::progress(run), keys::indices(run), keys::summary(run)]);
         serve.push(keys::summary(run));
@@ -228,7 +228,7 @@ fn node_grants(plan: &LaunchPlan, run: &str, n: &PlannedNode) -> Grants {
     ]);
     subscribe.sort();
     subscribe.dedup();
-    let query = if n.kind == NodeKind::Controller {
+    let query = if n.kind.spec().caps.joinable {
         vec![keys::start(run)]
     } else {
         Vec::new()

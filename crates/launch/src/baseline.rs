@@ -6,12 +6,12 @@
 //! secondary vertical damper, docs/vehicle-model.md §2.4) and keeps only its node options
 //! (`active`, `failsafe_after_ticks`, `failsafe_command`): the MR model's keys mean nothing to
 //! the passive law. Every controller node gets `strategy = "passive"` and nothing else. The
-//! baseline plan has no `baseline` itself, so it runs once.
+//! baseline plan has no `baseline` itself, so it runs once. Each kind's crate says what its
+//! passive baseline is ([`railcosim_runtime::NodeType::passive_baseline`]).
 
 use crate::error::LaunchError;
 use crate::file::Baseline;
-use crate::kinds::NodeKind;
-use crate::plan::{LaunchPlan, DAMPER_OPTION_KEYS};
+use crate::plan::LaunchPlan;
 
 impl LaunchPlan {
     /// The baseline this plan asks for, as a plan of its own (`None` without `baseline`).
@@ -39,16 +39,9 @@ impl LaunchPlan {
             let Some(config) = config.as_table_mut() else {
                 continue;
             };
-            match (which, kind) {
-                (Baseline::Passive, NodeKind::Damper) => {
-                    config.retain(|k, _| DAMPER_OPTION_KEYS.contains(&k));
-                    config.insert("model".into(), "passive".into());
-                }
-                (Baseline::Passive, NodeKind::Controller) => {
-                    config.clear();
-                    config.insert("strategy".into(), "passive".into());
-                }
-                _ => {}
+            match which {
+                Baseline::Passive => kind.passive_baseline(config),
+                Baseline::None => {}
             }
         }
         let text = toml::to_string(&doc)

@@ -1,16 +1,9 @@
 //! Builds the model of a planned node: the same code for the in-process run and for each
-//! node process.
+//! node process. The kind's own crate builds it ([`railcosim_runtime::NodeType::build`]).
 
 use crate::error::LaunchError;
-use crate::kinds::NodeKind;
-use crate::plan::{LaunchPlan, NodeConfig, PlannedNode};
-use railcosim_controller::ControllerNode;
-use railcosim_damper::{DamperConfig, DamperNode};
-use railcosim_msgs::{MsgKind, SenderId};
-use railcosim_plant::PlantNode;
-use railcosim_recorder::{RecorderConfig, RecorderNode};
-use railcosim_runtime::{Node, NodeError};
-use railcosim_track::{TrackConfig, TrackNode};
+use crate::plan::{LaunchPlan, PlannedNode};
+use railcosim_runtime::{BuildEnv, Node};
 use std::path::PathBuf;
 
 /// What a node needs from outside the launch file.
@@ -22,67 +15,24 @@ pub struct BuildContext {
     pub meta: serde_json::Value,
 }
 
-/// Builds the model of `node`.
+/// Builds the model of `node`; an error names the file, the node and its `config`.
 pub fn build_node(
     plan: &LaunchPlan,
     node: &PlannedNode,
     ctx: &BuildContext,
 ) -> Result<Box<dyn Node>, LaunchError> {
     let run = &plan.launch.run;
-    let err =
-        |e: NodeError| LaunchError::node(&plan.file, &node.name, Some("config"), e.to_string());
-    Ok(match &node.config {
-        NodeConfig::Track(p) => {
-            let cfg = TrackConfig::for_run(run.speed_mps(), run.duration, run.seed);
-            Box::new(TrackNode::new(p.build(&cfg).map_err(err)?, cfg))
-        }
-        NodeConfig::Plant(p) => Box::new(PlantNode::new(p, run.speed_mps()).map_err(err)?),
-        NodeConfig::Damper(d) => {
-            let wired = node
-                .inputs
-                .iter()
-                .find(|(k, _)| *k == MsgKind::Command)
-                .map(|(_, s)| s.clone());
-            let active = d
-                .options
-                .active
-                .clone()
-                .or(wired)
-                .unwrap_or_else(|| "controller".into());
-            let active = SenderId::new(&active).map_err(|e| {
-                LaunchError::node(&plan.file, &node.name, Some("config.active"), e.to_string())
-            })?;
-            let defaults = DamperConfig::default();
-            Box::new(
-                DamperNode::new(&DamperConfig {
-                    model: d.model.clone(),
-                    active,
-                    failsafe_after_ticks: d
-                        .options
-                        .failsafe_after_ticks
-                        .unwrap_or(defaults.failsafe_after_ticks),
-                    failsafe_command: d
-                        .options
-                        .failsafe_command
-                        .unwrap_or(defaults.failsafe_command),
-                })
-                .map_err(err)?,
-            )
-        }
-        NodeConfig::Controller(s) => Box::new(ControllerNode::new(s).map_err(err)?),
-        NodeConfig::Recorder(options) => {
-            debug_assert_eq!(node.kind, NodeKind::Recorder);
-            Box::new(
-                RecorderNode::new(RecorderConfig {
-                    out_dir: ctx.out_dir.clone(),
-                    settle_s: plan.settle_s(),
-                    end_tick: plan.clock().end_tick,
-                    inputs: node.inputs.iter().map(|(k, _)| *k).collect(),
-                    meta: ctx.meta.clone(),
-                    options: options.for_run(run.duration),
-                })
-                .map_err(err)?,
-            )
-        }
-    })
+    let env = BuildEnv {
+        speed_mps: run.speed_mps(),
+        duration_s: run.duration,
+        seed: run.seed,
+        end_tick: plan.clock().end_tick,
+        settle_s: plan.settle_s(),
+        inputs: &node.inputs,
+        out_dir: &ctx.out_dir,
+        meta: &ctx.meta,
+    };
+    node.config
+        .build(&env)
+        .map_err(|e| LaunchError::node(&plan.file, &node.name, Some("config"), e.to_string()))
 }

@@ -10,31 +10,38 @@
 //! passive damper law (no command changes its force) take no part.
 
 use crate::error::LaunchError;
-use crate::plan::{NodeConfig, PlannedNode};
+use crate::plan::PlannedNode;
+use railcosim_msgs::MsgKind;
 
-/// Refuses the first controller / damper pair (in name order) whose maps differ, naming
-/// both nodes and both maps.
+/// Refuses the first command writer / reader pair (in name order) whose maps differ,
+/// naming both nodes and both maps. Writers are the nodes that publish commands (the
+/// controllers), readers those that take them and turn them into volts (the dampers; the
+/// recorder takes commands but has no map); each kind's crate says which map its
+/// configuration uses ([`railcosim_runtime::NodeType::command_map`]).
 pub(crate) fn check_command_maps(file: &str, nodes: &[PlannedNode]) -> Result<(), LaunchError> {
-    let dampers = nodes.iter().filter_map(|n| match &n.config {
-        NodeConfig::Damper(d) => d.model.command_map().map(|m| (n, m)),
-        _ => None,
-    });
-    for (damper, damper_map) in dampers {
-        let controllers = nodes.iter().filter_map(|n| match &n.config {
-            NodeConfig::Controller(s) => s.command_map().map(|m| (n, m)),
-            _ => None,
-        });
-        for (controller, controller_map) in controllers {
-            if controller_map != damper_map {
+    let with_map = |port: fn(&PlannedNode) -> bool| {
+        nodes
+            .iter()
+            .filter(move |&n| port(n))
+            .filter_map(|n| n.config.command_map().map(|m| (n, m)))
+    };
+    let readers = with_map(|n| n.kind.inputs().contains(&MsgKind::Command));
+    for (reader, reader_map) in readers {
+        let writers = with_map(|n| n.kind.outputs().contains(&MsgKind::Command));
+        for (writer, writer_map) in writers {
+            if writer_map != reader_map {
                 return Err(LaunchError::node(
                     file,
-                    &controller.name,
+                    &writer.name,
                     Some("config.command_map"),
                     format!(
-                        "command maps disagree: controller '{}' resolves its levels with \
-                         {controller_map} but damper '{}' turns commands into volts with \
-                         {damper_map}; give both the same command_map",
-                        controller.name, damper.name
+                        "command maps disagree: {} '{}' resolves its levels with \
+                         {writer_map} but {} '{}' turns commands into volts with \
+                         {reader_map}; give both the same command_map",
+                        writer.kind.name(),
+                        writer.name,
+                        reader.kind.name(),
+                        reader.name
                     ),
                 ));
             }

@@ -19,8 +19,8 @@ pub mod overrides;
 pub mod plan;
 
 pub use build::{build_node, BuildContext};
-pub use describe::describe;
+pub use describe::{describe, describe_kinds};
 pub use error::LaunchError;
 pub use file::{Baseline, LaunchFile, NodeSection, RunSection};
-pub use kinds::NodeKind;
+pub use kinds::{NodeConfig, NodeKind};
 pub use plan::{LaunchPlan, PlannedNode};

@@ -4,62 +4,20 @@ use crate::error::{locate_bad_key, LaunchError};
 use crate::file::{LaunchFile, RunSection};
 use crate::kinds::NodeKind;
 use crate::overrides;
-use railcosim_controller::StrategyConfig;
-use railcosim_damper::DamperModelConfig;
-use railcosim_msgs::{CommandValue, MsgKind, SenderId};
-use railcosim_plant::PlantModelConfig;
+use railcosim_msgs::{MsgKind, SenderId};
+use railcosim_runtime::kind::ConfigError;
 use railcosim_track::node::ProfileConfig;
-use serde::de::DeserializeOwned;
-use serde::Deserialize;
 use std::path::Path;
 
 /// Recorder options (`settle_s`, `window_s`, `sperling_classic`, `en12299_wb`, `iso_wb`,
 /// `weighting`, `mcap`, `plots`, `linger_s`), defined by the recorder crate.
 pub use railcosim_recorder::RecorderOptions;
 
-/// Damper options besides the model (`active`, `failsafe_after_ticks`, `failsafe_command`
-/// beside the model's own keys in `[nodes.<damper>.config]`).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DamperOptionsFile {
-    /// Initially active controller (default: the node wired to the `command` input).
-    #[serde(default)]
-    pub active: Option<String>,
-    /// Fail-safe after more than this many ticks without a fresh command (default 5).
-    #[serde(default)]
-    pub failsafe_after_ticks: Option<u64>,
-    /// Fail-safe command: a normalised number or `"0.25A"` / `"0.3V"` (default Sa-L).
-    #[serde(default)]
-    pub failsafe_command: Option<CommandValue>,
-}
+/// Damper model and options (`[nodes.<damper>.config]`), defined by the damper crate.
+pub use railcosim_damper::{DamperOptions, DamperOptionsFile};
 
-/// Damper model and options.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DamperOptions {
-    /// Model.
-    pub model: DamperModelConfig,
-    /// Node options.
-    pub options: DamperOptionsFile,
-}
-
-/// Keys of the damper config that are node options, not model keys.
-pub(crate) const DAMPER_OPTION_KEYS: [&str; 3] =
-    ["active", "failsafe_after_ticks", "failsafe_command"];
-
-/// A node's parsed configuration.
-#[derive(Debug, Clone, PartialEq)]
-pub enum NodeConfig {
-    /// Track profile.
-    Track(ProfileConfig),
-    /// Plant model.
-    Plant(PlantModelConfig),
-    /// Damper model and active controller.
-    Damper(DamperOptions),
-    /// Controller strategy.
-    Controller(StrategyConfig),
-    /// Recorder options.
-    Recorder(RecorderOptions),
-}
+/// A node's parsed configuration, one variant per registered kind.
+pub use crate::kinds::NodeConfig;
 
 /// One validated node.
 #[derive(Debug, Clone, PartialEq)]
@@ -94,29 +52,14 @@ pub struct LaunchPlan {
     pub nodes: Vec<PlannedNode>,
 }
 
-fn typed<T: DeserializeOwned>(
-    file: &str,
-    node: &str,
-    prefix: &str,
-    table: &toml::Table,
-) -> Result<T, LaunchError> {
-    serde_path_to_error::deserialize::<_, T>(toml::Value::Table(table.clone())).map_err(|e| {
-        let inner = e.inner().to_string();
-        let path = e.path().to_string();
-        let key = if path == "." {
-            locate_bad_key(table, &inner)
-        } else {
-            Some(path)
-        };
-        let key = key.map(|k| {
-            if prefix.is_empty() {
-                k
-            } else {
-                format!("{prefix}.{k}")
-            }
-        });
-        LaunchError::node(file, node, key.as_deref(), inner)
-    })
+/// The planner's error for a config table that did not parse: the key inside `config`
+/// (located in the table when serde lost the path), else the table itself.
+fn config_error(file: &str, node: &str, table: &toml::Table, e: ConfigError) -> LaunchError {
+    let key = e
+        .key
+        .or_else(|| locate_bad_key(table, &e.message))
+        .map_or_else(|| "config".to_owned(), |k| format!("config.{k}"));
+    LaunchError::node(file, node, Some(&key), e.message)
 }
 
 impl LaunchPlan {
@@ -239,43 +182,9 @@ impl LaunchPlan {
                     ));
                 }
             }
-            let cfg = &sec.config;
-            let config = match kind {
-                NodeKind::Track => NodeConfig::Track(if cfg.is_empty() {
-                    ProfileConfig::default()
-                } else {
-                    typed(file, name, "config", cfg)?
-                }),
-                NodeKind::Plant => NodeConfig::Plant(if cfg.is_empty() {
-                    PlantModelConfig::default()
-                } else {
-                    typed(file, name, "config", cfg)?
-                }),
-                NodeKind::Damper => {
-                    let (opts, model): (toml::Table, toml::Table) = cfg
-                        .clone()
-                        .into_iter()
-                        .partition(|(k, _)| DAMPER_OPTION_KEYS.contains(&k.as_str()));
-                    let options = typed(file, name, "config", &opts)?;
-                    let model = if model.is_empty() {
-                        DamperModelConfig::default()
-                    } else {
-                        typed(file, name, "config", &model)?
-                    };
-                    NodeConfig::Damper(DamperOptions { model, options })
-                }
-                NodeKind::Controller => NodeConfig::Controller(if cfg.is_empty() {
-                    StrategyConfig::default()
-                } else {
-                    typed(file, name, "config", cfg)?
-                }),
-                NodeKind::Recorder => {
-                    let o: RecorderOptions = typed(file, name, "config", cfg)?;
-                    o.validate()
-                        .map_err(|m| LaunchError::node(file, name, Some("config"), m))?;
-                    NodeConfig::Recorder(o)
-                }
-            };
+            let config = kind
+                .parse(&sec.config)
+                .map_err(|e| config_error(file, name, &sec.config, e))?;
             nodes.push(PlannedNode {
                 name: name.clone(),
                 kind,
@@ -283,13 +192,13 @@ impl LaunchPlan {
                 config,
             });
         }
-        // The damper's active controller must be a controller node.
+        // The damper's active controller must be a node that publishes commands.
         for n in &nodes {
             if let NodeConfig::Damper(d) = &n.config {
                 if let Some(a) = &d.options.active {
                     let ok = nodes
                         .iter()
-                        .any(|m| &m.name == a && m.kind == NodeKind::Controller);
+                        .any(|m| &m.name == a && m.kind.outputs().contains(&MsgKind::Command));
                     if !ok {
                         return Err(LaunchError::node(
                             file,
@@ -350,8 +259,8 @@ impl LaunchPlan {
         })
     }
 
-    /// For a node without inputs (the track), the first non-recorder consumer's output it is
-    /// paced on in lockstep, so that it cannot run unboundedly ahead.
+    /// For a node without inputs (the track), the first consumer's output it is paced on
+    /// (sinks have none) in lockstep, so that it cannot run unboundedly ahead.
     pub fn pace_source(&self, name: &str) -> Option<(String, MsgKind)> {
         let n = self.node(name)?;
         if !n.inputs.is_empty() {
@@ -359,7 +268,7 @@ impl LaunchPlan {
         }
         self.nodes
             .iter()
-            .filter(|m| m.kind != NodeKind::Recorder && m.inputs.iter().any(|(_, s)| s == name))
+            .filter(|m| m.inputs.iter().any(|(_, s)| s == name))
             .find_map(|m| m.kind.outputs().first().map(|k| (m.name.clone(), *k)))
     }
 }

@@ -2,7 +2,7 @@
 //! same Jacobi schedule as the multi-process run (outputs of tick k from inputs of k-1), so
 //! the two give byte-identical traces.
 
-use crate::inbox::{Inbox, Outbox, Stamped};
+use crate::inbox::{Inbox, Outbox};
 use crate::node::{Node, NodeError, TickCtx};
 use crate::schedule::RunClock;
 use railcosim_msgs::events::Event;
@@ -133,15 +133,7 @@ fn gather(nodes: &[InprocNode], i: usize, outs: &[Outbox], tick: u64) -> Inbox {
         };
         let Some(s) = src else { continue };
         let sender = nodes[s].sender;
-        let o = &outs[s];
-        match kind {
-            MsgKind::Track => inbox.track = o.track.map(|body| Stamped::fresh(tick, sender, body)),
-            MsgKind::State => inbox.state = o.state.map(|body| Stamped::fresh(tick, sender, body)),
-            MsgKind::Command => {
-                inbox.command = o.command.map(|body| Stamped::fresh(tick, sender, body))
-            }
-            MsgKind::Force => inbox.force = o.force.map(|body| Stamped::fresh(tick, sender, body)),
-        }
+        inbox.take_from(*kind, &outs[s], tick, sender);
     }
     inbox
 }

@@ -12,6 +12,7 @@ pub mod event;
 pub mod inbox;
 pub mod inproc;
 pub mod key_identity;
+pub mod kind;
 pub mod node;
 pub mod priority;
 pub mod rng;
@@ -29,6 +30,7 @@ pub use shell as zenoh_shell;
 
 pub use event::{EventBuf, NodeEvent};
 pub use inbox::{Inbox, Outbox, Stamped};
+pub use kind::{BuildEnv, Capabilities, ConfigError, ConfigTable, NodeSpec, NodeType};
 pub use node::{AdminReply, Node, NodeError, TickCtx};
 pub use rng::Rng;
 pub use schedule::{ClockMode, RunClock};

@@ -7,8 +7,10 @@
 //! [`crate::lqr`] (`desired = "lqr"`, f_c = −(k_xs x_s + k_vc z'_c + k_vb z'_b)).
 
 use crate::corner::Corner;
+use crate::lqr::{design, LqrWeights, QuarterCar};
 use crate::realise::dyke;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::skyhook_continuous::DEFAULT_C_SKY;
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 use serde::{Deserialize, Serialize};
@@ -80,6 +82,49 @@ impl Strategy for ClippedOptimal {
             let c = Corner::of(input, i);
             dyke(self.nominal.force(&c), c.force)
         })
+    }
+}
+
+/// `clipped-optimal`'s parameters: the keys of the controller's config with
+/// `strategy = "clipped-optimal"`, each optional (the defaults below), unknown keys refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Nominal controller (`"skyhook"` or `"lqr"`).
+    pub desired: DesiredForce,
+    /// Skyhook gain for `desired = "skyhook"` [N s/m] ([`DEFAULT_C_SKY`]).
+    pub c_sky: f64,
+    /// LQR design weights for `desired = "lqr"`.
+    pub lqr: LqrWeights,
+    /// LQR gains [k_xs N/m, k_vc N s/m, k_vb N s/m], overriding the design.
+    pub lqr_gains: Option<[f64; 3]>,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            desired: DesiredForce::default(),
+            c_sky: DEFAULT_C_SKY,
+            lqr: LqrWeights::default(),
+            lqr_gains: None,
+        }
+    }
+}
+
+impl Law for ClippedOptimal {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        {
+            let nominal = match p.desired {
+                DesiredForce::Skyhook => Nominal::Skyhook(p.c_sky),
+                DesiredForce::Lqr => Nominal::Lqr(match p.lqr_gains {
+                    Some(k) => k,
+                    None => design(&QuarterCar::default(), &p.lqr)?.gains,
+                }),
+            };
+            Self::new(nominal)
+        }
     }
 }
 

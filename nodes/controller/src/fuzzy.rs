@@ -19,9 +19,10 @@
 //! ```
 
 use crate::corner::{clip01, Corner};
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
 
 /// MFs per input.
 pub const N_MF: usize = 7;
@@ -117,6 +118,37 @@ impl Strategy for Fuzzy {
     }
     fn command(&mut self, input: &StrategyInput<'_>) -> [f64; CORNERS] {
         std::array::from_fn(|c| self.corner(&Corner::of(input, c)))
+    }
+}
+
+/// `fuzzy`'s parameters: the keys of the controller's config with
+/// `strategy = "fuzzy"`, each optional (the defaults below), unknown keys refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Carbody velocity scale V_s [m/s] ([`DEFAULT_V_S`]).
+    pub v_s: f64,
+    /// Stroke-rate scale V_r [m/s] ([`DEFAULT_V_R`]).
+    pub v_r: f64,
+    /// Output gain in (0, 1] (default 1).
+    pub gain: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            v_s: DEFAULT_V_S,
+            v_r: DEFAULT_V_R,
+            gain: 1.0,
+        }
+    }
+}
+
+impl Law for Fuzzy {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.v_s, p.v_r, p.gain)
     }
 }
 

@@ -5,7 +5,7 @@
 use crate::corner::Corner;
 use crate::realise::Realiser;
 use crate::skyhook_continuous::check_gain;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 
@@ -46,6 +46,20 @@ impl Strategy for Groundhook {
             let c = Corner::of(input, i);
             self.realiser.command(groundhook_force(self.c_gnd, &c), &c)
         })
+    }
+}
+
+crate::realise::realised_params! {
+    "groundhook",
+    /// Groundhook gain per corner [N s/m] ([`DEFAULT_C_GND`]).
+    c_gnd: f64 = DEFAULT_C_GND,
+}
+
+impl Law for Groundhook {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.c_gnd, p.realiser()?)
     }
 }
 

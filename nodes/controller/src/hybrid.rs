@@ -6,7 +6,7 @@
 use crate::corner::Corner;
 use crate::realise::Realiser;
 use crate::skyhook_continuous::check_gain;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 
@@ -62,6 +62,22 @@ impl Strategy for Hybrid {
             self.realiser
                 .command(hybrid_force(self.gain, self.alpha, &c), &c)
         })
+    }
+}
+
+crate::realise::realised_params! {
+    "hybrid",
+    /// Blend gain G per corner [N s/m] ([`DEFAULT_GAIN`]).
+    gain: f64 = DEFAULT_GAIN,
+    /// Skyhook share α in [0, 1] ([`DEFAULT_ALPHA`]).
+    alpha: f64 = DEFAULT_ALPHA,
+}
+
+impl Law for Hybrid {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.gain, p.alpha, p.realiser()?)
     }
 }
 

@@ -25,6 +25,7 @@ pub mod fuzzy;
 pub mod groundhook;
 pub mod hybrid;
 pub mod inverse;
+pub mod kind;
 pub mod lqr;
 pub mod node;
 pub mod passive;
@@ -40,6 +41,7 @@ pub mod strategy;
 pub mod transient;
 
 pub use inverse::InverseModel;
+pub use kind::ControllerKind;
 pub use node::ControllerNode;
 pub use passive::Passive;
 pub use strategy::{Strategy, StrategyConfig, StrategyInput, STRATEGY_NAMES};

@@ -10,9 +10,10 @@
 //! be nested as `{"config": {...}}`.
 
 use crate::corner::clip01;
+use crate::kind::ControllerKind;
 use crate::strategy::{Strategy, StrategyConfig, StrategyInput};
 use railcosim_msgs::{DamperCommand, MsgKind, PlantState, CORNERS};
-use railcosim_runtime::{AdminReply, Inbox, Node, NodeError, NodeEvent, Outbox, TickCtx};
+use railcosim_runtime::{AdminReply, Inbox, Node, NodeError, NodeEvent, NodeType, Outbox, TickCtx};
 
 /// Steps the active strategy and publishes its commands.
 pub struct ControllerNode {
@@ -28,7 +29,7 @@ impl ControllerNode {
     /// use railcosim_controller::{ControllerNode, StrategyConfig};
     /// use railcosim_msgs::{PlantState, SenderId};
     /// use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
-    /// let mut c = ControllerNode::new(&StrategyConfig::Passive { command: 0.2 }).unwrap();
+    /// let mut c = ControllerNode::new(&StrategyConfig::Passive(railcosim_controller::passive::Params { command: 0.2 })).unwrap();
     /// let mut out = Outbox::default();
     /// c.init(&TickCtx { tick: 0, dt: 1e-3 }, &mut out).unwrap();
     /// let mut inbox = Inbox::default();
@@ -55,13 +56,13 @@ impl ControllerNode {
 
 impl Node for ControllerNode {
     fn kind(&self) -> &'static str {
-        "controller"
+        ControllerKind::SPEC.name
     }
     fn inputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::State, MsgKind::Force]
+        ControllerKind::SPEC.inputs
     }
     fn outputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::Command]
+        ControllerKind::SPEC.outputs
     }
     fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
         let state = PlantState::default();
@@ -153,7 +154,10 @@ mod tests {
 
     #[test]
     fn strategy_swap_takes_effect_at_the_next_step_and_reports_it() {
-        let mut c = ControllerNode::new(&StrategyConfig::Passive { command: 0.3 }).unwrap();
+        let mut c = ControllerNode::new(&StrategyConfig::Passive(crate::passive::Params {
+            command: 0.3,
+        }))
+        .unwrap();
         let mut out = Outbox::default();
         c.init(&TickCtx { tick: 0, dt: 1e-3 }, &mut out).unwrap();
         let st = PlantState {
@@ -187,7 +191,10 @@ mod tests {
 
     #[test]
     fn bad_swap_requests_leave_the_running_law() {
-        let mut c = ControllerNode::new(&StrategyConfig::Passive { command: 0.3 }).unwrap();
+        let mut c = ControllerNode::new(&StrategyConfig::Passive(crate::passive::Params {
+            command: 0.3,
+        }))
+        .unwrap();
         let ctx = TickCtx { tick: 4, dt: 1e-3 };
         for bad in [
             serde_json::json!({"strategy": "warp-drive"}),

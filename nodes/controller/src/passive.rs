@@ -1,8 +1,9 @@
 //! `passive`: the MR damper held at a fixed command (also the fail-safe law).
 
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
 
 /// Constant command on every corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,5 +29,22 @@ impl Strategy for Passive {
     }
     fn command(&mut self, _input: &StrategyInput<'_>) -> [f64; CORNERS] {
         [self.command; CORNERS]
+    }
+}
+
+/// `passive`'s parameters: the keys of the controller's config with
+/// `strategy = "passive"`, each optional (the defaults below), unknown keys refused.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Normalised command on every corner [-] (default 0).
+    pub command: f64,
+}
+
+impl Law for Passive {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.command)
     }
 }

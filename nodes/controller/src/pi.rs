@@ -2,8 +2,9 @@
 //! F_d = K_p z'_c + K_i ∫ z'_c dt, with the same anti-windup and bumpless take-over.
 
 use crate::pid::Pid;
+use crate::pid::{DEFAULT_KI, DEFAULT_KP};
 use crate::realise::Realiser;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 
@@ -32,5 +33,21 @@ impl Strategy for Pi {
     }
     fn take_over(&mut self, _previous_command: &[f64; CORNERS]) {
         self.0.arm_take_over();
+    }
+}
+
+crate::realise::realised_params! {
+    "pi",
+    /// Proportional gain [N s/m] ([`DEFAULT_KP`]).
+    kp: f64 = DEFAULT_KP,
+    /// Integral gain [N/m] ([`DEFAULT_KI`]).
+    ki: f64 = DEFAULT_KI,
+}
+
+impl Law for Pi {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.kp, p.ki, p.f_max, p.realiser()?)
     }
 }

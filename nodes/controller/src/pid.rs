@@ -19,7 +19,7 @@
 use crate::corner::Corner;
 use crate::realise::Realiser;
 use crate::skyhook_continuous::check_gain;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 
@@ -131,6 +131,24 @@ impl Strategy for Pid {
     }
     fn take_over(&mut self, _previous_command: &[f64; CORNERS]) {
         self.arm_take_over();
+    }
+}
+
+crate::realise::realised_params! {
+    "pid",
+    /// Proportional gain [N s/m] ([`DEFAULT_KP`]).
+    kp: f64 = DEFAULT_KP,
+    /// Integral gain [N/m] ([`DEFAULT_KI`]).
+    ki: f64 = DEFAULT_KI,
+    /// Derivative gain [kg] ([`DEFAULT_KD`]).
+    kd: f64 = DEFAULT_KD,
+}
+
+impl Law for Pid {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.kp, p.ki, p.kd, p.f_max, p.realiser()?)
     }
 }
 

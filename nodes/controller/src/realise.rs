@@ -36,6 +36,49 @@ pub enum Realisation {
     InverseAnfis,
 }
 
+/// Defines a force law's `Params`: its own gains (name, type, default, doc) followed by
+/// the keys every realised law has, `realise`, `f_max` [N] and `model`, each optional,
+/// unknown keys refused; and `Params::realiser`, which builds the realisation. One macro, so
+/// the five realised laws (skyhook-continuous, groundhook, hybrid, PI, PID) share these keys
+/// and their defaults instead of repeating them.
+macro_rules! realised_params {
+    ($law:literal, $($(#[$doc:meta])* $gain:ident: $ty:ty = $default:expr,)+) => {
+        #[doc = concat!("`", $law, "`'s parameters: the keys of the controller's config with `strategy = \"", $law, "\"`, each optional (the defaults below), unknown keys refused.")]
+        #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct Params {
+            $($(#[$doc])* pub $gain: $ty,)+
+            /// Realisation of the desired force as a command ([`crate::realise`]).
+            pub realise: $crate::realise::Realisation,
+            /// Modified clipped force scale, and the PI/PID saturation force [N]
+            /// ([`crate::realise::DEFAULT_F_MAX`]).
+            pub f_max: f64,
+            /// Inverse model file for `realise = "inverse-anfis"` (default: the shipped model).
+            pub model: Option<std::path::PathBuf>,
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Self {
+                    $($gain: $default,)+
+                    realise: $crate::realise::Realisation::default(),
+                    f_max: $crate::realise::DEFAULT_F_MAX,
+                    model: None,
+                }
+            }
+        }
+
+        impl Params {
+            /// The realisation these parameters select (reads the inverse model file for
+            /// `inverse-anfis`).
+            pub fn realiser(&self) -> Result<$crate::realise::Realiser, railcosim_runtime::NodeError> {
+                $crate::realise::Realiser::new(self.realise, self.f_max, self.model.as_deref())
+            }
+        }
+    };
+}
+pub(crate) use realised_params;
+
 /// A built realisation.
 #[derive(Debug, Clone)]
 pub enum Realiser {

@@ -6,7 +6,7 @@
 
 use crate::corner::Corner;
 use crate::inverse::InverseModel;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 use serde::{Deserialize, Serialize};
@@ -54,11 +54,6 @@ impl SaC {
         Ok(Self { c_sky, model })
     }
 
-    /// The law of `p` (reads the inverse model file; never called inside `step`).
-    pub fn from_params(p: &Params) -> Result<Self, NodeError> {
-        Self::new(p.c_sky, InverseModel::shipped_or(p.model.as_deref())?)
-    }
-
     /// Command for one corner.
     #[inline]
     pub fn corner(&mut self, c: &Corner) -> f64 {
@@ -72,6 +67,15 @@ impl Strategy for SaC {
     }
     fn command(&mut self, input: &StrategyInput<'_>) -> [f64; CORNERS] {
         std::array::from_fn(|i| self.corner(&Corner::of(input, i)))
+    }
+}
+
+impl Law for SaC {
+    type Params = Params;
+
+    /// Reads the inverse model file (never called inside `step`).
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.c_sky, InverseModel::shipped_or(p.model.as_deref())?)
     }
 }
 

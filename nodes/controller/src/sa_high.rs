@@ -3,9 +3,13 @@
 //! threshold, the low current (0.25 A) otherwise.
 
 use crate::corner::Corner;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::resolve_level;
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
+use railcosim_msgs::{CommandMap, CommandValue};
+use railcosim_msgs::{SA_H_AMPS, SA_L_AMPS};
 use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
 
 /// Default velocity threshold |x'| above which the high level is applied [m/s].
 pub const DEFAULT_THRESHOLD: f64 = 0.02;
@@ -53,6 +57,47 @@ impl Strategy for SaHigh {
                 self.low
             }
         })
+    }
+}
+
+/// `sa-high`'s parameters: the keys of the controller's config with
+/// `strategy = "sa-high"`, each optional (the defaults below), unknown keys refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// High level (default 1 A, the paper's Sa-H).
+    pub high: CommandValue,
+    /// Low level (default 0.25 A).
+    pub low: CommandValue,
+    /// Stroke-rate threshold [m/s] ([`DEFAULT_THRESHOLD`]).
+    pub threshold: f64,
+    /// Map used to resolve volts / amperes.
+    pub command_map: CommandMap,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            high: CommandValue::Amps(SA_H_AMPS),
+            low: CommandValue::Amps(SA_L_AMPS),
+            threshold: DEFAULT_THRESHOLD,
+            command_map: CommandMap::default(),
+        }
+    }
+}
+
+impl Law for SaHigh {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(
+            resolve_level(&p.command_map, p.high)?,
+            resolve_level(&p.command_map, p.low)?,
+            p.threshold,
+        )
+    }
+    fn command_map(p: &Params) -> Option<&CommandMap> {
+        Some(&p.command_map)
     }
 }
 

@@ -2,9 +2,13 @@
 //! (0.25 A by default: 0.0833 with the default command map, i_max = 3 A).
 
 use crate::corner::clip01;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::resolve_level;
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
+use railcosim_msgs::SA_L_AMPS;
+use railcosim_msgs::{CommandMap, CommandValue};
 use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
 
 /// Constant low command on every corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +34,37 @@ impl Strategy for SaLow {
     }
     fn command(&mut self, _input: &StrategyInput<'_>) -> [f64; CORNERS] {
         [clip01(self.command); CORNERS]
+    }
+}
+
+/// `sa-low`'s parameters: the keys of the controller's config with
+/// `strategy = "sa-low"`, each optional (the defaults below), unknown keys refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Level (default 0.25 A, the paper's Sa-L).
+    pub level: CommandValue,
+    /// Map used to resolve volts / amperes.
+    pub command_map: CommandMap,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            level: CommandValue::Amps(SA_L_AMPS),
+            command_map: CommandMap::default(),
+        }
+    }
+}
+
+impl Law for SaLow {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(resolve_level(&p.command_map, p.level)?)
+    }
+    fn command_map(p: &Params) -> Option<&CommandMap> {
+        Some(&p.command_map)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use crate::corner::Corner;
 use crate::realise::Realiser;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
 use railcosim_runtime::NodeError;
 
@@ -56,6 +56,20 @@ impl Strategy for SkyhookContinuous {
             let c = Corner::of(input, i);
             self.realiser.command(skyhook_force(self.c_sky, &c), &c)
         })
+    }
+}
+
+crate::realise::realised_params! {
+    "skyhook-continuous",
+    /// Skyhook gain per corner [N s/m] ([`DEFAULT_C_SKY`]).
+    c_sky: f64 = DEFAULT_C_SKY,
+}
+
+impl Law for SkyhookContinuous {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(p.c_sky, p.realiser()?)
     }
 }
 

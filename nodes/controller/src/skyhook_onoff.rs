@@ -4,9 +4,12 @@
 //! motion), the low command otherwise.
 
 use crate::corner::Corner;
-use crate::strategy::{Strategy, StrategyInput};
+use crate::strategy::resolve_level;
+use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;
+use railcosim_msgs::{CommandMap, CommandValue};
 use railcosim_runtime::NodeError;
+use serde::{Deserialize, Serialize};
 
 /// On-off skyhook per corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +48,43 @@ impl Strategy for SkyhookOnOff {
     }
     fn command(&mut self, input: &StrategyInput<'_>) -> [f64; CORNERS] {
         std::array::from_fn(|c| self.corner(&Corner::of(input, c)))
+    }
+}
+
+/// `skyhook-onoff`'s parameters: the keys of the controller's config with
+/// `strategy = "skyhook-onoff"`, each optional (the defaults below), unknown keys refused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Command while z'_c x' > 0 (default 1).
+    pub high: CommandValue,
+    /// Command otherwise (default 0).
+    pub low: CommandValue,
+    /// Map used to resolve volts / amperes.
+    pub command_map: CommandMap,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            high: CommandValue::Normalised(1.0),
+            low: CommandValue::Normalised(0.0),
+            command_map: CommandMap::default(),
+        }
+    }
+}
+
+impl Law for SkyhookOnOff {
+    type Params = Params;
+
+    fn from_params(p: &Params) -> Result<Self, NodeError> {
+        Self::new(
+            resolve_level(&p.command_map, p.high)?,
+            resolve_level(&p.command_map, p.low)?,
+        )
+    }
+    fn command_map(p: &Params) -> Option<&CommandMap> {
+        Some(&p.command_map)
     }
 }
 

@@ -25,27 +25,17 @@
 //! `command_map` ([`railcosim_msgs::CommandMap`]: `v_max` 2.25 V, `i_max` 3 A by default,
 //! the damper's type and default); the launch planner refuses a file in which it differs
 //! from a damper's map ([`StrategyConfig::command_map`]).
+//!
+//! Each law's module holds its `Params` (launch-file keys with their cited defaults) and
+//! implements [`Law`]; the `laws!` list below names it once, which gives the
+//! `strategy = "..."` tag, [`STRATEGY_NAMES`] (what the tests loop over) and the dispatch.
+//! A new law is its module plus one line there.
 
-use crate::clipped_optimal::{ClippedOptimal, DesiredForce, Nominal};
-use crate::fuzzy::{Fuzzy, DEFAULT_V_R, DEFAULT_V_S};
-use crate::groundhook::{Groundhook, DEFAULT_C_GND};
-use crate::hybrid::{Hybrid, DEFAULT_ALPHA, DEFAULT_GAIN};
-use crate::lqr::{design, LqrWeights, QuarterCar};
-use crate::passive::Passive;
-use crate::pi::Pi;
-use crate::pid::{Pid, DEFAULT_KD, DEFAULT_KI, DEFAULT_KP};
-use crate::realise::{Realisation, Realiser, DEFAULT_F_MAX};
-use crate::sa_c::SaC;
-use crate::sa_high::{SaHigh, DEFAULT_THRESHOLD};
-use crate::sa_low::SaLow;
-use crate::skyhook_continuous::{SkyhookContinuous, DEFAULT_C_SKY};
-use crate::skyhook_onoff::SkyhookOnOff;
-use railcosim_msgs::{
-    CommandMap, CommandValue, DamperForce, PlantState, CORNERS, SA_H_AMPS, SA_L_AMPS,
-};
+use railcosim_msgs::{CommandMap, CommandValue, DamperForce, PlantState, CORNERS};
 use railcosim_runtime::NodeError;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::fmt::Debug;
 
 /// What a strategy sees at tick k (all stamped k-1).
 #[derive(Debug, Clone, Copy)]
@@ -71,241 +61,90 @@ pub trait Strategy: Send {
     fn take_over(&mut self, _previous_command: &[f64; CORNERS]) {}
 }
 
-/// Every strategy name, in the order of the table above.
-pub const STRATEGY_NAMES: [&str; 12] = [
-    "passive",
-    "sa-low",
-    "sa-high",
-    "sa-c",
-    "skyhook-onoff",
-    "skyhook-continuous",
-    "groundhook",
-    "hybrid",
-    "clipped-optimal",
-    "pi",
-    "pid",
-    "fuzzy",
-];
-
-fn amps(a: f64) -> CommandValue {
-    CommandValue::Amps(a)
-}
-fn sa_low_level() -> CommandValue {
-    amps(SA_L_AMPS)
-}
-fn sa_high_level() -> CommandValue {
-    amps(SA_H_AMPS)
-}
-fn full() -> CommandValue {
-    CommandValue::Normalised(1.0)
-}
-fn zero() -> CommandValue {
-    CommandValue::Normalised(0.0)
-}
-fn threshold() -> f64 {
-    DEFAULT_THRESHOLD
-}
-fn c_sky() -> f64 {
-    DEFAULT_C_SKY
-}
-fn c_gnd() -> f64 {
-    DEFAULT_C_GND
-}
-fn hybrid_gain() -> f64 {
-    DEFAULT_GAIN
-}
-fn alpha() -> f64 {
-    DEFAULT_ALPHA
-}
-fn f_max() -> f64 {
-    DEFAULT_F_MAX
-}
-fn kp() -> f64 {
-    DEFAULT_KP
-}
-fn ki() -> f64 {
-    DEFAULT_KI
-}
-fn kd() -> f64 {
-    DEFAULT_KD
-}
-fn v_s() -> f64 {
-    DEFAULT_V_S
-}
-fn v_r() -> f64 {
-    DEFAULT_V_R
-}
-fn one() -> f64 {
-    1.0
+/// A control law as a launch file selects it: its parameters and how it is built from
+/// them. Each law's module defines its `Params` (every key optional, `Default` holding the
+/// cited values, unknown keys refused) and implements this; the registry below lists it.
+pub trait Law: Strategy + Sized + 'static {
+    /// The keys of the controller's config besides `strategy`.
+    type Params: Clone + Debug + PartialEq + Default + Serialize + DeserializeOwned;
+    /// Builds the law (may read a model file; never called inside `step`).
+    fn from_params(p: &Self::Params) -> Result<Self, NodeError>;
+    /// The map the law resolves its volt / ampere levels with, if it has levels.
+    fn command_map(_p: &Self::Params) -> Option<&CommandMap> {
+        None
+    }
 }
 
-/// Strategy selection and parameters (`strategy = "..."` in the controller's config).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "strategy", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum StrategyConfig {
+/// Generates [`StrategyConfig`] (one variant per law, tagged by `strategy = "<name>"`),
+/// [`STRATEGY_NAMES`] and the dispatch of [`Law`] over them from one list.
+macro_rules! laws {
+    ($($(#[$doc:meta])* $variant:ident($name:literal) => $law:ty,)+) => {
+        /// Every strategy name, in the order of the table above.
+        pub const STRATEGY_NAMES: [&str; [$($name,)+].len()] = [$($name,)+];
+
+        /// Strategy selection and parameters (`strategy = "..."` in the controller's config).
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(tag = "strategy")]
+        pub enum StrategyConfig {
+            $($(#[$doc])* #[serde(rename = $name)] $variant(<$law as Law>::Params),)+
+        }
+
+        impl StrategyConfig {
+            /// Name as written in launch files.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(StrategyConfig::$variant(_) => $name,)+
+                }
+            }
+
+            /// The map this law resolves its volt / ampere levels with (`sa-low`, `sa-high`,
+            /// `skyhook-onoff`); `None` for the laws that compute their command without one.
+            pub fn command_map(&self) -> Option<&CommandMap> {
+                match self {
+                    $(StrategyConfig::$variant(p) => <$law as Law>::command_map(p),)+
+                }
+            }
+
+            /// Builds the strategy (may read an inverse model file; never called inside `step`).
+            pub fn build(&self) -> Result<Box<dyn Strategy>, NodeError> {
+                Ok(match self {
+                    $(StrategyConfig::$variant(p) => Box::new(<$law as Law>::from_params(p)?),)+
+                })
+            }
+        }
+    };
+}
+
+laws! {
     /// Constant command on every corner (also the damper's fail-safe law).
-    Passive {
-        /// Normalised command [-].
-        #[serde(default)]
-        command: f64,
-    },
+    Passive("passive") => crate::passive::Passive,
     /// The paper's Sa-L: a fixed low current.
-    SaLow {
-        /// Level (default 0.25 A).
-        #[serde(default = "sa_low_level")]
-        level: CommandValue,
-        /// Map used to resolve volts/amperes.
-        #[serde(default)]
-        command_map: CommandMap,
-    },
+    SaLow("sa-low") => crate::sa_low::SaLow,
     /// The paper's Sa-H: the high current while |x'| exceeds a threshold.
-    SaHigh {
-        /// High level (default 1 A).
-        #[serde(default = "sa_high_level")]
-        high: CommandValue,
-        /// Low level (default 0.25 A).
-        #[serde(default = "sa_low_level")]
-        low: CommandValue,
-        /// Stroke-rate threshold [m/s].
-        #[serde(default = "threshold")]
-        threshold: f64,
-        /// Map used to resolve volts/amperes.
-        #[serde(default)]
-        command_map: CommandMap,
-    },
+    SaHigh("sa-high") => crate::sa_high::SaHigh,
     /// The paper's Sa-C: skyhook through the inverse ANFIS.
-    SaC(crate::sa_c::Params),
+    SaC("sa-c") => crate::sa_c::SaC,
     /// Two-state skyhook.
-    SkyhookOnoff {
-        /// Command while z'_c x' > 0.
-        #[serde(default = "full")]
-        high: CommandValue,
-        /// Command otherwise.
-        #[serde(default = "zero")]
-        low: CommandValue,
-        /// Map used to resolve volts/amperes.
-        #[serde(default)]
-        command_map: CommandMap,
-    },
+    SkyhookOnoff("skyhook-onoff") => crate::skyhook_onoff::SkyhookOnOff,
     /// Continuous skyhook force, realised.
-    SkyhookContinuous {
-        /// Skyhook gain per corner [N s/m].
-        #[serde(default = "c_sky")]
-        c_sky: f64,
-        /// Realisation.
-        #[serde(default)]
-        realise: Realisation,
-        /// Modified clipped force scale [N].
-        #[serde(default = "f_max")]
-        f_max: f64,
-        /// Inverse model file for `inverse-anfis`.
-        #[serde(default)]
-        model: Option<PathBuf>,
-    },
+    SkyhookContinuous("skyhook-continuous") => crate::skyhook_continuous::SkyhookContinuous,
     /// Groundhook force, realised.
-    Groundhook {
-        /// Groundhook gain per corner [N s/m].
-        #[serde(default = "c_gnd")]
-        c_gnd: f64,
-        /// Realisation.
-        #[serde(default)]
-        realise: Realisation,
-        /// Modified clipped force scale [N].
-        #[serde(default = "f_max")]
-        f_max: f64,
-        /// Inverse model file for `inverse-anfis`.
-        #[serde(default)]
-        model: Option<PathBuf>,
-    },
+    Groundhook("groundhook") => crate::groundhook::Groundhook,
     /// Skyhook-groundhook hybrid, realised.
-    Hybrid {
-        /// Blend gain G per corner [N s/m].
-        #[serde(default = "hybrid_gain")]
-        gain: f64,
-        /// Skyhook share α in [0, 1].
-        #[serde(default = "alpha")]
-        alpha: f64,
-        /// Realisation.
-        #[serde(default)]
-        realise: Realisation,
-        /// Modified clipped force scale [N].
-        #[serde(default = "f_max")]
-        f_max: f64,
-        /// Inverse model file for `inverse-anfis`.
-        #[serde(default)]
-        model: Option<PathBuf>,
-    },
+    Hybrid("hybrid") => crate::hybrid::Hybrid,
     /// Dyke's clipped-optimal law.
-    ClippedOptimal {
-        /// Nominal controller.
-        #[serde(default)]
-        desired: DesiredForce,
-        /// Skyhook gain for `desired = "skyhook"` [N s/m].
-        #[serde(default = "c_sky")]
-        c_sky: f64,
-        /// LQR design weights for `desired = "lqr"`.
-        #[serde(default)]
-        lqr: LqrWeights,
-        /// LQR gains [k_xs N/m, k_vc N s/m, k_vb N s/m], overriding the design.
-        #[serde(default)]
-        lqr_gains: Option<[f64; 3]>,
-    },
+    ClippedOptimal("clipped-optimal") => crate::clipped_optimal::ClippedOptimal,
     /// PI on the carbody velocity.
-    Pi {
-        /// Proportional gain [N s/m].
-        #[serde(default = "kp")]
-        kp: f64,
-        /// Integral gain [N/m].
-        #[serde(default = "ki")]
-        ki: f64,
-        /// Realisation.
-        #[serde(default)]
-        realise: Realisation,
-        /// Saturation / modified clipped force scale [N].
-        #[serde(default = "f_max")]
-        f_max: f64,
-        /// Inverse model file for `inverse-anfis`.
-        #[serde(default)]
-        model: Option<PathBuf>,
-    },
+    Pi("pi") => crate::pi::Pi,
     /// PID on the carbody velocity.
-    Pid {
-        /// Proportional gain [N s/m].
-        #[serde(default = "kp")]
-        kp: f64,
-        /// Integral gain [N/m].
-        #[serde(default = "ki")]
-        ki: f64,
-        /// Derivative gain [kg].
-        #[serde(default = "kd")]
-        kd: f64,
-        /// Realisation.
-        #[serde(default)]
-        realise: Realisation,
-        /// Saturation / modified clipped force scale [N].
-        #[serde(default = "f_max")]
-        f_max: f64,
-        /// Inverse model file for `inverse-anfis`.
-        #[serde(default)]
-        model: Option<PathBuf>,
-    },
+    Pid("pid") => crate::pid::Pid,
     /// The 7 x 7 skyhook fuzzy controller.
-    Fuzzy {
-        /// Carbody velocity scale V_s [m/s].
-        #[serde(default = "v_s")]
-        v_s: f64,
-        /// Stroke-rate scale V_r [m/s].
-        #[serde(default = "v_r")]
-        v_r: f64,
-        /// Output gain in (0, 1].
-        #[serde(default = "one")]
-        gain: f64,
-    },
+    Fuzzy("fuzzy") => crate::fuzzy::Fuzzy,
 }
 
 impl Default for StrategyConfig {
     fn default() -> Self {
-        StrategyConfig::Passive { command: 0.0 }
+        StrategyConfig::Passive(crate::passive::Params::default())
     }
 }
 
@@ -319,138 +158,10 @@ impl StrategyConfig {
             ))
         })
     }
-
-    /// Name as written in launch files.
-    pub fn name(&self) -> &'static str {
-        match self {
-            StrategyConfig::Passive { .. } => "passive",
-            StrategyConfig::SaLow { .. } => "sa-low",
-            StrategyConfig::SaHigh { .. } => "sa-high",
-            StrategyConfig::SaC(_) => "sa-c",
-            StrategyConfig::SkyhookOnoff { .. } => "skyhook-onoff",
-            StrategyConfig::SkyhookContinuous { .. } => "skyhook-continuous",
-            StrategyConfig::Groundhook { .. } => "groundhook",
-            StrategyConfig::Hybrid { .. } => "hybrid",
-            StrategyConfig::ClippedOptimal { .. } => "clipped-optimal",
-            StrategyConfig::Pi { .. } => "pi",
-            StrategyConfig::Pid { .. } => "pid",
-            StrategyConfig::Fuzzy { .. } => "fuzzy",
-        }
-    }
-
-    /// The map this law resolves its volt / ampere levels with (`sa-low`, `sa-high`,
-    /// `skyhook-onoff`); `None` for the laws that compute their command without one.
-    pub fn command_map(&self) -> Option<&CommandMap> {
-        match self {
-            StrategyConfig::SaLow { command_map, .. }
-            | StrategyConfig::SaHigh { command_map, .. }
-            | StrategyConfig::SkyhookOnoff { command_map, .. } => Some(command_map),
-            _ => None,
-        }
-    }
-
-    /// Builds the strategy (may read an inverse model file; never called inside `step`).
-    pub fn build(&self) -> Result<Box<dyn Strategy>, NodeError> {
-        let realiser = |kind: &Realisation, f_max: f64, model: &Option<PathBuf>| {
-            Realiser::new(*kind, f_max, model.as_deref())
-        };
-        Ok(match self {
-            StrategyConfig::Passive { command } => Box::new(Passive::new(*command)?),
-            StrategyConfig::SaLow { level, command_map } => {
-                Box::new(SaLow::new(resolve(command_map, *level)?)?)
-            }
-            StrategyConfig::SaHigh {
-                high,
-                low,
-                threshold,
-                command_map,
-            } => Box::new(SaHigh::new(
-                resolve(command_map, *high)?,
-                resolve(command_map, *low)?,
-                *threshold,
-            )?),
-            StrategyConfig::SaC(p) => Box::new(SaC::from_params(p)?),
-            StrategyConfig::SkyhookOnoff {
-                high,
-                low,
-                command_map,
-            } => Box::new(SkyhookOnOff::new(
-                resolve(command_map, *high)?,
-                resolve(command_map, *low)?,
-            )?),
-            StrategyConfig::SkyhookContinuous {
-                c_sky,
-                realise,
-                f_max,
-                model,
-            } => Box::new(SkyhookContinuous::new(
-                *c_sky,
-                realiser(realise, *f_max, model)?,
-            )?),
-            StrategyConfig::Groundhook {
-                c_gnd,
-                realise,
-                f_max,
-                model,
-            } => Box::new(Groundhook::new(*c_gnd, realiser(realise, *f_max, model)?)?),
-            StrategyConfig::Hybrid {
-                gain,
-                alpha,
-                realise,
-                f_max,
-                model,
-            } => Box::new(Hybrid::new(
-                *gain,
-                *alpha,
-                realiser(realise, *f_max, model)?,
-            )?),
-            StrategyConfig::ClippedOptimal {
-                desired,
-                c_sky,
-                lqr,
-                lqr_gains,
-            } => {
-                let nominal = match desired {
-                    DesiredForce::Skyhook => Nominal::Skyhook(*c_sky),
-                    DesiredForce::Lqr => Nominal::Lqr(match lqr_gains {
-                        Some(k) => *k,
-                        None => design(&QuarterCar::default(), lqr)?.gains,
-                    }),
-                };
-                Box::new(ClippedOptimal::new(nominal)?)
-            }
-            StrategyConfig::Pi {
-                kp,
-                ki,
-                realise,
-                f_max,
-                model,
-            } => Box::new(Pi::new(
-                *kp,
-                *ki,
-                *f_max,
-                realiser(realise, *f_max, model)?,
-            )?),
-            StrategyConfig::Pid {
-                kp,
-                ki,
-                kd,
-                realise,
-                f_max,
-                model,
-            } => Box::new(Pid::new(
-                *kp,
-                *ki,
-                *kd,
-                *f_max,
-                realiser(realise, *f_max, model)?,
-            )?),
-            StrategyConfig::Fuzzy { v_s, v_r, gain } => Box::new(Fuzzy::new(*v_s, *v_r, *gain)?),
-        })
-    }
 }
 
-fn resolve(map: &CommandMap, v: CommandValue) -> Result<f64, NodeError> {
+/// The normalised command of level `v` under `map`; refused outside [0, 1].
+pub(crate) fn resolve_level(map: &CommandMap, v: CommandValue) -> Result<f64, NodeError> {
     map.validate()
         .map_err(|e| NodeError::Config(e.to_string()))?;
     let c = map.resolve(v);
@@ -479,21 +190,21 @@ mod tests {
     #[test]
     fn paper_levels_resolve_through_the_command_map() {
         let cfg: StrategyConfig = serde_json::from_str(r#"{"strategy": "sa-low"}"#).unwrap();
-        let StrategyConfig::SaLow { level, command_map } = &cfg else {
+        let StrategyConfig::SaLow(crate::sa_low::Params { level, command_map }) = &cfg else {
             unreachable!()
         };
-        assert!((resolve(command_map, *level).unwrap() - 0.25 / 3.0).abs() < 1e-15);
+        assert!((resolve_level(command_map, *level).unwrap() - 0.25 / 3.0).abs() < 1e-15);
         let cfg: StrategyConfig = serde_json::from_str(
             r#"{"strategy": "sa-high", "high": "1.5V", "command_map": {"v_max": 3.0}}"#,
         )
         .unwrap();
-        let StrategyConfig::SaHigh {
+        let StrategyConfig::SaHigh(crate::sa_high::Params {
             high, command_map, ..
-        } = &cfg
+        }) = &cfg
         else {
             unreachable!()
         };
-        assert_eq!(resolve(command_map, *high).unwrap(), 0.5);
+        assert_eq!(resolve_level(command_map, *high).unwrap(), 0.5);
         let bad: StrategyConfig =
             serde_json::from_str(r#"{"strategy": "sa-low", "level": "4A"}"#).unwrap();
         let e = bad.build().err().unwrap().to_string();

@@ -22,6 +22,7 @@ pub mod failsafe;
 pub mod hysteresis;
 pub mod hysteretic;
 pub mod integrate;
+pub mod kind;
 pub mod mr;
 pub mod node;
 pub mod passive;
@@ -39,6 +40,7 @@ pub use hysteresis::{
     HysteresisOptions, HysteresisReport,
 };
 pub use integrate::{Cubic, Integrator, Motion, Scheme, TickPlan};
+pub use kind::{DamperKind, DamperOptions, DamperOptionsFile};
 pub use mr::{MrConfig, MrDamper, StaticPreload, DEFAULT_SCALE};
 pub use node::{DamperConfig, DamperModelConfig, DamperNode};
 pub use passive::{SineDamper, TanhDamper};

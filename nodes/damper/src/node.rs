@@ -41,13 +41,16 @@
 
 use crate::failsafe::{FailSafe, LostTokens, Transition};
 use crate::integrate::{Cubic, Motion, TickPlan};
+use crate::kind::DamperKind;
 use crate::mr::{MrConfig, MrDamper};
 use crate::passive::SineDamper;
 use crate::spencer::SpencerState;
 use railcosim_msgs::command_map::{CommandMap, CommandValue};
 use railcosim_msgs::force::{STATUS_CLAMPED, STATUS_FAILSAFE};
 use railcosim_msgs::{DamperCommand, DamperForce, MsgKind, SenderId, CORNERS};
-use railcosim_runtime::{AdminReply, Inbox, Node, NodeError, NodeEvent, Outbox, Stamped, TickCtx};
+use railcosim_runtime::{
+    AdminReply, Inbox, Node, NodeError, NodeEvent, NodeType, Outbox, Stamped, TickCtx,
+};
 use serde::{Deserialize, Serialize};
 
 /// Ticks past the newest plant state over which its stroke rate is extrapolated when
@@ -372,13 +375,13 @@ impl DamperNode {
 
 impl Node for DamperNode {
     fn kind(&self) -> &'static str {
-        "damper"
+        DamperKind::SPEC.name
     }
     fn inputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::State, MsgKind::Command]
+        DamperKind::SPEC.inputs
     }
     fn outputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::Force]
+        DamperKind::SPEC.outputs
     }
     fn expected_sender(&self, kind: MsgKind) -> Option<SenderId> {
         (kind == MsgKind::Command).then_some(self.active)

@@ -9,6 +9,7 @@
 pub mod bench;
 pub mod critical_speed;
 pub mod fastmath;
+pub mod kind;
 pub mod linear;
 pub mod modes;
 pub mod node;
@@ -19,6 +20,7 @@ pub mod vehicle;
 
 pub use bench::{bench_step, BenchFigures};
 pub use critical_speed::{critical_speed, CriticalSpeed};
+pub use kind::PlantKind;
 pub use linear::{linearise, LinearModel};
 pub use modes::{modes, rk4_step_limit, Mode, ModesReport};
 pub use node::{PlantModelConfig, PlantNode};

@@ -14,6 +14,7 @@
 //! szd = { Fmax = 20000.0 }
 //! ```
 
+use crate::kind::PlantKind;
 use crate::modes::rk4_step_limit;
 use crate::rail_input::rail_at;
 use crate::two_dof::{TwoDof, TwoDofParams};
@@ -21,7 +22,7 @@ use crate::vehicle::geometry::{dof_index, state_name, NDOF, NSTATE};
 use crate::vehicle::{DamperMode, VehicleModel, VehicleParams};
 use railcosim_damper::SineDamper;
 use railcosim_msgs::{MsgKind, PlantState, TrackIrregularity, CORNERS, POINTS};
-use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
+use railcosim_runtime::{Inbox, Node, NodeError, NodeType, Outbox, TickCtx};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -267,13 +268,13 @@ fn mean_rail(track: Option<&TrackIrregularity>, tau: f64) -> (f64, f64) {
 
 impl Node for PlantNode {
     fn kind(&self) -> &'static str {
-        "plant"
+        PlantKind::SPEC.name
     }
     fn inputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::Track, MsgKind::Force]
+        PlantKind::SPEC.inputs
     }
     fn outputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::State]
+        PlantKind::SPEC.outputs
     }
     fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
         self.check(0.0)?;

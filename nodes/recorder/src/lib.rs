@@ -21,6 +21,7 @@ pub mod cdr;
 pub mod channels;
 pub mod csv;
 pub mod format;
+pub mod kind;
 pub mod live;
 pub mod mcap;
 pub mod node;
@@ -33,6 +34,7 @@ pub mod tick_files;
 pub mod topics;
 pub mod writer;
 
+pub use kind::RecorderKind;
 pub use node::{RecorderConfig, RecorderNode};
 pub use options::RecorderOptions;
 pub use ride::{Headline, PointRide, POINT_NAMES};

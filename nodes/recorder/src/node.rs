@@ -1,6 +1,7 @@
 //! The recorder node.
 
 use crate::channels::{Row, ANY_STALE};
+use crate::kind::RecorderKind;
 use crate::live::{LiveIndices, LiveWindow};
 use crate::options::RecorderOptions;
 use crate::plot_data::PlotData;
@@ -15,7 +16,7 @@ use railcosim_msgs::{MsgKind, SenderId, POINTS};
 use railcosim_ride::stream::FFT_RECORD_MAX;
 use railcosim_ride::{RideConfig, RideStream, WeightingMethod};
 use railcosim_runtime::inproc::FLUSH_EVERY;
-use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
+use railcosim_runtime::{Inbox, Node, NodeError, NodeType, Outbox, TickCtx};
 use std::path::PathBuf;
 
 /// Events kept in `summary.json` (the first ones): every event is still counted in
@@ -315,13 +316,13 @@ impl RecorderNode {
 
 impl Node for RecorderNode {
     fn kind(&self) -> &'static str {
-        "recorder"
+        RecorderKind::SPEC.name
     }
     fn inputs(&self) -> &'static [MsgKind] {
-        &MsgKind::ALL
+        RecorderKind::SPEC.inputs
     }
     fn outputs(&self) -> &'static [MsgKind] {
-        &[]
+        RecorderKind::SPEC.outputs
     }
     fn init(&mut self, ctx: &TickCtx, _out: &mut Outbox) -> Result<(), NodeError> {
         self.dt = ctx.dt;
@@ -357,12 +358,7 @@ impl Node for RecorderNode {
         let mut not_fresh = 0u8;
         for i in 0..self.cfg.inputs.len() {
             let kind = self.cfg.inputs[i];
-            let stale = match kind {
-                MsgKind::Track => inbox.track.is_some_and(|m| m.stale),
-                MsgKind::State => inbox.state.is_some_and(|m| m.stale),
-                MsgKind::Command => inbox.command.is_some_and(|m| m.stale),
-                MsgKind::Force => inbox.force.is_some_and(|m| m.stale),
-            };
+            let stale = inbox.is_stale(kind);
             any_stale |= stale;
             let ok = fresh(inbox.tick_of(kind), stale);
             if !ok {

@@ -18,6 +18,7 @@
 pub mod bump;
 pub mod eq19;
 pub mod error;
+pub mod kind;
 pub mod measured;
 pub mod node;
 pub mod profile;
@@ -27,6 +28,7 @@ pub mod spectrum;
 pub use bump::Bump;
 pub use eq19::HarmonicProfile;
 pub use error::TrackError;
+pub use kind::TrackKind;
 pub use measured::{write_profile, write_profile_csv, Interpolation, MeasuredProfile, CSV_COLUMNS};
 pub use node::{
     profile_from_spec, ProfileConfig, TrackConfig, TrackNode, DEFAULT_TRACK_LENGTH, LENGTH_MARGIN,

@@ -3,12 +3,13 @@
 use crate::bump::Bump;
 use crate::eq19::HarmonicProfile;
 use crate::error::TrackError;
+use crate::kind::TrackKind;
 use crate::measured::{Interpolation, MeasuredProfile};
 use crate::profile::Profile;
 use crate::random::{Components, RandomTrack, RandomTrackSpec, DEFAULT_N_FREQ};
 use crate::spectrum::{Component, Spectrum};
 use railcosim_msgs::{MsgKind, RailSample, TrackIrregularity, STAGES, WHEELSETS};
-use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
+use railcosim_runtime::{Inbox, Node, NodeError, NodeType, Outbox, TickCtx};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -417,13 +418,13 @@ impl TrackNode {
 
 impl Node for TrackNode {
     fn kind(&self) -> &'static str {
-        "track"
+        TrackKind::SPEC.name
     }
     fn inputs(&self) -> &'static [MsgKind] {
-        &[]
+        TrackKind::SPEC.inputs
     }
     fn outputs(&self) -> &'static [MsgKind] {
-        &[MsgKind::Track]
+        TrackKind::SPEC.outputs
     }
     fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
         self.emit(ctx, out);

@@ -10,7 +10,7 @@
 //! counted in the sum.
 
 use anyhow::Context;
-use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
+use railcosim_launch::{build_node, BuildContext, LaunchPlan};
 use railcosim_msgs::events::Event;
 use railcosim_msgs::{MsgKind, SenderId};
 use railcosim_runtime::cpu;
@@ -133,7 +133,7 @@ fn graph(
         .nodes
         .iter()
         .enumerate()
-        .filter(|(_, n)| n.kind == NodeKind::Controller)
+        .filter(|(_, n)| n.kind.outputs().contains(&MsgKind::Command))
         .map(|(i, _)| i)
         .collect();
     let mut nodes = Vec::with_capacity(plan.nodes.len());

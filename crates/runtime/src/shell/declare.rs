@@ -4,15 +4,12 @@
 //! its output and event publishers.
 
 use super::{zerr, ShellConfig, ShellError, StartSignal};
-use crate::inbox::Outbox;
+use crate::inbox::{Outbox, Payload};
 use crate::node::Node;
 use crate::schedule::ClockMode;
 use railcosim_msgs::codec::{self, DecodeError};
 use railcosim_msgs::events::Event;
-use railcosim_msgs::{
-    keys, DamperCommand, DamperForce, Envelope, Message, MsgKind, PlantState, SenderId,
-    TrackIrregularity,
-};
+use railcosim_msgs::{keys, Envelope, MsgKind, SenderId};
 use zenoh::bytes::Encoding;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
@@ -24,10 +21,8 @@ use zenoh::{Session, Wait};
 /// the channel moves them without an allocation each.
 #[allow(clippy::large_enum_variant)]
 pub(crate) enum Incoming {
-    Track(Envelope<TrackIrregularity>),
-    State(Envelope<PlantState>),
-    Command(Envelope<DamperCommand>),
-    Force(Envelope<DamperForce>),
+    /// A decoded input message of any kind.
+    Msg(Envelope<Payload>),
     Rejected(&'static str, DecodeError),
     Live(String, bool),
     Start(StartSignal),
@@ -64,22 +59,8 @@ impl Outputs {
         sender: SenderId,
     ) -> Result<(), ShellError> {
         for (kind, p) in &self.pubs {
-            let n = match kind {
-                MsgKind::Track => out
-                    .track
-                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-                MsgKind::State => out
-                    .state
-                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-                MsgKind::Command => out
-                    .command
-                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-                MsgKind::Force => out
-                    .force
-                    .map(|b| codec::encode(&Envelope::new(tick, sender, b), &mut self.buf)),
-            };
-            if let Some(n) = n {
-                let n = n.map_err(zerr)?;
+            if let Some(body) = out.payload(*kind) {
+                let n = body.encode(tick, sender, &mut self.buf).map_err(zerr)?;
                 p.put(&self.buf[..n]).wait().map_err(zerr)?;
             }
         }
@@ -87,31 +68,21 @@ impl Outputs {
     }
 }
 
-fn decode_into<T: Message>(
-    port: &'static str,
-    wrap: fn(Envelope<T>) -> Incoming,
-) -> impl Fn(Sample) -> Incoming {
-    move |sample: Sample| {
-        let bytes = sample.payload().to_bytes();
-        match codec::decode::<T>(&bytes) {
-            Ok(env) => wrap(env),
-            Err(e) => Incoming::Rejected(port, e),
-        }
-    }
-}
-
-/// [`decode_into`] for commands, which also must come from the node of their key
+/// Decodes an input of `kind`. Commands also must come from the node of their key
 /// ([`crate::key_identity`]): the damper listens to every node's command port.
-fn decode_command(port: &'static str) -> impl Fn(Sample) -> Incoming {
+fn decode_input(kind: MsgKind) -> impl Fn(Sample) -> Incoming {
+    let port = kind.port();
     move |sample: Sample| {
         let bytes = sample.payload().to_bytes();
-        let checked = codec::decode::<DamperCommand>(&bytes).and_then(|env| {
+        let checked = Payload::decode(kind, &bytes).and_then(|env| {
+            if kind != MsgKind::Command {
+                return Ok(env);
+            }
             let key = sample.key_expr().as_str();
-            crate::key_identity::check_sender(key, MsgKind::Command, env.header.sender)
-                .map(|()| env)
+            crate::key_identity::check_sender(key, kind, env.header.sender).map(|()| env)
         });
         match checked {
-            Ok(env) => Incoming::Command(env),
+            Ok(env) => Incoming::Msg(env),
             Err(e) => Incoming::Rejected(port, e),
         }
     }
@@ -169,13 +140,7 @@ fn input_subs(
             MsgKind::Command => keys::any_node_port(run, kind.port()),
             _ => keys::port(run, source, kind.port()),
         };
-        let port = kind.port();
-        let decode: Box<dyn Fn(Sample) -> Incoming + Send + Sync> = match kind {
-            MsgKind::Track => Box::new(decode_into::<TrackIrregularity>(port, Incoming::Track)),
-            MsgKind::State => Box::new(decode_into::<PlantState>(port, Incoming::State)),
-            MsgKind::Command => Box::new(decode_command(port)),
-            MsgKind::Force => Box::new(decode_into::<DamperForce>(port, Incoming::Force)),
-        };
+        let decode = decode_input(*kind);
         subs.push(sub(session, key, tx, move |s| Some(decode(s)))?);
     }
     Ok(subs)

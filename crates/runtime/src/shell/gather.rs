@@ -9,7 +9,6 @@
 //!   and counted stale.
 
 use super::declare::Incoming;
-use super::queue::put_into;
 use super::state::LoopState;
 use super::{ShellError, LOST_GRACE};
 use crate::inbox::Inbox;
@@ -68,7 +67,7 @@ impl LoopState<'_> {
                 .get_mut(&kind)
                 .and_then(|q| q.take_exact(want, from))
             {
-                put_into(inbox, m);
+                inbox.put(m);
             } else if node.must_wait_for(kind) && !lost {
                 // A source whose liveliness token is gone is not waited for: its loss is the
                 // launcher's (or the damper's fail-safe's) business. Not at once: the
@@ -151,7 +150,7 @@ impl LoopState<'_> {
                 .and_then(|q| q.take_latest(k - 1, from));
             let stale = match taken {
                 Some(m) => {
-                    put_into(&mut inbox, m);
+                    inbox.put(m);
                     m.tick + 1 < k
                 }
                 None => k > 1,
@@ -182,7 +181,7 @@ impl LoopState<'_> {
 mod tests {
     use super::super::{DoneReport, ShellConfig};
     use super::*;
-    use crate::inbox::Outbox;
+    use crate::inbox::{Outbox, Payload};
     use crate::node::{NodeError, TickCtx};
     use crate::schedule::{ClockMode, RunClock};
     use railcosim_msgs::{Envelope, PlantState, SenderId};
@@ -230,7 +229,7 @@ mod tests {
 
     fn state(tick: u64) -> Incoming {
         let plant = SenderId::new("plant").unwrap_or_else(|_| panic!("sender id"));
-        Incoming::State(Envelope::new(tick, plant, PlantState::default()))
+        Incoming::Msg(Envelope::new(tick, plant, PlantState::default()).map(Payload::from))
     }
 
     fn tick_of(inbox: &Inbox) -> Option<(u64, bool)> {

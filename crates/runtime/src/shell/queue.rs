@@ -1,21 +1,8 @@
 //! Per-input message queues: what arrived, by sender and stamp, until a tick takes it.
 
-use crate::inbox::{Inbox, Stamped};
-use railcosim_msgs::{
-    DamperCommand, DamperForce, Envelope, PlantState, SenderId, TrackIrregularity,
-};
+use crate::inbox::{Payload, Stamped};
+use railcosim_msgs::{Envelope, SenderId};
 use std::collections::{HashMap, VecDeque};
-
-/// A decoded input, kept inline (`Copy`, no `Box`): the queues move it without an
-/// allocation each.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Payload {
-    Track(TrackIrregularity),
-    State(PlantState),
-    Command(DamperCommand),
-    Force(DamperForce),
-}
 
 /// Per-input message queue (per sender for commands).
 #[derive(Default)]
@@ -97,22 +84,12 @@ impl InputQueue {
     }
 }
 
-/// Puts a taken message into its inbox slot.
-pub(crate) fn put_into(inbox: &mut Inbox, m: Stamped<Payload>) {
-    match m.body {
-        Payload::Track(b) => inbox.track = Some(m.with(b)),
-        Payload::State(b) => inbox.state = Some(m.with(b)),
-        Payload::Command(b) => inbox.command = Some(m.with(b)),
-        Payload::Force(b) => inbox.force = Some(m.with(b)),
-    }
-}
-
 /// A received envelope as a queued message.
-pub(crate) fn stamped<T>(env: Envelope<T>, wrap: fn(T) -> Payload) -> Stamped<Payload> {
+pub(crate) fn stamped(env: Envelope<Payload>) -> Stamped<Payload> {
     Stamped {
         tick: env.header.tick,
         sender: env.header.sender,
         stale: false,
-        body: wrap(env.body),
+        body: env.body,
     }
 }

@@ -3,10 +3,10 @@
 //! queries answered at tick boundaries.
 
 use super::declare::Incoming;
-use super::queue::{stamped, InputQueue, Payload};
+use super::queue::{stamped, InputQueue};
 use super::{DoneReport, ShellConfig};
 use crate::event::NodeEvent;
-use crate::inbox::{Outbox, Stamped};
+use crate::inbox::{Outbox, Payload, Stamped};
 use crate::node::{Node, TickCtx};
 use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::{keys, MsgKind, SenderId};
@@ -110,10 +110,7 @@ impl<'a> LoopState<'a> {
 
     fn handle_inner(&mut self, m: Incoming, node: &mut dyn Node) -> Option<EventKind> {
         match m {
-            Incoming::Track(e) => self.push(MsgKind::Track, stamped(e, Payload::Track)),
-            Incoming::State(e) => self.push(MsgKind::State, stamped(e, Payload::State)),
-            Incoming::Command(e) => self.push(MsgKind::Command, stamped(e, Payload::Command)),
-            Incoming::Force(e) => self.push(MsgKind::Force, stamped(e, Payload::Force)),
+            Incoming::Msg(e) => self.push(e.body.kind(), stamped(e)),
             Incoming::Rejected(port, err) => return self.rejected(port, &err),
             Incoming::Live(name, alive) => return self.liveliness(name, alive, node),
             Incoming::Start(_) => {}
