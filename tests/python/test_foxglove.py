@@ -184,7 +184,13 @@ def test_foxglove_clients_join_a_running_launch_and_receive_increasing_ticks():
     force = [m for _, m in got["/damper/force"]]
     assert sorted(force[0]["force"]) == ["front_left", "front_right", "rear_left", "rear_right"]
     assert any(abs(f) > 1.0 for m in force for f in m["force"].values()), "no damper force"
-    assert not any(m["failsafe"] for m in force)
+    # A realtime run may fail safe when the host stalls the controller (docs/cosim-protocol.md
+    # §6): the bridge forwards the damper's flag as it is, so every flagged tick lies in a
+    # fail-safe interval of the recorder's summary, and an interval-free run flags none.
+    intervals = json.loads((out / "summary.json").read_text())["failsafe"]
+    flagged = [m["tick"] for m in force if m["failsafe"]]
+    assert all(any(i["from_tick"] <= t <= i["to_tick"] for i in intervals) for t in flagged), \
+        (flagged, intervals)
     # vehicle-mr.toml: the dampers obey the controller node throughout.
     active = [m for _, m in got["/controller/active"]]
     assert active and {m["active"] for m in active} == {force[0]["active"]}
@@ -226,12 +232,19 @@ def test_undecodable_samples_are_counted_and_logged_not_forwarded():
         c.insert_json5("connect/endpoints", json.dumps([endpoint]))
         c.insert_json5("scouting/multicast/enabled", "false")
         session = zenoh.open(c)
-        time.sleep(0.5)
         force = struct.pack("<HHQ16s8d16sI", 1, 4, 10, b"rogue".ljust(16, b"\0"),
                             *([0.0] * 8), b"x".ljust(16, b"\0"), 0)
+        # Put only once the bridge's subscription has reached this session: a put before
+        # that is dropped by Zenoh (seen in CI: 1 of 3 state samples counted).
+        state_pub = session.declare_publisher(f"railcosim/{run_id}/rogue/state")
+        force_pub = session.declare_publisher(f"railcosim/{run_id}/rogue/force")
+        deadline = time.monotonic() + 30
+        while not (state_pub.matching_status.matching and force_pub.matching_status.matching):
+            assert time.monotonic() < deadline, "the bridge's subscriptions never matched"
+            time.sleep(0.05)
         for payload in (b"garbage", b"", force):
-            session.put(f"railcosim/{run_id}/rogue/state", payload)
-        session.put(f"railcosim/{run_id}/rogue/force", b"\x01\x00\x04")
+            state_pub.put(payload)
+        force_pub.put(b"\x01\x00\x04")
         stdout, stderr = run.communicate(timeout=120)
         assert run.returncode == 0, stderr
         err = bridge.stderr.read()
