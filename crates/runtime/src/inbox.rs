@@ -118,7 +118,9 @@ macro_rules! slots {
 
             /// Whether the output of `kind` was written.
             pub fn has(&self, kind: MsgKind) -> bool {
-                self.payload(kind).is_some()
+                match kind {
+                    $(MsgKind::$variant => self.$slot.is_some(),)+
+                }
             }
 
             /// The output of `kind`, if written.

@@ -1,8 +1,7 @@
 //! `pi`: the PID law of [`crate::pid`] without the derivative term (docs/damper-and-control.md §5.3),
 //! F_d = K_p z'_c + K_i ∫ z'_c dt, with the same anti-windup and bumpless take-over.
 
-use crate::pid::Pid;
-use crate::pid::{DEFAULT_KI, DEFAULT_KP};
+use crate::pid::{Pid, DEFAULT_KI, DEFAULT_KP};
 use crate::realise::Realiser;
 use crate::strategy::{Law, Strategy, StrategyInput};
 use railcosim_msgs::CORNERS;

@@ -3,11 +3,8 @@
 //! threshold, the low current (0.25 A) otherwise.
 
 use crate::corner::Corner;
-use crate::strategy::resolve_level;
-use crate::strategy::{Law, Strategy, StrategyInput};
-use railcosim_msgs::CORNERS;
-use railcosim_msgs::{CommandMap, CommandValue};
-use railcosim_msgs::{SA_H_AMPS, SA_L_AMPS};
+use crate::strategy::{resolve_level, Law, Strategy, StrategyInput};
+use railcosim_msgs::{CommandMap, CommandValue, CORNERS, SA_H_AMPS, SA_L_AMPS};
 use railcosim_runtime::NodeError;
 use serde::{Deserialize, Serialize};
 

@@ -2,11 +2,8 @@
 //! (0.25 A by default: 0.0833 with the default command map, i_max = 3 A).
 
 use crate::corner::clip01;
-use crate::strategy::resolve_level;
-use crate::strategy::{Law, Strategy, StrategyInput};
-use railcosim_msgs::CORNERS;
-use railcosim_msgs::SA_L_AMPS;
-use railcosim_msgs::{CommandMap, CommandValue};
+use crate::strategy::{resolve_level, Law, Strategy, StrategyInput};
+use railcosim_msgs::{CommandMap, CommandValue, CORNERS, SA_L_AMPS};
 use railcosim_runtime::NodeError;
 use serde::{Deserialize, Serialize};
 

@@ -4,10 +4,8 @@
 //! motion), the low command otherwise.
 
 use crate::corner::Corner;
-use crate::strategy::resolve_level;
-use crate::strategy::{Law, Strategy, StrategyInput};
-use railcosim_msgs::CORNERS;
-use railcosim_msgs::{CommandMap, CommandValue};
+use crate::strategy::{resolve_level, Law, Strategy, StrategyInput};
+use railcosim_msgs::{CommandMap, CommandValue, CORNERS};
 use railcosim_runtime::NodeError;
 use serde::{Deserialize, Serialize};
 
