@@ -7,19 +7,6 @@
 mod common;
 use common::*;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-fn wait_file(path: &std::path::Path, min_len: u64) {
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while std::fs::metadata(path).map(|m| m.len()).unwrap_or(0) < min_len {
-        assert!(
-            Instant::now() < deadline,
-            "{} never reached {min_len} bytes",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
 
 /// Runs quarter-bump with the MR damper in `mode`, kills the controller once the run is
 /// stepping, and returns (summary, csv text).
@@ -51,17 +38,10 @@ fn run_and_kill_controller(mode: &str, duration: f64) -> (serde_json::Value, Str
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    wait_file(&out.join("pids.json"), 10);
-    let pids: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("pids.json")).unwrap()).unwrap();
+    let pid = pid_of(&out, "controller");
     // Stepping: at least one flushed block (1000 ticks) in the CSV.
-    wait_file(&out.join("timeseries.csv"), 200_000);
-    let pid = pids["controller"].as_u64().unwrap();
-    assert!(Command::new("kill")
-        .args(["-9", &pid.to_string()])
-        .status()
-        .unwrap()
-        .success());
+    wait_csv_bytes(&out, 200_000);
+    signal(pid, "-9");
     let o = child.wait_with_output().unwrap();
     assert!(
         o.status.success(),

@@ -16,25 +16,13 @@
 mod common;
 
 use common::*;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// Realtime runs share two cores: one at a time.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
-fn lines(p: &Path) -> usize {
-    std::fs::read(p)
-        .map(|b| b.iter().filter(|&&c| c == b'\n').count())
-        .unwrap_or(0)
-}
-
-fn pid_of(out: &Path, node: &str) -> u64 {
-    let v: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("pids.json")).unwrap()).unwrap();
-    v[node].as_u64().unwrap()
-}
 
 /// Starts a harmonic run of `secs` in `mode` with `extra` launcher arguments.
 fn start_in(name: &str, mode: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
@@ -67,33 +55,13 @@ fn start(name: &str, secs: u32, extra: &[&str]) -> (PathBuf, Child) {
     start_in(name, "realtime", secs, extra)
 }
 
-/// Waits until the recorder has written `rows` rows.
-fn wait_rows(out: &Path, rows: usize) {
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while lines(&out.join("timeseries.csv")) < rows {
-        assert!(
-            Instant::now() < deadline,
-            "the run never reached {rows} rows"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-fn kill9(pid: u64) {
-    assert!(Command::new("kill")
-        .args(["-9", &pid.to_string()])
-        .status()
-        .unwrap()
-        .success());
-}
-
 #[test]
 fn killed_controller_is_respawned_and_resumes() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let (out, child) = start("kill-controller-respawn", 8, &["--respawn", "controller"]);
-    wait_rows(&out, 3000);
+    wait_csv_lines(&out, 3000);
     let old = pid_of(&out, "controller");
-    kill9(old);
+    signal(old, "-9");
     let o = child.wait_with_output().unwrap();
     assert!(
         o.status.success(),
@@ -205,9 +173,10 @@ fn killed_is_named_in(
 ) -> (PathBuf, String, Duration) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let (out, child) = start_in(name, mode, if mode == "realtime" { 30 } else { 600 }, extra);
-    wait_rows(&out, 3000);
+    wait_csv_lines(&out, 3000);
+    let pid = pid_of(&out, victim);
     let t = Instant::now();
-    kill9(pid_of(&out, victim));
+    signal(pid, "-9");
     let o = child.wait_with_output().unwrap();
     let took = t.elapsed();
     let msg = text(&o);

@@ -22,12 +22,6 @@ const CUT: Duration = Duration::from_secs(2);
 /// Damper staleness (launch-file default `failsafe_after_ticks`).
 const FAILSAFE_AFTER_TICKS: i64 = 5;
 
-fn lines(p: &std::path::Path) -> usize {
-    std::fs::read(p)
-        .map(|b| b.iter().filter(|&&c| c == b'\n').count())
-        .unwrap_or(0)
-}
-
 #[test]
 fn cut_controller_link_failsafe_and_resume() {
     let dir = scratch("fault-cut");
@@ -41,12 +35,7 @@ fn cut_controller_link_failsafe_and_resume() {
     let [a, b, c] = hosts.launch_all(&file, &run_id, &out, [&sets, &sets, &sets]);
 
     // Cut once the run has recorded about 4 s.
-    let csv = out[2].join("timeseries.csv");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while lines(&csv) < 4000 {
-        assert!(Instant::now() < deadline, "the run never reached 4 s");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_csv_lines(&out[2], 4000);
     let t_cut = Instant::now();
     hosts.cut(1);
     std::thread::sleep(CUT);

@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 fn alive(pid: u64) -> bool {
     // Not a zombie and still there.
@@ -31,23 +31,10 @@ fn sigint_stops_every_node() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while std::fs::metadata(out.join("timeseries.csv"))
-        .map(|m| m.len())
-        .unwrap_or(0)
-        < 200_000
-    {
-        assert!(Instant::now() < deadline, "run never started stepping");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let pids: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("pids.json")).unwrap()).unwrap();
+    wait_csv_bytes(&out, 200_000);
+    let nodes = pids(&out);
     let t = Instant::now();
-    assert!(Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success());
+    signal(u64::from(child.id()), "-INT");
     let o = child.wait_with_output().unwrap();
     let took = t.elapsed();
     assert!(!o.status.success(), "an interrupted run is not a success");
@@ -58,7 +45,7 @@ fn sigint_stops_every_node() {
         text(&o)
     );
     assert!(took < STOP_BOUND, "took {took:?}");
-    for (name, pid) in pids.as_object().unwrap() {
+    for (name, pid) in nodes.as_object().unwrap() {
         assert!(
             !alive(pid.as_u64().unwrap()),
             "node {name} outlived the launcher"

@@ -12,34 +12,8 @@ use common::*;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn pids(out: &std::path::Path) -> serde_json::Value {
-    let deadline = Instant::now() + Duration::from_secs(30);
-    loop {
-        if let Ok(b) = std::fs::read(out.join("pids.json")) {
-            if let Ok(v) = serde_json::from_slice(&b) {
-                return v;
-            }
-        }
-        assert!(Instant::now() < deadline, "no pids.json");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Waits until the run has recorded at least one flushed block (the run is stepping).
-fn wait_running(out: &std::path::Path) {
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while std::fs::metadata(out.join("timeseries.csv"))
-        .map(|m| m.len())
-        .unwrap_or(0)
-        < 10_000
-    {
-        assert!(Instant::now() < deadline, "run never started stepping");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, expect: &[&str]) {
-    let dir = scratch(&format!("loss-{victim}-{signal}"));
+fn kill_and_check(victim: &str, sig: &str, sets: &[&str], within: Duration, expect: &[&str]) {
+    let dir = scratch(&format!("loss-{victim}-{sig}"));
     let out = dir.join("run");
     let mut args = vec![
         "launch".to_string(),
@@ -60,15 +34,11 @@ fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, e
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let p = pids(&out);
-    wait_running(&out);
-    let pid = p[victim].as_u64().unwrap();
+    let pid = pid_of(&out, victim);
+    // Stepping: the recorder has flushed a block.
+    wait_csv_bytes(&out, 10_000);
     let t = Instant::now();
-    let st = Command::new("kill")
-        .args([signal, &pid.to_string()])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    signal(pid, sig);
     let o = child.wait_with_output().unwrap();
     let took = t.elapsed();
     let msg = text(&o);
@@ -84,12 +54,12 @@ fn kill_and_check(victim: &str, signal: &str, sets: &[&str], within: Duration, e
     // Only a stopped (SIGSTOP) victim may need the kill after the stop grace.
     if let Some(line) = msg.lines().find(|l| l.contains("were killed")) {
         assert!(
-            signal == "-STOP" && line.starts_with(&format!("nodes [\"{victim}\"] ")),
+            sig == "-STOP" && line.starts_with(&format!("nodes [\"{victim}\"] ")),
             "every node but a hung victim must end on the stop request: {msg}"
         );
     }
     assert!(took < within, "{victim}: took {took:?} to end the run");
-    eprintln!("{victim} ({signal}): run ended {took:?} after the signal");
+    eprintln!("{victim} ({sig}): run ended {took:?} after the signal");
 }
 
 #[test]

@@ -9,18 +9,6 @@ mod recorder_common;
 use common::*;
 use recorder_common::*;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-fn wait_for<T>(what: &str, mut f: impl FnMut() -> Option<T>) -> T {
-    let deadline = Instant::now() + Duration::from_secs(60);
-    loop {
-        if let Some(v) = f() {
-            return v;
-        }
-        assert!(Instant::now() < deadline, "timed out waiting for {what}");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
 
 /// Starts a five-process run of `vehicle-eq19.toml` (600 s, lockstep) into `out` with `sets`;
 /// returns the launcher and the recorder's pid.
@@ -44,13 +32,7 @@ fn start_run(out: &std::path::Path, sets: &[&str]) -> (std::process::Child, u64)
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let pids: serde_json::Value = wait_for("pids.json", || {
-        std::fs::read(out.join("pids.json"))
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok())
-    });
-    let pid = pids["recorder"].as_u64().expect("recorder pid");
-    (child, pid)
+    (child, pid_of(out, "recorder"))
 }
 
 #[test]
@@ -58,21 +40,9 @@ fn killed_recorder_leaves_readable_files() {
     let dir = scratch("rec-kill");
     let out = dir.join("run");
     let (child, pid) = start_run(&out, &[]);
-    // At least seven flushes (7000 ticks) in both files.
-    wait_for("seven flushed blocks", || {
-        let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
-        let rows = csv
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            .saturating_sub(1);
-        (rows >= 7000).then_some(())
-    });
-    let st = Command::new("kill")
-        .args(["-9", &pid.to_string()])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    // At least seven flushes (7000 ticks) in both files: 7000 rows below the header.
+    wait_csv_lines(&out, 7001);
+    signal(pid, "-9");
     let o = child.wait_with_output().unwrap();
     let msg = text(&o);
     assert!(
@@ -144,11 +114,7 @@ fn killed_recorder_with_rotation_leaves_whole_parts_and_a_readable_last_one() {
     wait_for("the fourth part", || {
         out.join("timeseries-00003.csv").exists().then_some(())
     });
-    let st = Command::new("kill")
-        .args(["-9", &pid.to_string()])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    signal(pid, "-9");
     let _ = child.wait_with_output();
     let mut last = 0;
     while out.join(format!("timeseries-{:05}.csv", last + 1)).exists() {

@@ -1,6 +1,9 @@
-//! Helpers shared by the integration tests: the binary, scratch folders, launch files.
+//! Helpers shared by the integration tests: the binary, scratch folders, launch files, and
+//! (from `railcosim-test-support`) waiting on a launched run's output folder.
 #![allow(dead_code)]
 
+#[allow(unused_imports)]
+pub use railcosim_test_support::run_dir::*;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Duration;
