@@ -111,8 +111,12 @@ def main(argv=None):
     done = threading.Event()
     stats = {"states": 0, "commands": 0, "rejected": 0}
     # A state and its command are counted together: the final report never sees a state
-    # whose command is still being sent on Zenoh's callback thread.
+    # whose command is still being sent on Zenoh's callback thread. The same lock keeps the
+    # publisher from being undeclared while a callback is inside `pub.put` (which lets the
+    # GIL go): zenoh-python then fails the undeclare with "Already borrowed". Once `closing`
+    # is set under the lock, no callback sends again.
     count_lock = threading.Lock()
+    closing = threading.Event()
     reported = set()
 
     def on_state(sample):
@@ -125,6 +129,8 @@ def main(argv=None):
                 print(f"{a.id}: rejected plant state: {e}", file=sys.stderr, flush=True)
             return
         with count_lock:
+            if closing.is_set():
+                return
             stats["states"] += 1
             pub.put(encode_command(tick + 1, a.id, skyhook_onoff(state, a.high, a.low)))
             stats["commands"] += 1
@@ -143,6 +149,7 @@ def main(argv=None):
     print("ready", flush=True)
     finished = done.wait(a.max_seconds)
     with count_lock:
+        closing.set()
         counts = dict(stats)
     print(json.dumps({"controller": a.id, "finished": finished, **counts}), flush=True)
     token.undeclare()
