@@ -20,51 +20,11 @@ mod common;
 use common::*;
 use railcosim_msgs::codec::encode_to_vec;
 use railcosim_msgs::{DamperCommand, Envelope, SenderId};
-use std::io::{BufRead, BufReader};
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use zenoh::Wait;
-
-struct Router(Child);
-
-impl Drop for Router {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn start_router(ep: &str, acl: bool) -> Router {
-    let mut cmd = Command::new(bin());
-    cmd.current_dir(repo()).arg("router");
-    if acl {
-        cmd.args([
-            "--config",
-            "launch/acl/router.json5",
-            "--dictionary",
-            "launch/acl/users.txt",
-        ]);
-    }
-    let mut c = cmd
-        .args(["--listen", ep])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("starting the router");
-    let mut line = String::new();
-    BufReader::new(c.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    assert!(line.contains("ready"), "router: {line}");
-    Router(c)
-}
 
 fn client(ep: &str, user: Option<(&str, &str)>) -> zenoh::Result<zenoh::Session> {
     let mut c = zenoh::Config::default();
@@ -236,20 +196,8 @@ fn run_with_rogue(name: &str, acl: bool) -> Outcome {
     );
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
 
-    let reference = dir.join("in-process");
-    let r = railcosim(&[
-        "launch",
-        file.to_str().unwrap(),
-        "--set",
-        "run.duration=6",
-        "--in-process",
-        "--quiet",
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    assert!(r.status.success(), "{}", text(&r));
-    let same_trace = std::fs::read(out.join("timeseries.csv")).unwrap()
-        == std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let want = in_process_trace(&file, &["run.duration=6"], &dir);
+    let same_trace = std::fs::read(out.join("timeseries.csv")).unwrap() == want;
     Outcome {
         doc,
         same_trace,

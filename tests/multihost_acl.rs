@@ -20,7 +20,7 @@ fn three_hosts_with_access_control() {
     let dir = scratch("multihost-acl");
     let file = shipped("quarter-bump.toml");
     let sets = ["run.duration=4"];
-    let want = netns::in_process_trace(&file, &sets, &dir);
+    let want = in_process_trace(&file, &sets, &dir);
     // One router program after the other (never two runs at once on a shared machine).
     for (bin, tag) in router::all().iter().zip(["a", "y"]) {
         let Some(got) = three_hosts(bin, tag, &dir.join(tag), &file, &sets) else {

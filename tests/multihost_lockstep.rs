@@ -19,7 +19,7 @@ fn three_hosts_lockstep_equals_in_process() {
     let dir = scratch("multihost-lockstep");
     let file = shipped("quarter-bump.toml");
     let sets = ["run.duration=6"];
-    let want = netns::in_process_trace(&file, &sets, &dir);
+    let want = in_process_trace(&file, &sets, &dir);
     let rows = want.iter().filter(|&&b| b == b'\n').count();
     assert_eq!(rows, 6001, "header and ticks 0..5999");
     // One router program after the other (never two runs at once on a shared machine).

@@ -11,13 +11,11 @@
 //! their messages, while the same publisher with a valid certificate and password gets
 //! through (the control).
 //!
-//! The lockstep run over TLS (host C's launcher and recorder straight to the hub with
-//! `launch/hosts/session-tls.json5`) is `#[ignore]`d: Zenoh 1.10.2's TLS link reads and
-//! writes one rustls connection from two tasks at once (`zenoh-link-tls` `LinkUnicastTls`,
-//! an `UnsafeCell`), and under the lockstep's two-way traffic a link fails within seconds
-//! (`TX task failed: handshake not complete`), the routers reconnect, the messages in
-//! flight are lost and the lockstep watchdog ends the run (docs/several-hosts.md, "TLS").
-//! Run it with `--ignored` after a Zenoh upgrade.
+//! A lockstep run over TLS (host C's launcher and recorder straight to the hub with
+//! `launch/hosts/session-tls.json5`) gives the same time series as in-process. It needs the
+//! workspace's patched `zenoh-link-tls` (vendor/zenoh-link-tls/PATCH.md): upstream 1.10.2's
+//! link reads and writes one rustls connection from two tasks at once, and before the patch
+//! this run failed within seconds (`TX task failed: handshake not complete`).
 
 mod common;
 mod netns;
@@ -37,10 +35,6 @@ const HUB_FROM_C: &str = "tls/10.77.2.1:7447";
 /// Messages each publisher of the rogue checks sends (after its warm-up).
 const COUNT: u64 = 200;
 
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn users() -> PathBuf {
     repo().join("launch/acl/users.txt")
 }
@@ -51,6 +45,7 @@ fn password(user: &str) -> String {
 
 #[test]
 fn mutual_tls_refuses_rogue_sessions_and_admits_a_valid_one() {
+    let _one_at_a_time = serial();
     let dir = scratch("multihost-tls");
     let ca = Ca::new("railcosim test CA");
     // One router program after the other (never two runs at once on a shared machine).
@@ -69,14 +64,14 @@ fn mutual_tls_refuses_rogue_sessions_and_admits_a_valid_one() {
 }
 
 #[test]
-#[ignore = "Zenoh 1.10.2's TLS link fails under two-way traffic (see the file's doc)"]
 fn three_hosts_lockstep_over_mutual_tls_equals_in_process() {
+    let _one_at_a_time = serial();
     let dir = scratch("multihost-tls-lockstep");
     let file = shipped("quarter-bump.toml");
     let sets = ["run.duration=4"];
-    let want = netns::in_process_trace(&file, &sets, &dir);
+    let want = in_process_trace(&file, &sets, &dir);
     let ca = Ca::new("railcosim test CA");
-    for (bin, tag) in router::all().iter().zip(["t", "u"]) {
+    for (bin, tag) in router::all().iter().zip(["l", "m"]) {
         let d = dir.join(tag);
         let Some((mut hosts, folders)) = tls_hosts(&ca, bin, tag, &d) else {
             return;
@@ -84,6 +79,14 @@ fn three_hosts_lockstep_over_mutual_tls_equals_in_process() {
         let got = lockstep(&mut hosts, bin, tag, &d, &folders, &file, &sets);
         netns::assert_same_trace(bin, &got, &want);
     }
+}
+
+/// The tests of this file one at a time: each makes three namespaces and runs every router
+/// program in turn, and two of them at once would compete for a 2-core machine. (Their
+/// namespace tags differ as well.)
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// The three hosts in `dir` with `bin` as their TLS routers, and each host's folder; `None`
@@ -185,8 +188,6 @@ fn rogue_config(
     if let Some((c, k)) = cert {
         std::fs::write(dir.join("me.pem"), c).unwrap();
         write_secret(&dir.join("me-key.pem"), &k);
-        // Zenoh presents a certificate only with enable_mtls on the connecting side too.
-        tls["enable_mtls"] = true.into();
         // Zenoh presents a certificate only with enable_mtls on the connecting side too.
         tls["enable_mtls"] = true.into();
         tls["connect_certificate"] = "me.pem".into();

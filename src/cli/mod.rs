@@ -6,6 +6,7 @@ pub mod bench;
 pub mod compare;
 pub mod damper;
 pub mod describe;
+pub mod flood;
 pub mod foxglove;
 pub mod launch;
 pub mod node;
@@ -59,6 +60,9 @@ pub enum Command {
     Study(study::StudyArgs),
     /// Tune a control law's gains for a ride objective (held-out seed evaluation).
     Tune(tune::TuneArgs),
+    /// A misbehaving session beside a run, for measuring and testing its flood defence.
+    #[command(hide = true)]
+    Flood(flood::FloodArgs),
     /// Run a Zenoh router (what zenohd does): one per host of a multi-host run.
     Router(router::RouterArgs),
     /// Write the router configs and users file of a multi-host run, with the access
@@ -88,6 +92,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::RideIndex(a) => ride_index::run(a),
         Command::Study(a) => study::run(a),
         Command::Tune(a) => tune::run(a),
+        Command::Flood(a) => flood::run(a),
         Command::Router(a) => router::run(a),
         Command::Acl(a) => acl::run(a),
         Command::Anfis(a) => anfis::run(a),

@@ -61,3 +61,60 @@ pub fn free_port() -> u16 {
 /// once from the exit status and the other nodes end on the stop within milliseconds; only
 /// a node that ignored the stop would need the grace (and the tests assert none did).
 pub const STOP_BOUND: Duration = Duration::from_secs(6);
+
+/// The repository's root (tests run there).
+pub fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A `railcosim router` on `ep`, killed when dropped.
+pub struct Router(std::process::Child);
+
+impl Drop for Router {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Starts a `railcosim router` listening on `ep`, with the shipped access control
+/// (`launch/acl/`) when `acl`, and waits until it is ready.
+pub fn start_router(ep: &str, acl: bool) -> Router {
+    use std::io::{BufRead, BufReader};
+    let mut cmd = Command::new(bin());
+    cmd.current_dir(repo()).arg("router");
+    if acl {
+        cmd.args([
+            "--config",
+            "launch/acl/router.json5",
+            "--dictionary",
+            "launch/acl/users.txt",
+        ]);
+    }
+    let mut c = cmd
+        .args(["--listen", ep])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("starting the router");
+    let mut line = String::new();
+    if let Some(out) = c.stdout.take() {
+        let _ = BufReader::new(out).read_line(&mut line);
+    }
+    assert!(line.contains("ready"), "router: {line}");
+    Router(c)
+}
+
+/// The time series (`timeseries.csv`) of `file` run in-process with `sets`, in
+/// `dir/in-process`: the reference a distributed run must equal byte for byte.
+pub fn in_process_trace(file: &Path, sets: &[&str], dir: &Path) -> Vec<u8> {
+    let reference = dir.join("in-process");
+    let mut args: Vec<&str> = vec!["launch", file.to_str().unwrap(), "--in-process", "--quiet"];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    args.extend(["--out", reference.to_str().unwrap()]);
+    let o = railcosim(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    std::fs::read(reference.join("timeseries.csv")).unwrap()
+}

@@ -381,20 +381,6 @@ pub fn launch_args(
     v
 }
 
-/// The in-process run of `file` with the overrides `sets`, in `<dir>/in-process`: its
-/// time series (the reference every multi-host run is compared with, byte for byte).
-pub fn in_process_trace(file: &Path, sets: &[&str], dir: &Path) -> Vec<u8> {
-    let reference = dir.join("in-process");
-    let mut args: Vec<&str> = vec!["launch", file.to_str().unwrap(), "--in-process", "--quiet"];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    args.extend(["--out", reference.to_str().unwrap()]);
-    let o = crate::common::railcosim(&args);
-    assert!(o.status.success(), "{}", crate::common::text(&o));
-    std::fs::read(reference.join("timeseries.csv")).unwrap()
-}
-
 /// Asserts that the time series `got` of a multi-host run with `bin` as the routers is
 /// byte for byte the in-process `want`.
 pub fn assert_same_trace(bin: &RouterBin, got: &[u8], want: &[u8]) {

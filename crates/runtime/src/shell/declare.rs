@@ -1,13 +1,15 @@
 //! Declares everything a node process needs on the Zenoh session: its input, control,
-//! liveliness, event and query subscriptions (each callback only decodes and hands the item
-//! to one unbounded channel, so a callback never blocks the session's receive thread) and
-//! its output and event publishers.
+//! liveliness, event and query subscriptions (each callback only decodes, passes the item
+//! through the admission gate, [`super::admit`], and hands it to one unbounded channel, so
+//! a callback never blocks the session's receive thread) and its output and event
+//! publishers.
 
+use super::admit::{Admit, Gate, InputGate, Refusal};
 use super::{zerr, ShellConfig, ShellError, StartSignal};
 use crate::inbox::{Outbox, Payload};
 use crate::node::Node;
 use crate::schedule::ClockMode;
-use railcosim_msgs::codec::{self, DecodeError};
+use railcosim_msgs::codec;
 use railcosim_msgs::events::Event;
 use railcosim_msgs::{keys, Envelope, MsgKind, SenderId};
 use zenoh::bytes::Encoding;
@@ -23,7 +25,8 @@ use zenoh::{Session, Wait};
 pub(crate) enum Incoming {
     /// A decoded input message of any kind.
     Msg(Envelope<Payload>),
-    Rejected(&'static str, DecodeError),
+    /// The 1st, 2nd, 4th ... refusal of its `port:reason`, and that count.
+    Rejected(&'static str, Refusal, u64),
     Live(String, bool),
     Start(StartSignal),
     Stop,
@@ -68,24 +71,37 @@ impl Outputs {
     }
 }
 
-/// Decodes an input of `kind`. Commands also must come from the node of their key
-/// ([`crate::key_identity`]): the damper listens to every node's command port.
-fn decode_input(kind: MsgKind) -> impl Fn(Sample) -> Incoming {
+/// Decodes an input of `kind` and passes it through `gate`. The header must name the node
+/// of the key as sender ([`crate::key_identity`]): the damper listens to every node's
+/// command port, and on the other ports a foreign sender is a spoof. A refusal is counted
+/// and reaches the loop only at powers of two ([`super::admit`]).
+fn decode_input(kind: MsgKind, gate: InputGate) -> impl Fn(Sample) -> Option<Incoming> {
     let port = kind.port();
     move |sample: Sample| {
         let bytes = sample.payload().to_bytes();
-        let checked = Payload::decode(kind, &bytes).and_then(|env| {
-            if kind != MsgKind::Command {
-                return Ok(env);
-            }
-            let key = sample.key_expr().as_str();
-            crate::key_identity::check_sender(key, kind, env.header.sender).map(|()| env)
-        });
+        let key = sample.key_expr().as_str();
+        let checked = Payload::decode(kind, &bytes)
+            .and_then(|env| {
+                crate::key_identity::check_sender(key, kind, env.header.sender).map(|()| env)
+            })
+            .map_err(Refusal::from)
+            .and_then(|env| {
+                gate.admit(kind, env.header.sender, env.header.tick)
+                    .map(|a| (a, env))
+            });
         match checked {
-            Ok(env) => Incoming::Msg(env),
-            Err(e) => Incoming::Rejected(port, e),
+            Ok((Admit::Take, env)) => Some(Incoming::Msg(env)),
+            Ok((Admit::Resent, _)) => None,
+            Err(r) => refused(gate.gate(), port, r),
         }
     }
+}
+
+/// Counts refusal `r` on `port`; the item for the loop when its count is a power of two.
+fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
+    let n = gate.count(port, &r);
+    n.is_power_of_two()
+        .then_some(Incoming::Rejected(port, r, n))
 }
 
 type Tx = flume::Sender<Incoming>;
@@ -109,18 +125,29 @@ fn sub(
         .map_err(zerr)
 }
 
-/// Declares a queryable handing its queries to the loop.
+/// Declares a queryable handing its queries to the loop, at most
+/// [`super::admit::QUERIES_PENDING_MAX`] waiting at once: more are answered at once with
+/// an error and counted on `port`.
 fn queryable(
     session: &Session,
     key: String,
-    tx: &Tx,
+    port: &'static str,
+    (tx, gate): (&Tx, &std::sync::Arc<Gate>),
     wrap: fn(Query) -> Incoming,
 ) -> Result<Queryable<()>, ShellError> {
-    let tx = tx.clone();
+    let (tx, gate) = (tx.clone(), gate.clone());
     session
         .declare_queryable(key)
         .callback(move |q| {
-            let _ = tx.send(wrap(q));
+            if gate.query_in() {
+                let _ = tx.send(wrap(q));
+                return;
+            }
+            let r = Refusal::QueriesBusy;
+            let _ = q.reply_err(r.to_string()).wait();
+            if let Some(m) = refused(&gate, port, r) {
+                let _ = tx.send(m);
+            }
         })
         .wait()
         .map_err(zerr)
@@ -132,6 +159,7 @@ fn input_subs(
     session: &Session,
     cfg: &ShellConfig,
     tx: &Tx,
+    gate: &std::sync::Arc<Gate>,
 ) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
@@ -140,10 +168,26 @@ fn input_subs(
             MsgKind::Command => keys::any_node_port(run, kind.port()),
             _ => keys::port(run, source, kind.port()),
         };
-        let decode = decode_input(*kind);
-        subs.push(sub(session, key, tx, move |s| Some(decode(s)))?);
+        let gate = InputGate::new(gate, SenderId::new(source).ok());
+        subs.push(sub(session, key, tx, decode_input(*kind, gate))?);
     }
     Ok(subs)
+}
+
+/// The pacing source's stamp in `s`, if its header names the node of its key and the stamp
+/// is inside the run: a stamp past the end from anyone else would let this node run
+/// unpaced. Refusals are counted on port `pace`.
+fn pace_of(gate: &Gate, kind: MsgKind, s: &Sample) -> Option<Incoming> {
+    let checked = codec::decode_header(&s.payload().to_bytes())
+        .and_then(|h| {
+            crate::key_identity::check_sender(s.key_expr().as_str(), kind, h.sender).map(|()| h)
+        })
+        .map_err(Refusal::from)
+        .and_then(|h| gate.within_run(kind, h.sender, h.tick).map(|()| h));
+    match checked {
+        Ok(h) => Some(Incoming::Pace(h.tick)),
+        Err(r) => refused(gate, "pace", r),
+    }
 }
 
 /// Control, pacing, events and completion subscriptions.
@@ -151,15 +195,18 @@ fn control_subs(
     session: &Session,
     cfg: &ShellConfig,
     tx: &Tx,
+    gate: &std::sync::Arc<Gate>,
 ) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
     if let (Some((src, kind, _)), ClockMode::Lockstep) = (&cfg.pace, cfg.mode) {
-        subs.push(sub(session, keys::port(run, src, kind.port()), tx, |s| {
-            codec::decode_header(&s.payload().to_bytes())
-                .ok()
-                .map(|h| Incoming::Pace(h.tick))
-        })?);
+        let (gate, kind) = (gate.clone(), *kind);
+        subs.push(sub(
+            session,
+            keys::port(run, src, kind.port()),
+            tx,
+            move |s| pace_of(&gate, kind, &s),
+        )?);
     }
     subs.push(sub(session, keys::start(run), tx, |s| {
         serde_json::from_slice::<StartSignal>(&s.payload().to_bytes())
@@ -195,30 +242,33 @@ fn control_subs(
     Ok(subs)
 }
 
-/// Declares the node's subscriptions, queryables and publishers; items arrive on the
-/// returned channel.
+/// Declares the node's subscriptions, queryables and publishers; items that pass `gate`
+/// arrive on the returned channel.
 pub(crate) fn declare(
     session: &Session,
     cfg: &ShellConfig,
     node: &dyn Node,
+    gate: &std::sync::Arc<Gate>,
 ) -> Result<(Declared, flume::Receiver<Incoming>), ShellError> {
     let run = cfg.run_id.as_str();
     let (tx, rx) = flume::unbounded::<Incoming>();
-    let mut subs = input_subs(session, cfg, &tx)?;
-    subs.extend(control_subs(session, cfg, &tx)?);
+    let mut subs = input_subs(session, cfg, &tx, gate)?;
+    subs.extend(control_subs(session, cfg, &tx, gate)?);
     // Summary queries are answered at tick boundaries with the node's snapshot; admin
     // requests `<node>/admin/<what>` are applied at a tick boundary by the loop.
     let queryables = vec![
         queryable(
             session,
             keys::port(run, &cfg.node_name, "summary"),
-            &tx,
+            "summary",
+            (&tx, gate),
             Incoming::SummaryQuery,
         )?,
         queryable(
             session,
             keys::admin(run, &cfg.node_name, "*"),
-            &tx,
+            "admin",
+            (&tx, gate),
             Incoming::Admin,
         )?,
     ];

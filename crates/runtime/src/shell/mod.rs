@@ -10,6 +10,7 @@
 //! keeps the jitter statistics. Bad payloads are rejected, counted, logged once per kind
 //! and published as events; they never stop the node.
 
+pub mod admit;
 mod barrier;
 mod declare;
 mod gather;
@@ -345,17 +346,30 @@ fn run_inner(
     entry: Entry,
     token: &mut Option<zenoh::liveliness::LivelinessToken>,
 ) -> Result<serde_json::Value, ShellError> {
-    let (decl, rx) = declare::declare(session, cfg, node)?;
+    let st = state::LoopState::new(cfg, report);
+    let (decl, rx) = declare::declare(session, cfg, node, &st.gate)?;
     let mut t = ticks::Ticker {
         session,
         node,
         cfg,
-        st: state::LoopState::new(cfg, report),
+        st,
         decl,
         rx,
         out: Outbox::default(),
         shed_episodes: 0,
     };
+    let result = run_ticker(&mut t, entry, token);
+    t.st.total_refusals();
+    result
+}
+
+/// Enters the run (from the start barrier, or joining it), runs its ticks and finishes.
+fn run_ticker(
+    t: &mut ticks::Ticker<'_>,
+    entry: Entry,
+    token: &mut Option<zenoh::liveliness::LivelinessToken>,
+) -> Result<serde_json::Value, ShellError> {
+    let (session, cfg) = (t.session, t.cfg);
     let (start, first) = match entry {
         Entry::FromStart => (t.start_barrier(token)?, 1),
         Entry::Join => {
@@ -379,7 +393,7 @@ fn run_inner(
             let pacer = realtime_pacer(t.node, cfg, t0, first);
             if entry == Entry::Join {
                 pace::Clock::sleep_until(&pace::WallClock, pacer.release(first - 1));
-                publish_init(&mut t, first)?;
+                publish_init(t, first)?;
             }
             t.run_realtime(pacer)?;
         }

@@ -2,6 +2,7 @@
 //! messages into their queues, rejections counted, liveliness, control, admin and summary
 //! queries answered at tick boundaries.
 
+use super::admit::{Gate, Refusal, QUERIES_PER_TICK};
 use super::declare::Incoming;
 use super::queue::{stamped, InputQueue};
 use super::{DoneReport, ShellConfig};
@@ -11,6 +12,7 @@ use crate::node::{Node, TickCtx};
 use railcosim_msgs::events::{Event, EventKind};
 use railcosim_msgs::{keys, MsgKind, SenderId};
 use std::collections::{BTreeMap, HashSet};
+use std::sync::Arc;
 use std::time::Instant;
 use zenoh::bytes::Encoding;
 use zenoh::pubsub::Publisher;
@@ -21,6 +23,8 @@ use zenoh::Wait;
 pub(crate) struct LoopState<'a> {
     pub cfg: &'a ShellConfig,
     pub report: &'a mut DoneReport,
+    /// Refusal counts and waiting queries, shared with the callbacks ([`super::admit`]).
+    pub gate: Arc<Gate>,
     pub queues: BTreeMap<MsgKind, InputQueue>,
     pub sources: BTreeMap<MsgKind, String>,
     /// Sender id of the node wired to each input (messages of other senders on the same
@@ -44,6 +48,7 @@ impl<'a> LoopState<'a> {
         Self {
             cfg,
             report,
+            gate: Gate::new(cfg.clock.end_tick),
             queues: cfg
                 .inputs
                 .iter()
@@ -110,8 +115,8 @@ impl<'a> LoopState<'a> {
 
     fn handle_inner(&mut self, m: Incoming, node: &mut dyn Node) -> Option<EventKind> {
         match m {
-            Incoming::Msg(e) => self.push(e.body.kind(), stamped(e)),
-            Incoming::Rejected(port, err) => return self.rejected(port, &err),
+            Incoming::Msg(e) => return self.push(e.body.kind(), stamped(e)),
+            Incoming::Rejected(port, err, count) => return self.rejected(port, &err, count),
             Incoming::Live(name, alive) => return self.liveliness(name, alive, node),
             Incoming::Start(_) => {}
             Incoming::Stop => self.stopped = true,
@@ -126,27 +131,30 @@ impl<'a> LoopState<'a> {
         None
     }
 
-    /// Counts a rejected payload; logs the first of each kind, an event at powers of two.
-    fn rejected(
-        &mut self,
-        port: &'static str,
-        err: &railcosim_msgs::codec::DecodeError,
-    ) -> Option<EventKind> {
+    /// Records the `count`th refusal of its `port:reason` (a power of two: the gate passes
+    /// on no others); logs the first of each, and raises an event.
+    fn rejected(&mut self, port: &'static str, err: &Refusal, count: u64) -> Option<EventKind> {
         let key = format!("{port}:{}", err.reason_code());
-        let count = {
-            let c = self.report.rejected.entry(key.clone()).or_insert(0);
-            *c += 1;
-            *c
-        };
+        let c = self.report.rejected.entry(key.clone()).or_insert(0);
+        *c = (*c).max(count);
         if self.logged.insert(key) {
             tracing::warn!(node = %self.cfg.node_name, port, "rejected payload: {err}");
         }
-        count.is_power_of_two().then(|| EventKind::Rejected {
+        Some(EventKind::Rejected {
             port: port.into(),
             reason: err.reason_code().into(),
             detail: err.to_string(),
             count,
         })
+    }
+
+    /// Every refusal the gate counted, into the report (its totals, not only the powers
+    /// of two the loop heard of).
+    pub fn total_refusals(&mut self) {
+        for (key, n) in self.gate.totals() {
+            let c = self.report.rejected.entry(key).or_insert(0);
+            *c = (*c).max(n);
+        }
     }
 
     fn liveliness(&mut self, name: String, alive: bool, node: &mut dyn Node) -> Option<EventKind> {
@@ -161,10 +169,21 @@ impl<'a> LoopState<'a> {
         (!alive && !self.finished.contains(&name)).then_some(EventKind::NodeLost { lost: name })
     }
 
-    fn push(&mut self, kind: MsgKind, s: Stamped<Payload>) {
-        if let Some(q) = self.queues.get_mut(&kind) {
-            q.push(s);
+    /// Queues `s`, or counts it refused when its sender's queue is full.
+    fn push(&mut self, kind: MsgKind, s: Stamped<Payload>) -> Option<EventKind> {
+        let q = self.queues.get_mut(&kind)?;
+        if q.push(s) {
+            return None;
         }
+        let r = Refusal::QueueFull {
+            kind,
+            sender: s.sender,
+            tick: s.tick,
+        };
+        let n = self.gate.count(kind.port(), &r);
+        n.is_power_of_two()
+            .then(|| self.rejected(kind.port(), &r, n))
+            .flatten()
     }
 
     /// Answers pending summary queries with the node's snapshot.
@@ -173,7 +192,9 @@ impl<'a> LoopState<'a> {
             return;
         }
         let snap = node.snapshot().to_string();
-        for q in self.pending_summary.drain(..) {
+        let n = self.pending_summary.len().min(QUERIES_PER_TICK);
+        for q in self.pending_summary.drain(..n) {
+            self.gate.query_out();
             let key = q.key_expr().clone();
             if let Err(e) = q
                 .reply(key, snap.clone())
@@ -185,13 +206,19 @@ impl<'a> LoopState<'a> {
         }
     }
 
-    /// Applies the admin requests due at tick `ctx.tick` and answers them.
+    /// Applies the admin requests due at tick `ctx.tick` and answers them, at most
+    /// [`QUERIES_PER_TICK`] (the others wait for the next tick, in order).
     pub fn apply_admin(&mut self, node: &mut dyn Node, ctx: &TickCtx) {
         if self.pending_admin.is_empty() {
             return;
         }
         let mut keep = Vec::new();
+        let mut answered = 0;
         for q in self.pending_admin.drain(..) {
+            if answered == QUERIES_PER_TICK {
+                keep.push(q);
+                continue;
+            }
             let what = keys::last_segment(q.key_expr().as_str()).to_owned();
             let body: serde_json::Value = q
                 .payload()
@@ -205,6 +232,8 @@ impl<'a> LoopState<'a> {
                 keep.push(q);
                 continue;
             }
+            answered += 1;
+            self.gate.query_out();
             let reply = match node.admin(&what, &body, ctx) {
                 Ok(mut v) => {
                     if let Some(o) = v.as_object_mut() {
