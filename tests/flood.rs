@@ -18,7 +18,7 @@ use std::process::{Command, Stdio};
 
 /// Messages a second per attack: 2 kHz each, 10 kHz in all, beside a lockstep run that
 /// steps about 3 000 ticks a second on a 2-core machine (the figure at 100 kHz is measured
-/// by hand: README, "Several hosts").
+/// by hand: README, "Security: what is protected by default").
 const RATE: &str = "2000";
 
 fn count(doc: &serde_json::Value, node: &str, key: &str) -> u64 {

@@ -86,6 +86,7 @@ fn shipped_and_generated_router_configs_load_in_zenohd_and_railcosim_router() {
     // (config, working folder: the files' relative paths resolve from there).
     let configs = [
         (repo.join("launch/hosts/router-tls.json5"), tls.clone()),
+        (repo.join("launch/hosts/router-tls-acl.json5"), tls.clone()),
         (repo.join("launch/hosts/router.json5"), repo.to_path_buf()),
         (repo.join("launch/acl/router.json5"), repo.to_path_buf()),
         (
@@ -102,6 +103,8 @@ fn shipped_and_generated_router_configs_load_in_zenohd_and_railcosim_router() {
             setup.cwd = Some(cwd.clone());
             if *cwd == tls {
                 setup.proto = "tls";
+                // The TLS + ACL file's users are the example's (its dictionary is relative).
+                setup.dictionary = Some(repo.join("launch/acl/users.txt"));
             }
             let tag = if *bin == RouterBin::Railcosim {
                 "r"

@@ -81,6 +81,75 @@ fn three_hosts_lockstep_over_mutual_tls_equals_in_process() {
     }
 }
 
+#[test]
+fn access_control_applies_over_mutual_tls() {
+    let _one_at_a_time = serial();
+    let dir = scratch("multihost-tls-acl");
+    let ca = Ca::new("railcosim test CA");
+    for (bin, tag) in router::all().iter().zip(["x", "y"]) {
+        let d = dir.join(tag);
+        std::fs::create_dir_all(&d).unwrap();
+        let folders = host_folders(&ca, &d);
+        let tls = setups(&folders);
+        // The hub: the ACL example with the TLS block (launch/hosts/router-tls-acl.json5).
+        let hub_acl = |i: usize, h: &str| {
+            let mut s = tls(i, h);
+            if i == 0 {
+                s.config = repo().join("launch/hosts/router-tls-acl.json5");
+            }
+            s
+        };
+        let Some(mut hosts) = Hosts::create_with(tag, &d, bin, hub_acl) else {
+            return;
+        };
+        acl_over_tls(&mut hosts, bin, &ca, &d);
+    }
+}
+
+/// Over the hub's TLS endpoint, with valid certificates and passwords: the `monitor`
+/// identity's publications on a controller key never arrive (the ACL drops them), the
+/// `controller` identity's do.
+fn acl_over_tls(hosts: &mut Hosts, bin: &RouterBin, ca: &Ca, dir: &Path) {
+    let received = |hosts: &mut Hosts, sub| -> u64 {
+        let got = probe_lines(hosts, sub);
+        got.last()
+            .and_then(|l| l.strip_prefix("received "))
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{got:?}"))
+    };
+    let mut n = Vec::new();
+    for user in ["monitor", "controller"] {
+        let sub = subscriber(hosts, dir, &format!("sub-acl-{user}"), 8);
+        let cert = Some(ca.issue("probe", &["10.77.1.2"], Validity::Current));
+        let name = format!("acl-{user}");
+        let cfg = rogue_config(&dir.join(&name), &ca.pem, cert, (user, &password(user)));
+        let lines = publish(hosts, &name, &cfg);
+        assert!(
+            !lines.iter().any(|l| l.starts_with("refused")),
+            "{}: {user} with a valid certificate and password could not connect: {lines:?}",
+            bin.name()
+        );
+        n.push(received(hosts, sub));
+        eprintln!(
+            "{} acl over tls, {user}: {}; received {}",
+            bin.name(),
+            lines.join("; "),
+            n[n.len() - 1]
+        );
+    }
+    assert_eq!(
+        n[0],
+        0,
+        "{}: the monitor's publications arrived",
+        bin.name()
+    );
+    assert!(
+        n[1] > 0,
+        "{}: the controller's publications did not arrive",
+        bin.name()
+    );
+}
+
 /// The tests of this file one at a time: each makes three namespaces and runs every router
 /// program in turn, and two of them at once would compete for a 2-core machine. (Their
 /// namespace tags differ as well.)
@@ -172,12 +241,12 @@ fn lockstep(
 }
 
 /// A session config for a publisher on host B: trust `ca_pem`, present the certificate
-/// in `cert` (none: no certificate), log in as `controller` with `password`.
+/// in `cert` (none: no certificate), log in as `user` with `password`.
 fn rogue_config(
     dir: &Path,
     ca_pem: &str,
     cert: Option<(String, String)>,
-    password: &str,
+    (user, password): (&str, &str),
 ) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join("ca.pem"), ca_pem).unwrap();
@@ -197,7 +266,7 @@ fn rogue_config(
         "scouting": { "multicast": { "enabled": false } },
         "transport": {
             "link": { "tx": { "lease": 1000, "keep_alive": 4 }, "tls": tls },
-            "auth": { "usrpwd": { "user": "controller", "password": password } },
+            "auth": { "usrpwd": { "user": user, "password": password } },
         },
     });
     let path = dir.join("session.json5");
@@ -207,8 +276,9 @@ fn rogue_config(
 
 /// The environment variable that makes [`probe`] act, and its role (`pub` or `sub`).
 const PROBE: &str = "RAILCOSIM_PROBE";
-/// Key the probes publish and subscribe on.
-const PROBE_KEY: &str = "railcosim/probe/tls";
+/// Key the probes publish and subscribe on: one of the controller's own under the ACL
+/// example (`railcosim/*/controller/**`).
+const PROBE_KEY: &str = "railcosim/probe/controller/tls";
 
 /// A probe process inside host `i`: this test binary running only [`probe`] as `role`
 /// with the session config `cfg` (run in its folder), connecting to `connect`.
@@ -297,7 +367,7 @@ fn rogues_refused(hosts: &mut Hosts, bin: &RouterBin, ca: &Ca, dir: &Path) {
     ];
     let sub = subscriber(hosts, dir, "sub-rogues", 8);
     for (name, c, p) in cases {
-        let cfg = rogue_config(&dir.join(name), &ca.pem, c, p);
+        let cfg = rogue_config(&dir.join(name), &ca.pem, c, ("controller", p));
         let lines = publish(hosts, name, &cfg);
         assert!(
             lines.iter().any(|l| l.starts_with("refused")),
@@ -333,7 +403,7 @@ fn rogues_refused(hosts: &mut Hosts, bin: &RouterBin, ca: &Ca, dir: &Path) {
         &dir.join("valid"),
         &ca.pem,
         cert(ca, Validity::Current),
-        &pw,
+        ("controller", &pw),
     );
     let lines = publish(hosts, "valid", &cfg);
     assert!(

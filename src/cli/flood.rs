@@ -4,12 +4,15 @@
 //!
 //! ```text
 //! railcosim flood --connect tcp/127.0.0.1:7447 --run r1 --attack repeats --rate 100000 --seconds 20
+//! railcosim flood --zenoh-config runs/R/access/monitor.json5 --run r1 --attack queries --seconds 20
 //! ```
 //!
 //! It follows the run's tick on `<run>/plant/state` and, per attack, sends `--rate`
 //! messages (or queries) a second from a thread of its own:
-//! - `repeats`: the plant's state, in the plant's name on its key, stamped with the 8 ticks
-//!   before the newest it saw (stamps the consumers have already taken);
+//! - `repeats`: the plant's state, in the plant's name on its key, stamped with 8 ticks every
+//!   subscriber of it has already taken: before the tick of the recorder's last progress
+//!   report minus 1 (a lockstep recorder at tick r took the state r-1; the damper and the
+//!   controller, whose outputs stamped r-1 it took, the state r-2);
 //! - `foreign`: a state in the name of another sender on the plant's key;
 //! - `past-end`: a state in the plant's name stamped far past any run's end;
 //! - `senders`: commands from 32 made-up controllers, each on its own key;
@@ -23,6 +26,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use railcosim_msgs::codec::{decode_header, encode_to_vec};
 use railcosim_msgs::{keys, DamperCommand, Envelope, PlantState, SenderId};
+use railcosim_runtime::session::Credentials;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -34,8 +38,12 @@ use zenoh::{Session, Wait};
 #[derive(Debug, Args)]
 pub struct FloodArgs {
     /// Router endpoints to connect to (the run's router).
-    #[arg(long, required = true)]
+    #[arg(long, required_unless_present = "zenoh_config")]
     pub connect: Vec<String>,
+    /// A complete Zenoh client config instead (endpoint and credentials), e.g. a secure
+    /// run's `<run>/access/monitor.json5`.
+    #[arg(long, conflicts_with_all = ["connect", "user"])]
+    pub zenoh_config: Option<std::path::PathBuf>,
     /// Run id of the run to flood.
     #[arg(long)]
     pub run: String,
@@ -48,6 +56,13 @@ pub struct FloodArgs {
     /// Longest flood [s] (it also ends with the run).
     #[arg(long)]
     pub seconds: f64,
+    /// Identity to log in with (`usrpwd`), looked up in `--credentials`: a router with the
+    /// run's access control lets only that identity's keys through.
+    #[arg(long, requires = "credentials")]
+    pub user: Option<String>,
+    /// File holding the identity's `user:password`.
+    #[arg(long, requires = "user")]
+    pub credentials: Option<std::path::PathBuf>,
 }
 
 /// One way of misbehaving.
@@ -67,14 +82,26 @@ pub enum Attack {
 
 /// Stamps far past any run's end (a run has at most 2^32 ticks).
 const PAST_END: u64 = 1 << 40;
-/// Stamps before the newest seen that the `repeats` attack sends again.
+/// Stamps below the last one known taken that the `repeats` attack sends again.
 const REPEATED: u64 = 8;
 /// Made-up controllers of the `senders` attack.
 const SENDERS: usize = 32;
 
 /// Floods the run and prints what it sent.
 pub fn run(a: FloodArgs) -> anyhow::Result<ExitCode> {
-    let session = open(&a.connect)?;
+    let login = match (&a.user, &a.credentials) {
+        (Some(u), Some(f)) => Some(Credentials::from_file(f, u)?),
+        _ => None,
+    };
+    let session = match &a.zenoh_config {
+        Some(f) => zenoh::open(
+            zenoh::Config::from_file(f).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?,
+        )
+        .wait()
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .context("connecting the flooding session")?,
+        None => open(&a.connect, login.as_ref())?,
+    };
     let newest = Arc::new(AtomicU64::new(0));
     let n2 = newest.clone();
     let _sub = session
@@ -85,6 +112,18 @@ pub fn run(a: FloodArgs) -> anyhow::Result<ExitCode> {
                 if h.tick < PAST_END {
                     n2.fetch_max(h.tick, Ordering::Relaxed);
                 }
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let taken = Arc::new(AtomicU64::new(0));
+    let t2 = taken.clone();
+    let _progress = session
+        .declare_subscriber(keys::progress(&a.run))
+        .callback(move |s| {
+            let p: Option<serde_json::Value> = serde_json::from_slice(&s.payload().to_bytes()).ok();
+            if let Some(k) = p.and_then(|p| p["tick"].as_u64()) {
+                t2.fetch_max(k.saturating_sub(2), Ordering::Relaxed);
             }
         })
         .wait()
@@ -106,6 +145,7 @@ pub fn run(a: FloodArgs) -> anyhow::Result<ExitCode> {
                 run: a.run.clone(),
                 rate: a.rate.max(1),
                 newest: newest.clone(),
+                taken: taken.clone(),
                 stop: stop.clone(),
                 replies: replies.clone(),
             };
@@ -135,7 +175,7 @@ pub fn run(a: FloodArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn open(connect: &[String]) -> anyhow::Result<Session> {
+fn open(connect: &[String], login: Option<&Credentials>) -> anyhow::Result<Session> {
     let mut c = zenoh::Config::default();
     let set = |c: &mut zenoh::Config, k: &str, v: String| {
         c.insert_json5(k, &v)
@@ -144,6 +184,15 @@ fn open(connect: &[String]) -> anyhow::Result<Session> {
     set(&mut c, "mode", "\"client\"".into())?;
     set(&mut c, "connect/endpoints", serde_json::to_string(connect)?)?;
     set(&mut c, "scouting/multicast/enabled", "false".into())?;
+    if let Some(l) = login {
+        set(
+            &mut c,
+            "transport/auth/usrpwd/user",
+            serde_json::to_string(&l.user)?,
+        )?;
+        let pw = serde_json::to_string(&l.password)?;
+        set(&mut c, "transport/auth/usrpwd/password", pw)?;
+    }
     zenoh::open(c)
         .wait()
         .map_err(|e| anyhow::anyhow!("{e}"))
@@ -157,6 +206,8 @@ struct Flooder {
     rate: u64,
     /// Newest plant stamp seen.
     newest: Arc<AtomicU64>,
+    /// Newest plant stamp every subscriber of it has taken.
+    taken: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
     /// Replies to queries: answers, errors.
     replies: Arc<[AtomicU64; 2]>,
@@ -184,15 +235,16 @@ impl Flooder {
         let mut n = 0u64;
         while !self.stop.load(Ordering::Relaxed) {
             let t = self.newest.load(Ordering::Relaxed);
-            if attack == Attack::Repeats && t <= REPEATED {
-                // No stamp taken yet that could be repeated (a stamp before the plant's
+            let taken = self.taken.load(Ordering::Relaxed);
+            if attack == Attack::Repeats && taken < REPEATED {
+                // No stamp known taken yet that could be repeated (a stamp not yet taken
                 // would be the first of it, not a repeat).
                 std::thread::sleep(Duration::from_millis(1));
                 continue;
             }
             let s = &self.s;
             let _ = match attack {
-                Attack::Repeats => s.put(&state_key, state(t - 1 - n % REPEATED, plant)),
+                Attack::Repeats => s.put(&state_key, state(taken - n % REPEATED, plant)),
                 Attack::Foreign => s.put(&state_key, state(t, foreign)),
                 Attack::PastEnd => s.put(&state_key, state(PAST_END + n, plant)),
                 Attack::Senders => {

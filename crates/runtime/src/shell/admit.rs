@@ -20,7 +20,8 @@
 //!
 //! Queries (admin requests and summary queries) are answered by the loop at tick
 //! boundaries: at most [`QUERIES_PENDING_MAX`] wait at once (more are answered at once with
-//! an error, and counted), and at most [`QUERIES_PER_TICK`] are answered per tick.
+//! an error, and counted), and at most [`QUERIES_PER_TICK`] of each kind are answered per
+//! tick.
 //!
 //! The loop, for its part, holds at most [`QUEUE_MAX`] messages per sender and input.
 
@@ -40,8 +41,9 @@ pub const REPLAY_WINDOW: u64 = 1024;
 pub const QUEUE_MAX: usize = 1 << 16;
 /// Most queries waiting for a tick boundary at once.
 pub const QUERIES_PENDING_MAX: usize = 64;
-/// Most queries answered per tick.
-pub const QUERIES_PER_TICK: usize = 4;
+/// Most queries of each kind (admin, summary) answered per tick: each reply is sent from
+/// the tick thread.
+pub const QUERIES_PER_TICK: usize = 2;
 
 /// Why an input message or a query was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

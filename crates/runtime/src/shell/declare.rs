@@ -175,8 +175,8 @@ fn input_subs(
 }
 
 /// The pacing source's stamp in `s`, if its header names the node of its key and the stamp
-/// is inside the run: a stamp past the end from anyone else would let this node run
-/// unpaced. Refusals are counted on port `pace`.
+/// is inside the run: a spoofed stamp past the end would let this node run unpaced to the
+/// end (tests/flood.rs found it). Refusals are counted on port `pace`.
 fn pace_of(gate: &Gate, kind: MsgKind, s: &Sample) -> Option<Incoming> {
     let checked = codec::decode_header(&s.payload().to_bytes())
         .and_then(|h| {

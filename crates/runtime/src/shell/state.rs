@@ -14,10 +14,13 @@ use railcosim_msgs::{keys, MsgKind, SenderId};
 use std::collections::{BTreeMap, HashSet};
 use std::sync::Arc;
 use std::time::Instant;
-use zenoh::bytes::Encoding;
+use zenoh::bytes::{Encoding, ZBytes};
 use zenoh::pubsub::Publisher;
 use zenoh::query::Query;
 use zenoh::Wait;
+
+/// Ticks one summary snapshot text answers queries for.
+pub const SUMMARY_REUSE_TICKS: u64 = 100;
 
 /// Everything the tick loop keeps between ticks.
 pub(crate) struct LoopState<'a> {
@@ -33,6 +36,9 @@ pub(crate) struct LoopState<'a> {
     pending_admin: Vec<Query>,
     pub pending_events: Vec<EventKind>,
     pending_summary: Vec<Query>,
+    /// The snapshot text summary queries were last answered with (shared by every reply,
+    /// not copied), and its tick.
+    summary_text: Option<(u64, ZBytes)>,
     /// Nodes whose liveliness token has disappeared, and when (lockstep stops waiting for
     /// them [`super::LOST_GRACE`] later).
     pub lost: BTreeMap<SenderId, Instant>,
@@ -63,6 +69,7 @@ impl<'a> LoopState<'a> {
             pending_admin: Vec::new(),
             pending_events: Vec::new(),
             pending_summary: Vec::new(),
+            summary_text: None,
             lost: Default::default(),
             paced_to: 0,
             stopped: false,
@@ -186,12 +193,27 @@ impl<'a> LoopState<'a> {
             .flatten()
     }
 
-    /// Answers pending summary queries with the node's snapshot.
-    pub fn answer_summary_queries(&mut self, node: &dyn Node) {
+    /// Answers pending summary queries (at most [`QUERIES_PER_TICK`]) at tick `tick` with
+    /// the node's snapshot. One snapshot text serves the queries of
+    /// [`SUMMARY_REUSE_TICKS`] ticks, up to the next flush (whose publications it must
+    /// not predate): a flood of summary queries costs one snapshot per 100 ticks.
+    pub fn answer_summary_queries(&mut self, node: &dyn Node, tick: u64) {
         if self.pending_summary.is_empty() {
             return;
         }
-        let snap = node.snapshot().to_string();
+        let flush = crate::inproc::FLUSH_EVERY;
+        let reusable = self
+            .summary_text
+            .as_ref()
+            .is_some_and(|(t, _)| tick < t + SUMMARY_REUSE_TICKS && tick / flush == t / flush);
+        if !reusable {
+            self.summary_text = Some((tick, ZBytes::from(node.snapshot().to_string())));
+        }
+        let snap = self
+            .summary_text
+            .as_ref()
+            .map(|(_, s)| s.clone())
+            .unwrap_or_default();
         let n = self.pending_summary.len().min(QUERIES_PER_TICK);
         for q in self.pending_summary.drain(..n) {
             self.gate.query_out();

@@ -97,7 +97,7 @@ impl Ticker<'_> {
                     .wait();
             }
         }
-        self.st.answer_summary_queries(self.node);
+        self.st.answer_summary_queries(self.node, k);
         self.st.report.ticks = k;
         if self.st.stopped {
             return Err(self.stopped_at(k));
