@@ -242,24 +242,20 @@ impl Flooder {
                 std::thread::sleep(Duration::from_millis(1));
                 continue;
             }
-            let s = &self.s;
-            let _ = match attack {
-                Attack::Repeats => s.put(&state_key, state(taken - n % REPEATED, plant)),
-                Attack::Foreign => s.put(&state_key, state(t, foreign)),
-                Attack::PastEnd => s.put(&state_key, state(PAST_END + n, plant)),
+            let put = |key: &str, bytes: Vec<u8>| {
+                let _ = self.s.put(key, bytes).wait();
+            };
+            match attack {
+                Attack::Repeats => put(&state_key, state(taken - n % REPEATED, plant)),
+                Attack::Foreign => put(&state_key, state(t, foreign)),
+                Attack::PastEnd => put(&state_key, state(PAST_END + n, plant)),
                 Attack::Senders => {
                     let (key, id) = &senders[n as usize % SENDERS];
                     let env = Envelope::new(t, *id, DamperCommand { command: [0.0; 4] });
-                    s.put(key, encode_to_vec(&env))
+                    put(key, encode_to_vec(&env))
                 }
-                Attack::Queries => {
-                    self.query(&queries[n as usize % 2]);
-                    n += 1;
-                    pace(t0, n, self.rate);
-                    continue;
-                }
+                Attack::Queries => self.query(&queries[n as usize % 2]),
             }
-            .wait();
             n += 1;
             pace(t0, n, self.rate);
         }

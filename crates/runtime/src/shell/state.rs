@@ -123,7 +123,7 @@ impl<'a> LoopState<'a> {
     fn handle_inner(&mut self, m: Incoming, node: &mut dyn Node) -> Option<EventKind> {
         match m {
             Incoming::Msg(e) => return self.push(e.body.kind(), stamped(e)),
-            Incoming::Rejected(port, err, count) => return self.rejected(port, &err, count),
+            Incoming::Rejected(port, err, count) => return Some(self.rejected(port, &err, count)),
             Incoming::Live(name, alive) => return self.liveliness(name, alive, node),
             Incoming::Start(_) => {}
             Incoming::Stop => self.stopped = true,
@@ -140,19 +140,19 @@ impl<'a> LoopState<'a> {
 
     /// Records the `count`th refusal of its `port:reason` (a power of two: the gate passes
     /// on no others); logs the first of each, and raises an event.
-    fn rejected(&mut self, port: &'static str, err: &Refusal, count: u64) -> Option<EventKind> {
+    fn rejected(&mut self, port: &'static str, err: &Refusal, count: u64) -> EventKind {
         let key = format!("{port}:{}", err.reason_code());
         let c = self.report.rejected.entry(key.clone()).or_insert(0);
         *c = (*c).max(count);
         if self.logged.insert(key) {
             tracing::warn!(node = %self.cfg.node_name, port, "rejected payload: {err}");
         }
-        Some(EventKind::Rejected {
+        EventKind::Rejected {
             port: port.into(),
             reason: err.reason_code().into(),
             detail: err.to_string(),
             count,
-        })
+        }
     }
 
     /// Every refusal the gate counted, into the report (its totals, not only the powers
@@ -190,7 +190,6 @@ impl<'a> LoopState<'a> {
         let n = self.gate.count(kind.port(), &r);
         n.is_power_of_two()
             .then(|| self.rejected(kind.port(), &r, n))
-            .flatten()
     }
 
     /// Answers pending summary queries (at most [`QUERIES_PER_TICK`]) at tick `tick` with
