@@ -27,29 +27,35 @@ const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Arguments are clamped to this range: 2^n stays a normal number.
 const EXP_LIMIT: f64 = 700.0;
 
-/// expm1 on |r| <= ln2/2 by its Taylor series to r^13/13! (remainder below 5e-18 r).
+/// expm1 on |r| <= ln2/2 by its Taylor series to r^13/13! (remainder below 5e-18 r),
+/// evaluated by Estrin's scheme: the pairs, quadruples and octets of terms are independent,
+/// so the dependency chain is 5 multiply-adds deep instead of Horner's 13 (the exp kernels
+/// held most of the plant's samples when they were one serial chain per call).
 #[inline(always)]
 fn expm1_reduced(r: f64) -> f64 {
+    /// 1/(k+1)! for k = 0..12: the coefficient of r^k in expm1(r)/r.
     const C: [f64; 13] = [
-        1.0 / 6_227_020_800.0, // 1/13!
-        1.0 / 479_001_600.0,   // 1/12!
-        1.0 / 39_916_800.0,    // 1/11!
-        1.0 / 3_628_800.0,     // 1/10!
-        1.0 / 362_880.0,       // 1/9!
-        1.0 / 40_320.0,        // 1/8!
-        1.0 / 5_040.0,         // 1/7!
-        1.0 / 720.0,           // 1/6!
-        1.0 / 120.0,           // 1/5!
-        1.0 / 24.0,            // 1/4!
-        1.0 / 6.0,             // 1/3!
-        0.5,                   // 1/2!
         1.0,                   // 1/1!
+        0.5,                   // 1/2!
+        1.0 / 6.0,             // 1/3!
+        1.0 / 24.0,            // 1/4!
+        1.0 / 120.0,           // 1/5!
+        1.0 / 720.0,           // 1/6!
+        1.0 / 5_040.0,         // 1/7!
+        1.0 / 40_320.0,        // 1/8!
+        1.0 / 362_880.0,       // 1/9!
+        1.0 / 3_628_800.0,     // 1/10!
+        1.0 / 39_916_800.0,    // 1/11!
+        1.0 / 479_001_600.0,   // 1/12!
+        1.0 / 6_227_020_800.0, // 1/13!
     ];
-    let mut p = C[0];
-    for &c in &C[1..] {
-        p = p * r + c;
-    }
-    p * r
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let pair = |k: usize| C[k] + C[k + 1] * r;
+    let low = (pair(0) + pair(2) * r2) + (pair(4) + pair(6) * r2) * r4;
+    let high = (pair(8) + pair(10) * r2) + C[12] * r4;
+    (low + high * r8) * r
 }
 
 /// (2^n, expm1(r)) with x = n ln2 + r, |r| <= ln2/2, for x clamped to +-700.
@@ -88,26 +94,29 @@ pub fn tanh(x: f64) -> f64 {
 }
 
 /// sin x [-] for |x| <= pi/2 (the clamped argument of the sine damper laws), by its Taylor
-/// series to x^21/21! (remainder below 1.3e-18 at pi/2).
+/// series to x^21/21! (remainder below 1.3e-18 at pi/2), in z = x^2 by Estrin's scheme
+/// (see [`expm1_reduced`]).
 #[inline(always)]
 pub fn sin_half_pi(x: f64) -> f64 {
+    /// (-1)^(k+1)/(2k+3)! for k = 0..9: the coefficient of z^k in (sin x - x)/(x z).
     const C: [f64; 10] = [
-        1.0 / 51_090_942_171_709_440_000.0, // 1/21!
-        -1.0 / 121_645_100_408_832_000.0,   // -1/19!
-        1.0 / 355_687_428_096_000.0,        // 1/17!
-        -1.0 / 1_307_674_368_000.0,         // -1/15!
-        1.0 / 6_227_020_800.0,              // 1/13!
-        -1.0 / 39_916_800.0,                // -1/11!
-        1.0 / 362_880.0,                    // 1/9!
-        -1.0 / 5_040.0,                     // -1/7!
-        1.0 / 120.0,                        // 1/5!
         -1.0 / 6.0,                         // -1/3!
+        1.0 / 120.0,                        // 1/5!
+        -1.0 / 5_040.0,                     // -1/7!
+        1.0 / 362_880.0,                    // 1/9!
+        -1.0 / 39_916_800.0,                // -1/11!
+        1.0 / 6_227_020_800.0,              // 1/13!
+        -1.0 / 1_307_674_368_000.0,         // -1/15!
+        1.0 / 355_687_428_096_000.0,        // 1/17!
+        -1.0 / 121_645_100_408_832_000.0,   // -1/19!
+        1.0 / 51_090_942_171_709_440_000.0, // 1/21!
     ];
     let z = x * x;
-    let mut p = C[0];
-    for &c in &C[1..] {
-        p = p * z + c;
-    }
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let z8 = z4 * z4;
+    let pair = |k: usize| C[k] + C[k + 1] * z;
+    let p = (pair(0) + pair(2) * z2) + (pair(4) + pair(6) * z2) * z4 + pair(8) * z8;
     x + x * (z * p)
 }
 

@@ -9,7 +9,9 @@
 //!   rows, zeros dropped (about 300 of the 23 x 70 entries are non-zero);
 //! - the *nonlinear* laws (exp-quadratic springs, sine and tanh dampers) and the external
 //!   corner forces stay element by element, each with its scatter coefficients divided by
-//!   the masses, and their exp/tanh/sin are the inlined kernels of [`crate::fastmath`];
+//!   the masses; the laws are grouped by kind ([`LawSet`], structure of arrays), so the
+//!   inlined exp/tanh/sin kernels of [`crate::fastmath`] run as one vectorisable loop per
+//!   kind (docs/vehicle-model.md §7.6);
 //! - the flange contact (piecewise linear) is added per wheelset.
 //!
 //! The result is the same derivative as [`super::VehicleModel::reference_deriv`] up to
@@ -39,45 +41,135 @@ enum Law {
     Tanh { fmax: f64, g: f64, h: f64, off: f64 },
 }
 
-impl Law {
+/// Most elements evaluated one by one (18 in every damper mode of the default vehicle).
+pub const MAX_NONLINEAR: usize = 32;
+
+/// The laws of one kind across the elements, structure of arrays: element `el[i]` gets
+/// `a[i] * kernel(b[i] * v[el[i]] + c[i]) + extra`, so the kernel runs as one loop over
+/// the set (the compiler vectorises it) instead of one serial chain per element.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct LawSet {
+    el: Vec<usize>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    /// Exp-quadratic springs: c3 [N/m^2]; sine and tanh dampers: sin h or tanh h [-].
+    d: Vec<f64>,
+}
+
+impl LawSet {
+    fn push(&mut self, el: usize, a: f64, b: f64, c: f64, d: f64) {
+        self.el.push(el);
+        self.a.push(a);
+        self.b.push(b);
+        self.c.push(c);
+        self.d.push(d);
+    }
+
+    /// The kernel's arguments b v + c, with `v` the deflection or rate of each element.
     #[inline(always)]
-    fn force(&self, d: f64, dd: f64) -> f64 {
-        match *self {
-            Law::ExpQuad { c1, c2, c3 } => c1 * fastmath::expm1(-c2 * d) + c3 * d * d,
-            Law::Sine { fmax, g, h, off } => {
-                fmax * (fastmath::sin_half_pi((g * dd + h).clamp(-FRAC_PI_2, FRAC_PI_2)) - off)
-            }
-            Law::Tanh { fmax, g, h, off } => fmax * (fastmath::tanh(g * dd + h) - off),
+    fn args(&self, v: &[f64; MAX_NONLINEAR]) -> [f64; MAX_NONLINEAR] {
+        let mut arg = [0.0; MAX_NONLINEAR];
+        for (i, &e) in self.el.iter().enumerate() {
+            arg[i] = self.b[i] * v[e] + self.c[i];
         }
+        arg
     }
 }
 
-/// One element with a nonlinear law or an external force.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The elements evaluated one by one: their deflection rows, external force slots and
+/// scatter, and their laws grouped by kind.
+#[derive(Debug, Clone, Default, PartialEq)]
 struct Nonlinear {
-    row: Row,
-    spring: Option<Law>,
-    damper: Option<Law>,
+    rows: Vec<Row>,
     /// Index into the external force array (`CORNERS` = none, always 0).
-    ext: usize,
+    ext: Vec<usize>,
     /// Where each generalised-force term goes (unused slots: scratch sinks past NDOF).
-    sink: [usize; MAX_TERMS],
+    sink: Vec<[usize; MAX_TERMS]>,
     /// -J_e / m per term [1/kg or 1/(kg m)] (0 in unused slots).
-    coef: [f64; MAX_TERMS],
+    coef: Vec<[f64; MAX_TERMS]>,
+    /// F = c1 expm1(-c2 d) + c3 d^2 as a = c1, b = -c2, c = 0, d = c3.
+    exp_quad: LawSet,
+    /// F = Fmax (sin(clamp(g v + h)) - sin h) as a = Fmax, b = g, c = h, d = sin h.
+    sine: LawSet,
+    /// F = Fmax (tanh(g v + h) - tanh h), likewise.
+    tanh: LawSet,
 }
 
 impl Nonlinear {
+    fn push(&mut self, row: Row, laws: [Option<Law>; 2], ext: usize, inv_m: &[f64; NDOF]) {
+        let k = self.rows.len();
+        assert!(
+            k < MAX_NONLINEAR,
+            "more than {MAX_NONLINEAR} nonlinear elements"
+        );
+        let mut sink: [usize; MAX_TERMS] = core::array::from_fn(|t| NDOF + t);
+        let mut coef = [0.0; MAX_TERMS];
+        for (t, (i, c)) in row.dof_terms().enumerate() {
+            sink[t] = i;
+            coef[t] = -c * inv_m[i];
+        }
+        self.rows.push(row);
+        self.ext.push(ext);
+        self.sink.push(sink);
+        self.coef.push(coef);
+        for law in laws.into_iter().flatten() {
+            match law {
+                Law::ExpQuad { c1, c2, c3 } => self.exp_quad.push(k, c1, -c2, 0.0, c3),
+                Law::Sine { fmax, g, h, off } => self.sine.push(k, fmax, g, h, off),
+                Law::Tanh { fmax, g, h, off } => self.tanh.push(k, fmax, g, h, off),
+            }
+        }
+    }
+
+    /// Adds the elements' generalised forces, divided by the masses, to `acc`.
     #[inline(always)]
-    fn force(&self, q: &[f64], qd: &[f64], inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> f64 {
-        let (d, dd) = self.row.eval2(q, qd, &inp.u, &inp.ud);
-        let mut f = fx[self.ext];
-        if let Some(s) = &self.spring {
-            f += s.force(d, dd);
+    fn add_forces(
+        &self,
+        x: &State,
+        inp: &TrackInput,
+        fx: &[f64; CORNERS + 1],
+        acc: &mut [f64; ACC_LEN],
+    ) {
+        let (q, qd) = x.split_at(NDOF);
+        let (mut d, mut dd, mut f) = (
+            [0.0; MAX_NONLINEAR],
+            [0.0; MAX_NONLINEAR],
+            [0.0; MAX_NONLINEAR],
+        );
+        for (k, row) in self.rows.iter().enumerate() {
+            (d[k], dd[k]) = row.eval2(q, qd, &inp.u, &inp.ud);
+            f[k] = fx[self.ext[k]];
         }
-        if let Some(c) = &self.damper {
-            f += c.force(d, dd);
+        let s = &self.exp_quad;
+        let mut e = s.args(&d);
+        for v in e.iter_mut().take(s.el.len()) {
+            *v = fastmath::expm1(*v);
         }
-        f
+        for (i, &k) in s.el.iter().enumerate() {
+            f[k] += s.a[i] * e[i] + s.d[i] * d[k] * d[k];
+        }
+        let s = &self.sine;
+        let mut e = s.args(&dd);
+        for v in e.iter_mut().take(s.el.len()) {
+            *v = fastmath::sin_half_pi(v.clamp(-FRAC_PI_2, FRAC_PI_2));
+        }
+        for (i, &k) in s.el.iter().enumerate() {
+            f[k] += s.a[i] * (e[i] - s.d[i]);
+        }
+        let s = &self.tanh;
+        let mut e = s.args(&dd);
+        for v in e.iter_mut().take(s.el.len()) {
+            *v = fastmath::tanh(*v);
+        }
+        for (i, &k) in s.el.iter().enumerate() {
+            f[k] += s.a[i] * (e[i] - s.d[i]);
+        }
+        for (k, (sink, coef)) in self.sink.iter().zip(&self.coef).enumerate() {
+            for t in 0..MAX_TERMS {
+                acc[sink[t]] += f[k] * coef[t];
+            }
+        }
     }
 }
 
@@ -88,9 +180,10 @@ pub struct Assembled {
     start: [usize; NDOF + 1],
     cols: Vec<usize>,
     vals: Vec<f64>,
-    nonlinear: Vec<Nonlinear>,
-    /// The leading nonlinear elements that act on the carbody.
-    n_carbody: usize,
+    /// Every element evaluated one by one.
+    nonlinear: Nonlinear,
+    /// Those of them that act on the carbody (the outputs' accelerations).
+    carbody: Nonlinear,
     wr: WheelRail,
     inv_m: [f64; NDOF],
 }
@@ -156,8 +249,7 @@ impl Assembled {
     ) -> Self {
         let inv_m: [f64; NDOF] = core::array::from_fn(|i| 1.0 / mass[i]);
         let mut a: Dense = vec![[0.0; NCOL]; NDOF];
-        let mut nonlinear = Vec::new();
-        let mut n_carbody = 0;
+        let (mut nonlinear, mut carbody) = (Nonlinear::default(), Nonlinear::default());
         for (k, el) in list.elements.iter().enumerate() {
             if let SpringLaw::Linear(ks) = el.spring {
                 add_linear(&mut a, &el.row, ks, false, &inv_m);
@@ -170,22 +262,9 @@ impl Assembled {
             if spring.is_none() && damper.is_none() && ext == CORNERS {
                 continue;
             }
-            let mut sink: [usize; MAX_TERMS] = core::array::from_fn(|t| NDOF + t);
-            let mut coef = [0.0; MAX_TERMS];
-            for (t, (i, c)) in el.row.dof_terms().enumerate() {
-                sink[t] = i;
-                coef[t] = -c * inv_m[i];
-            }
-            nonlinear.push(Nonlinear {
-                row: el.row,
-                spring,
-                damper,
-                ext,
-                sink,
-                coef,
-            });
+            nonlinear.push(el.row, [spring, damper], ext, &inv_m);
             if k < list.n_carbody {
-                n_carbody = nonlinear.len();
+                carbody.push(el.row, [spring, damper], ext, &inv_m);
             }
         }
         for &(i, k) in preload {
@@ -221,7 +300,7 @@ impl Assembled {
             cols,
             vals,
             nonlinear,
-            n_carbody,
+            carbody,
             wr: *wr,
             inv_m,
         }
@@ -234,11 +313,11 @@ impl Assembled {
 
     /// Elements evaluated one by one (nonlinear laws, external forces).
     pub fn nonlinear_elements(&self) -> usize {
-        self.nonlinear.len()
+        self.nonlinear.rows.len()
     }
 
-    /// Accelerations of rows `rows` from the linear part and the first `n_el` nonlinear
-    /// elements (all DOFs in `acc`, only `rows` complete).
+    /// Accelerations of rows `rows` from the linear part and the elements `nl` (all DOFs
+    /// in `acc`, only `rows` complete).
     #[inline(always)]
     fn accelerations(
         &self,
@@ -246,7 +325,7 @@ impl Assembled {
         inp: &TrackInput,
         fx: &[f64; CORNERS + 1],
         rows: usize,
-        n_el: usize,
+        nl: &Nonlinear,
     ) -> [f64; ACC_LEN] {
         let mut z = [0.0; NCOL];
         z[..NSTATE].copy_from_slice(x);
@@ -261,13 +340,7 @@ impl Assembled {
             }
             *a = sum;
         }
-        let (q, qd) = x.split_at(NDOF);
-        for el in &self.nonlinear[..n_el] {
-            let f = el.force(q, qd, inp, fx);
-            for t in 0..MAX_TERMS {
-                acc[el.sink[t]] += f * el.coef[t];
-            }
-        }
+        nl.add_forces(x, inp, fx, &mut acc);
         acc
     }
 
@@ -275,7 +348,7 @@ impl Assembled {
     /// forces [N], tension positive, then a 0 for elements without one).
     #[inline]
     pub fn deriv(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> State {
-        let mut acc = self.accelerations(x, inp, fx, NDOF, self.nonlinear.len());
+        let mut acc = self.accelerations(x, inp, fx, NDOF, &self.nonlinear);
         for j in 0..WHEELSETS {
             let w = wheelset_dof(j);
             acc[w] += self.wr.flange(x[w] - inp.u[3 * j + 2]) * self.inv_m[w];
@@ -289,7 +362,7 @@ impl Assembled {
     /// Carbody accelerations (y'', z'', phi'', theta'', psi'') [m/s^2], [rad/s^2].
     #[inline]
     pub fn carbody_acc(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> [f64; 5] {
-        let acc = self.accelerations(x, inp, fx, 5, self.n_carbody);
+        let acc = self.accelerations(x, inp, fx, 5, &self.carbody);
         [acc[0], acc[1], acc[2], acc[3], acc[4]]
     }
 }
