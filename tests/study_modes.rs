@@ -213,6 +213,28 @@ fn parallel_cases_give_the_tables_of_the_sequential_run() {
             );
         }
     }
+    // Every case keeps its plots; only the drawn speed (240 km/h, Figs. 16-17) keeps the
+    // plots' points as CSV, and the figures are drawn from them.
+    for case in ["PSS", "Sa-C"] {
+        let (drawn, other) = (
+            a.join("eq19/240kmh").join(case),
+            a.join("eq19/120kmh").join(case),
+        );
+        for f in ["acceleration.svg", "psd.svg", "summary.json"] {
+            assert!(
+                drawn.join(f).exists() && other.join(f).exists(),
+                "{case} {f}"
+            );
+        }
+        for f in ["acceleration.csv", "displacement.csv", "psd.csv"] {
+            assert!(drawn.join(f).exists(), "{case} 240 km/h {f} missing");
+            assert!(!other.join(f).exists(), "{case} 120 km/h {f} kept");
+        }
+    }
+    let fig16 = std::fs::read_to_string(a.join("fig16-eq19-240kmh.csv")).unwrap();
+    for case in ["PSS", "Sa-C"] {
+        assert!(fig16.contains(case), "Fig. 16 lacks {case}");
+    }
     // Sa-C really ran: its rms acceleration differs from PSS at each speed.
     let md = std::fs::read_to_string(a.join("tables.md")).unwrap();
     let t4 = md.split("### Table 4").nth(1).unwrap();

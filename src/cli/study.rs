@@ -689,6 +689,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
     // Every plan first: a bad override fails the study before anything runs; a case the
     // code cannot build (an unknown strategy) becomes a failed cell.
     let mut jobs = Vec::new();
+    let drawn_speed = figures::drawn_speed(&a.speeds);
     for tb in &tracks {
         for &v in &a.speeds {
             let mut common = tb.sets.clone();
@@ -701,7 +702,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<ExitCode> {
             let probe = LaunchPlan::from_text(&tb.file, &tb.text, &common)
                 .with_context(|| format!("track {}", tb.name))?;
             let settle = a.settle.unwrap_or_else(|| probe.settle_s().max(5.0));
-            let quiet = jobs::paper_recorder_sets(&probe, a.keep_timeseries);
+            let quiet = jobs::paper_recorder_sets(&probe, a.keep_timeseries, v == drawn_speed);
             for c in &cases {
                 let mut sets = common.clone();
                 sets.push(format!("run.settle_s={settle}"));

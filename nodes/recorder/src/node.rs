@@ -546,7 +546,8 @@ impl Node for RecorderNode {
                 data,
                 label: &label,
             };
-            let written = plots::write_all(&dir, &input).map_err(|e| io_error("plots", e))?;
+            let written = plots::write_all(&dir, &input, self.cfg.options.plot_data)
+                .map_err(|e| io_error("plots", e))?;
             files.extend(
                 written
                     .iter()

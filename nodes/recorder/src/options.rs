@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 /// csv = "every"             # of those, the rows of timeseries.csv: "every", "decimate:N" or "off" (MCAP only)
 /// rotate_s = 600            # start new per-tick files every 600 simulated seconds (default: one file each, hourly parts past an hour)
 /// plots = true              # write the SVG plots
+/// plot_data = true          # and each plot's points as CSV beside it
 /// linger_s = 0.0            # keep the final summary queryable this long after the end [s]
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,6 +56,9 @@ pub struct RecorderOptions {
     pub rotate_s: Option<f64>,
     /// Write the SVG plots; default `true`.
     pub plots: bool,
+    /// Write each plot's points as CSV beside its SVG (`acceleration.csv`, ...: what
+    /// `study paper` draws its Figs. 16-17 from); default `true`.
+    pub plot_data: bool,
     /// Process runs: keep answering summary queries with the final summary this long after
     /// the end [s]; default 0.
     pub linger_s: f64,
@@ -74,6 +78,7 @@ impl Default for RecorderOptions {
             csv: "every".into(),
             rotate_s: None,
             plots: true,
+            plot_data: true,
             linger_s: 0.0,
         }
     }

@@ -251,10 +251,14 @@ pub fn psd_figure(i: &PlotInput<'_>) -> Figure {
 pub const STEMS: [&str; 3] = ["acceleration", "displacement", "psd"];
 
 /// Writes the three figures into `dir` as SVG, each with its plotted points as CSV beside
-/// it (`railcosim_plot::data`: what `study paper` draws its Figs. 16-17 from); returns the
-/// files written. No PNG here: a study writes these for every case, and rendering them
-/// would cost more than the run's own output.
-pub fn write_all(dir: &Path, i: &PlotInput<'_>) -> Result<Vec<PathBuf>, PlotError> {
+/// it when `with_data` (`railcosim_plot::data`: what `study paper` draws its Figs. 16-17
+/// from); returns the files written. No PNG here: a study writes these for every case, and
+/// rendering them would cost more than the run's own output.
+pub fn write_all(
+    dir: &Path,
+    i: &PlotInput<'_>,
+    with_data: bool,
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut out = Vec::new();
     for (stem, fig) in STEMS.into_iter().zip([
         acceleration_figure(i),
@@ -264,6 +268,9 @@ pub fn write_all(dir: &Path, i: &PlotInput<'_>) -> Result<Vec<PathBuf>, PlotErro
         let p = dir.join(format!("{stem}.svg"));
         fig.save(&p)?;
         out.push(p);
+        if !with_data {
+            continue;
+        }
         let p = dir.join(format!("{stem}.csv"));
         std::fs::write(&p, fig.to_csv()).map_err(|source| PlotError::Io {
             path: p.clone(),

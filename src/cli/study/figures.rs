@@ -24,6 +24,11 @@ const ACC_PANEL: &str = "Vertical acceleration";
 /// Panel of the recorder's `psd.csv` drawn in Fig. 17.
 const PSD_PANEL: &str = "Vertical acceleration PSD (after settling)";
 
+/// The speed of Figs. 16-17: the study's highest [km/h].
+pub fn drawn_speed(speeds: &[f64]) -> f64 {
+    speeds.iter().copied().fold(f64::NAN, f64::max)
+}
+
 /// One strategy's curve read from its case folder.
 struct Curve {
     case: String,
@@ -196,7 +201,7 @@ pub fn draw(
     point: usize,
 ) -> Vec<Drawn> {
     let pname = POINT_NAMES[point];
-    let speed = speeds.iter().copied().fold(f64::NAN, f64::max);
+    let speed = drawn_speed(speeds);
     let mut out = Vec::new();
     for track in tracks {
         let s = slug(track);

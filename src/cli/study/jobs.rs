@@ -7,11 +7,14 @@
 //! so the tables are byte-identical whatever `--jobs` is.
 //!
 //! Outputs of a paper-study case ([`paper_recorder_sets`]): by default its `summary.json`
-//! (the indices the tables come from) and the recorder's plots with their CSV data (time
-//! histories thinned to a few thousand points and the PSDs, some hundred kB: the figures of
-//! the paper are drawn from them), nothing per tick: the recorder is told `timeseries = "off"` and
-//! `mcap = false`, so it never writes the per-tick files. `--keep-timeseries` leaves the
-//! recorder's settings as the launch file has them (per-tick CSV and MCAP by default).
+//! (the indices the tables come from) and the recorder's SVG plots (time histories thinned
+//! to a few thousand points and the PSDs, some hundred kB), nothing per tick: the recorder
+//! is told `timeseries = "off"` and `mcap = false`, so it never writes the per-tick files.
+//! Only the cases drawn in Figs. 16-17 (the highest speed) keep the plots' points as CSV
+//! (`plot_data`, about 2 MB a case: the figures are drawn from them); the others are told
+//! `plot_data = false`, which keeps a 40-case study under 50 MB. `--keep-timeseries`
+//! leaves the recorder's settings as the launch file has them (per-tick CSV and MCAP by
+//! default).
 //!
 //! The worker threads are rayon's: `--jobs N`, else `RAYON_NUM_THREADS`, else one per core.
 
@@ -67,22 +70,21 @@ pub fn quiet_recorder_sets(
 
 /// Per-case recorder overrides of the paper study: every recorder of `probe` writes no
 /// per-tick rows (`<recorder>.timeseries="off"`) and no MCAP (`<recorder>.mcap=false`),
-/// and keeps its summary and plots. Empty when `keep_timeseries`.
-pub fn paper_recorder_sets(probe: &LaunchPlan, keep_timeseries: bool) -> Vec<String> {
+/// and keeps its summary and plots; the plots' points as CSV only when `drawn` (the case
+/// is in Figs. 16-17), else `<recorder>.plot_data=false`. Empty when `keep_timeseries`.
+pub fn paper_recorder_sets(probe: &LaunchPlan, keep_timeseries: bool, drawn: bool) -> Vec<String> {
     if keep_timeseries {
         return vec![];
     }
-    probe
-        .nodes
-        .iter()
-        .filter(|n| n.kind == NodeKind::Recorder)
-        .flat_map(|n| {
-            [
-                format!("{}.timeseries=\"off\"", n.name),
-                format!("{}.mcap=false", n.name),
-            ]
-        })
-        .collect()
+    let mut sets = Vec::new();
+    for n in probe.nodes.iter().filter(|n| n.kind == NodeKind::Recorder) {
+        sets.push(format!("{}.timeseries=\"off\"", n.name));
+        sets.push(format!("{}.mcap=false", n.name));
+        if !drawn {
+            sets.push(format!("{}.plot_data=false", n.name));
+        }
+    }
+    sets
 }
 
 /// The study's progress (cases done), shared by the worker threads.
