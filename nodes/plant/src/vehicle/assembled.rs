@@ -43,6 +43,8 @@ enum Law {
 
 /// Most elements evaluated one by one (18 in every damper mode of the default vehicle).
 pub const MAX_NONLINEAR: usize = 32;
+/// Most laws of one kind (8 exp-quadratic springs, 8 sine and 2 tanh dampers by default).
+const KIND_MAX: usize = 16;
 
 /// The laws of one kind across the elements, structure of arrays: element `el[i]` gets
 /// `a[i] * kernel(b[i] * v[el[i]] + c[i]) + extra`, so the kernel runs as one loop over
@@ -59,6 +61,10 @@ struct LawSet {
 
 impl LawSet {
     fn push(&mut self, el: usize, a: f64, b: f64, c: f64, d: f64) {
+        assert!(
+            self.el.len() < KIND_MAX,
+            "more than {KIND_MAX} laws of one kind"
+        );
         self.el.push(el);
         self.a.push(a);
         self.b.push(b);
@@ -66,14 +72,18 @@ impl LawSet {
         self.d.push(d);
     }
 
-    /// The kernel's arguments b v + c, with `v` the deflection or rate of each element.
+    /// `kernel(b v + c)` per law of the set, with `v` the deflection or rate of each
+    /// element: the arguments gathered first, then the kernel in one loop.
     #[inline(always)]
-    fn args(&self, v: &[f64; MAX_NONLINEAR]) -> [f64; MAX_NONLINEAR] {
-        let mut arg = [0.0; MAX_NONLINEAR];
-        for (i, &e) in self.el.iter().enumerate() {
-            arg[i] = self.b[i] * v[e] + self.c[i];
+    fn eval(&self, v: &[f64; MAX_NONLINEAR], kernel: impl Fn(f64) -> f64) -> [f64; KIND_MAX] {
+        let mut e = [0.0; KIND_MAX];
+        for ((e, &el), (&b, &c)) in e.iter_mut().zip(&self.el).zip(self.b.iter().zip(&self.c)) {
+            *e = b * v[el] + c;
         }
-        arg
+        for e in &mut e[..self.el.len()] {
+            *e = kernel(*e);
+        }
+        e
     }
 }
 
@@ -142,26 +152,19 @@ impl Nonlinear {
             f[k] = fx[self.ext[k]];
         }
         let s = &self.exp_quad;
-        let mut e = s.args(&d);
-        for v in e.iter_mut().take(s.el.len()) {
-            *v = fastmath::expm1(*v);
-        }
+        let e = s.eval(&d, fastmath::expm1);
         for (i, &k) in s.el.iter().enumerate() {
             f[k] += s.a[i] * e[i] + s.d[i] * d[k] * d[k];
         }
         let s = &self.sine;
-        let mut e = s.args(&dd);
-        for v in e.iter_mut().take(s.el.len()) {
-            *v = fastmath::sin_half_pi(v.clamp(-FRAC_PI_2, FRAC_PI_2));
-        }
+        let e = s.eval(&dd, |v| {
+            fastmath::sin_half_pi(v.clamp(-FRAC_PI_2, FRAC_PI_2))
+        });
         for (i, &k) in s.el.iter().enumerate() {
             f[k] += s.a[i] * (e[i] - s.d[i]);
         }
         let s = &self.tanh;
-        let mut e = s.args(&dd);
-        for v in e.iter_mut().take(s.el.len()) {
-            *v = fastmath::tanh(*v);
-        }
+        let e = s.eval(&dd, fastmath::tanh);
         for (i, &k) in s.el.iter().enumerate() {
             f[k] += s.a[i] * (e[i] - s.d[i]);
         }
