@@ -59,9 +59,13 @@ pub struct BenchArgs {
     /// Realtime run length [s] (0 skips it).
     #[arg(long, default_value_t = 20.0)]
     pub realtime: f64,
-    /// Folder for the runs' files (default: a temporary folder).
+    /// Folder for the runs' files, kept (default: a temporary folder, removed at the end).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Fast mode only: the in-process rates, the model step costs and the per-node
+    /// breakdown; no process runs, no transport figures, no realtime run.
+    #[arg(long)]
+    pub in_process_only: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -114,6 +118,9 @@ fn lockstep(
         let t = Instant::now();
         inprocess::run(p, &d, &[], false)?;
         inproc.push(ticks / t.elapsed().as_secs_f64());
+        if a.in_process_only {
+            continue;
+        }
         let d = run_dir::choose(Some(&tmp.join(format!("procs-{i}"))), "bench")?;
         let o = launcher::run(p, &d, &transport_of(a), false)?;
         let wall = o.reports.values().map(|r| r.wall_s).fold(0.0, f64::max);
@@ -143,17 +150,26 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
             "processes_ticks_per_s": procs,
         }));
     }
-    eprintln!(
-        "  bench: transport ({} s streams at 1 kHz, {} round trips)",
-        a.stream, a.pings
-    );
-    let tr = transport::measure(a.link, a.zenoh_config.as_deref(), a.stream, a.pings)?;
-    let hops = tr.hop.hops_per_s;
+    let tr = if a.in_process_only {
+        None
+    } else {
+        eprintln!(
+            "  bench: transport ({} s streams at 1 kHz, {} round trips)",
+            a.stream, a.pings
+        );
+        Some(transport::measure(
+            a.link,
+            a.zenoh_config.as_deref(),
+            a.stream,
+            a.pings,
+        )?)
+    };
+    let hops = tr.as_ref().map_or(f64::NAN, |t| t.hop.hops_per_s);
     for f in &mut files {
         f["processes_over_hop_bound"] =
             json!(f["processes_ticks_per_s_median"].as_f64().unwrap_or(0.0) / hops);
     }
-    if a.realtime > 0.0 {
+    if a.realtime > 0.0 && !a.in_process_only {
         let rt_sets = vec![
             format!("run.duration={}", a.realtime),
             "run.mode=realtime".to_string(),
@@ -184,7 +200,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         "mr_dampers_x4_ns_per_tick": dampers_ns,
         "components": comps,
     });
-    let _ = std::fs::remove_dir_all(&tmp);
+    if a.out.is_none() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
         return Ok(ExitCode::SUCCESS);
@@ -193,7 +211,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         "railcosim bench ({} s simulated per lockstep run, {} runs per mode, medians; router link {:?})",
         a.duration, a.runs, a.link
     );
-    transport::print(&tr);
+    if let Some(tr) = &tr {
+        transport::print(tr);
+    }
     for f in &files {
         let ip = f["in_process_ticks_per_s_median"].as_f64().unwrap_or(0.0);
         let pr = f["processes_ticks_per_s_median"].as_f64().unwrap_or(0.0);
@@ -202,11 +222,13 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
             "    in-process lockstep        {ip:>12.0} ticks/s  ({:.0}x real time at 1 ms)",
             ip / 1000.0
         );
-        println!(
-            "    five processes, lockstep   {pr:>12.0} ticks/s  ({:.2}x real time, {:.2} of the hop-bound rate)",
-            pr / 1000.0,
-            pr / hops
-        );
+        if !a.in_process_only {
+            println!(
+                "    five processes, lockstep   {pr:>12.0} ticks/s  ({:.2}x real time, {:.2} of the hop-bound rate)",
+                pr / 1000.0,
+                pr / hops
+            );
+        }
         if !f["realtime_1khz"].is_null() {
             nodes::print(
                 &format!("realtime 1 kHz, {} s", a.realtime),

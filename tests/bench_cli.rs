@@ -1,0 +1,80 @@
+//! `railcosim bench --in-process-only`: the fast-mode figures alone (in-process rate, model
+//! step costs, each node's share of a tick) and nothing that needs other processes. Only
+//! what the figures are and how they relate is checked, never how fast this machine is.
+
+mod common;
+use common::*;
+
+#[test]
+fn in_process_only_reports_every_node_and_no_process_figures() {
+    let dir = scratch("bench");
+    let file = shipped("vehicle-mr.toml");
+    let o = railcosim(&[
+        "bench",
+        "--in-process-only",
+        "--file",
+        file.to_str().unwrap(),
+        "--duration",
+        "0.5",
+        "--runs",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "bench failed: {}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("bench JSON");
+    assert!(
+        j["transport"].is_null(),
+        "transport measured: {}",
+        j["transport"]
+    );
+    let f = &j["files"][0];
+    assert_eq!(f["in_process_ticks_per_s"].as_array().unwrap().len(), 2);
+    assert!(f["in_process_ticks_per_s_median"].as_f64().unwrap() > 0.0);
+    assert!(f["processes_ticks_per_s"].as_array().unwrap().is_empty());
+    assert!(f["realtime_1khz"].is_null());
+    assert!(j["plant_23dof_ns_per_tick"].as_f64().unwrap() > 0.0);
+    assert!(j["mr_dampers_x4_ns_per_tick"].as_f64().unwrap() > 0.0);
+
+    let c = &j["components"];
+    assert_eq!(c["ticks"], 500);
+    let nodes = c["nodes"].as_array().unwrap();
+    let kinds: Vec<&str> = nodes.iter().map(|n| n["kind"].as_str().unwrap()).collect();
+    assert_eq!(
+        kinds,
+        ["controller", "damper", "plant", "recorder", "track"],
+        "every node of vehicle-mr.toml, in plan order (by name)"
+    );
+    for n in nodes {
+        assert!(n["step_ns"].as_f64().unwrap() > 0.0, "{n}");
+    }
+    // The sum is what it says: every step and flush plus the other threads' CPU time.
+    let sum: f64 = nodes
+        .iter()
+        .map(|n| n["step_ns"].as_f64().unwrap() + n["flush_ns"].as_f64().unwrap())
+        .sum::<f64>()
+        + c["off_thread_ns"].as_f64().unwrap();
+    let reported = c["sum_ns"].as_f64().unwrap();
+    assert!(
+        (sum - reported).abs() <= 1e-9 * reported,
+        "{sum} vs {reported}"
+    );
+    let (ns, rate) = (
+        c["pipeline_ns"].as_f64().unwrap(),
+        c["pipeline_ticks_per_s"].as_f64().unwrap(),
+    );
+    assert!(
+        (ns * rate - 1e9).abs() <= 1e-6 * 1e9,
+        "{ns} ns/tick vs {rate} ticks/s"
+    );
+    // --out keeps the runs' files: the timed in-process runs and the breakdown's two.
+    for d in [
+        "f0/inproc-0",
+        "f0/inproc-1",
+        "components/plain",
+        "components/timed",
+    ] {
+        assert!(dir.join(d).join("summary.json").exists(), "{d} not kept");
+    }
+}
