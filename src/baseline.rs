@@ -152,20 +152,30 @@ mod tests {
     use railcosim_launch::LaunchPlan;
 
     /// Peak heap of the passive baseline of the shipped `vehicle-eq19.toml` run (with
-    /// `run.baseline = "passive"`) for `duration` [s], MCAP and plots on, CSV off [bytes].
+    /// `run.baseline = "passive"`) for `duration` [s], plots on, no per-tick files
+    /// (`recorder.timeseries="off"`, `recorder.mcap=false`) [bytes], the lower of two runs.
+    ///
+    /// Without per-tick files the recorder's writer thread has nothing to format, so the
+    /// flushes queued for it (up to `QUEUE_DEPTH` batches of 1000 rows, a few MB) do not
+    /// depend on how often a loaded machine schedules that thread; with MCAP on, a run on a
+    /// machine at load 6 peaked 2.9 MB higher at 600 s than at 200 s from queued batches alone.
     fn baseline_peak(duration: f64) -> i64 {
         let text = include_str!("../launch/vehicle-eq19.toml");
         let sets = [
             format!("run.duration={duration}"),
             "run.baseline=passive".into(),
-            "recorder.csv=off".into(),
+            "recorder.timeseries=\"off\"".into(),
+            "recorder.mcap=false".into(),
         ];
         let plan = LaunchPlan::from_text("vehicle-eq19.toml", text, &sets).unwrap();
         let base = plan.baseline_plan().unwrap().expect("a baseline was named");
-        let dir = tempfile::tempdir().unwrap();
-        let (r, peak) = peak_during(|| crate::inprocess::run(&base, dir.path(), &[], false));
-        r.unwrap();
-        peak
+        let once = || {
+            let dir = tempfile::tempdir().unwrap();
+            let (r, peak) = peak_during(|| crate::inprocess::run(&base, dir.path(), &[], false));
+            r.unwrap();
+            peak
+        };
+        once().min(once())
     }
 
     /// The baseline keeps no per-tick buffer: 600 s against 200 s (both past the ride
