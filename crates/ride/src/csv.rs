@@ -41,6 +41,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::indices::{RideConfig, RideIndices, SignalSet};
@@ -318,9 +319,12 @@ impl<'a> LineCounter<'a> {
 
     /// The line of the record that starts at `position` (the crate's record position).
     pub fn line_of_position(&mut self, position: Option<&::csv::Position>) -> usize {
-        let mut byte = position
-            .map_or(self.at, |p| p.byte() as usize)
-            .min(self.text.len());
+        self.line_of_byte(position.map_or(self.at, |p| p.byte() as usize))
+    }
+
+    /// The line of the record that starts at byte `byte` of the text.
+    pub fn line_of_byte(&mut self, byte: usize) -> usize {
+        let mut byte = byte.min(self.text.len());
         // The crate's offset may point at blank lines it skipped before the record.
         while matches!(self.text.get(byte), Some(b'\n' | b'\r')) {
             byte += 1;
@@ -490,45 +494,41 @@ pub fn read_acceleration_csv(
     .collect();
     wanted.sort_unstable();
     wanted.dedup();
-    // Rows are about as long as the header: size the columns once.
-    let rows_hint = text.len() / header_line.len().max(1) + 1;
-    let mut data: Vec<Vec<f64>> = (0..header.names.len())
-        .map(|c| Vec::with_capacity(if wanted.contains(&c) { rows_hint } else { 0 }))
-        .collect();
-    let mut line_numbers = Vec::with_capacity(rows_hint);
-    let mut lines = LineCounter::new(text.as_bytes());
-    while rows.read_byte_record(&mut rec).map_err(io)? {
-        if !row_fields(&rec, whitespace, &mut idx) {
-            continue;
-        }
-        let line_no = lines.line_of_position(rec.position());
-        if idx.len() != header.names.len() {
-            return Err(RideError::RaggedRow {
-                line: line_no,
-                expected: header.names.len(),
-                found: idx.len(),
-            });
-        }
-        for &c in &wanted {
-            let field = field(&rec, idx[c]);
-            let v = std::str::from_utf8(field)
-                .ok()
-                .and_then(|f| f.parse::<f64>().ok())
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| RideError::NonNumeric {
-                    line: line_no,
-                    column: header.names[c].clone(),
-                    value: String::from_utf8_lossy(field).into_owned(),
-                })?;
-            data[c].push(v);
-        }
-        line_numbers.push(line_no);
+    let data_start = rows.position().byte() as usize;
+    let format = RowFormat {
+        delim,
+        fields: header.names.len(),
+    };
+    // Rows are about as long as the header: size the columns once. The first part is sized
+    // for every row, so the others append to it without a copy.
+    let rows_in = |bytes: usize| bytes / header_line.len().max(1) + 1;
+    let parts = split_rows(text, data_start, rayon::current_num_threads());
+    let read_part = |(i, r): (usize, &std::ops::Range<usize>)| {
+        let capacity = rows_in(if i == 0 {
+            text.len() - r.start
+        } else {
+            r.len()
+        });
+        read_rows(text, r.clone(), format, &wanted, capacity)
+            .map_err(|e| e.into_error(text, &header, path))
+    };
+    let parts = parts
+        .par_iter()
+        .enumerate()
+        .map(read_part)
+        .collect::<Vec<_>>();
+    // The first bad row in file order is reported, as a sequential read would.
+    let mut data = Rows::default();
+    for part in parts {
+        data.append(part?);
     }
-    if line_numbers.is_empty() {
+    if data.starts.is_empty() {
         return Err(RideError::NoDataRows {
             path: PathBuf::from(path),
         });
     }
+    let line_of =
+        |sample: usize| LineCounter::new(text.as_bytes()).line_of_byte(data.starts[sample]);
 
     let (fs_hz, fs_source) = match (fs, time) {
         (Some(f), _) => {
@@ -536,7 +536,7 @@ pub fn read_acceleration_csv(
             (f, FsSource::Given)
         }
         (None, Some(tc)) => (
-            fs_from_time(&data[tc], &line_numbers, time_tolerance)?,
+            fs_from_time(data.column(&wanted, tc), &line_of, time_tolerance)?,
             FsSource::TimeColumn,
         ),
         (None, None) => {
@@ -555,20 +555,183 @@ pub fn read_acceleration_csv(
         vertical_disp: vertical_disp.map(name),
         lateral_disp: lateral_disp.map(name),
     };
-    let take = |i: usize| data[i].clone();
+    let mut take = |i: usize| data.take(&wanted, i);
     Ok(CsvData {
         columns,
         fs_hz,
         fs_source,
         vertical: take(vertical),
         lateral: take(lateral),
-        longitudinal: longitudinal.map(take),
-        vertical_disp: vertical_disp.map(take),
-        lateral_disp: lateral_disp.map(take),
+        longitudinal: longitudinal.map(&mut take),
+        vertical_disp: vertical_disp.map(&mut take),
+        lateral_disp: lateral_disp.map(&mut take),
     })
 }
 
-fn fs_from_time(t: &[f64], lines: &[usize], tol: f64) -> Result<f64, RideError> {
+/// How the data rows are delimited, and how many fields each must have.
+#[derive(Clone, Copy)]
+struct RowFormat {
+    /// The delimiter; `None` = runs of whitespace.
+    delim: Option<u8>,
+    /// Fields of the header.
+    fields: usize,
+}
+
+/// Parts of `text[start..]` that hold whole lines, about equal in size, at most `parts` of
+/// them: read one per core. A file with a `"` is one part, since a quoted field may hold a
+/// line break; so is a small one (under 1 MiB), where a thread costs more than it saves.
+fn split_rows(text: &str, start: usize, parts: usize) -> Vec<std::ops::Range<usize>> {
+    const MIN_SPLIT_BYTES: usize = 1 << 20;
+    let bytes = text.as_bytes();
+    let len = bytes.len() - start.min(bytes.len());
+    if parts < 2 || len < MIN_SPLIT_BYTES || bytes[start..].contains(&b'"') {
+        return vec![start..bytes.len()];
+    }
+    let mut cuts = vec![start];
+    for k in 1..parts {
+        let at = start + k * len / parts;
+        let after_newline = bytes[at..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| at + i + 1);
+        if after_newline > *cuts.last().unwrap_or(&start) && after_newline < bytes.len() {
+            cuts.push(after_newline);
+        }
+    }
+    cuts.push(bytes.len());
+    cuts.windows(2).map(|w| w[0]..w[1]).collect()
+}
+
+/// The selected columns of some data rows.
+#[derive(Default)]
+struct Rows {
+    /// One vector per selected column, in the order of `wanted`.
+    columns: Vec<Vec<f64>>,
+    /// Byte offset in the text of each row (its line is counted only for an error).
+    starts: Vec<usize>,
+}
+
+impl Rows {
+    /// `next`'s rows after these.
+    fn append(&mut self, mut next: Rows) {
+        if self.columns.is_empty() {
+            *self = next;
+            return;
+        }
+        for (c, n) in self.columns.iter_mut().zip(&mut next.columns) {
+            c.append(n);
+        }
+        self.starts.append(&mut next.starts);
+    }
+
+    /// Header column `c` (one of `wanted`).
+    fn column(&self, wanted: &[usize], c: usize) -> &[f64] {
+        wanted
+            .iter()
+            .position(|&w| w == c)
+            .and_then(|i| self.columns.get(i))
+            .map_or(&[], Vec::as_slice)
+    }
+
+    /// Header column `c` (one of `wanted`), moved out (a second take of it is empty).
+    fn take(&mut self, wanted: &[usize], c: usize) -> Vec<f64> {
+        wanted
+            .iter()
+            .position(|&w| w == c)
+            .and_then(|i| self.columns.get_mut(i))
+            .map(std::mem::take)
+            .unwrap_or_default()
+    }
+}
+
+/// A bad data row, by byte offset: its line is counted only when it is reported.
+enum RowError {
+    Csv(::csv::Error),
+    Ragged {
+        at: usize,
+        found: usize,
+    },
+    NonNumeric {
+        at: usize,
+        column: usize,
+        value: String,
+    },
+}
+
+impl RowError {
+    /// The error of `path` as reported, with the line number counted in `text`.
+    fn into_error(self, text: &str, header: &Header, path: &Path) -> RideError {
+        let line = |at| LineCounter::new(text.as_bytes()).line_of_byte(at);
+        match self {
+            RowError::Csv(e) => RideError::Io {
+                path: path.to_path_buf(),
+                source: e.into(),
+            },
+            RowError::Ragged { at, found } => RideError::RaggedRow {
+                line: line(at),
+                expected: header.names.len(),
+                found,
+            },
+            RowError::NonNumeric { at, column, value } => RideError::NonNumeric {
+                line: line(at),
+                column: header.names[column].clone(),
+                value,
+            },
+        }
+    }
+}
+
+/// The `wanted` columns of the data rows in `text[range]` (whole lines), in vectors of
+/// `capacity` rows.
+fn read_rows(
+    text: &str,
+    range: std::ops::Range<usize>,
+    format: RowFormat,
+    wanted: &[usize],
+    capacity: usize,
+) -> Result<Rows, RowError> {
+    let base = range.start;
+    let part = &text[range];
+    let mut rows = Rows {
+        columns: wanted
+            .iter()
+            .map(|_| Vec::with_capacity(capacity))
+            .collect(),
+        starts: Vec::with_capacity(capacity),
+    };
+    let mut reader = csv_reader(part, format.delim);
+    let (mut rec, mut idx) = (::csv::ByteRecord::new(), Vec::new());
+    while reader.read_byte_record(&mut rec).map_err(RowError::Csv)? {
+        if !row_fields(&rec, format.delim.is_none(), &mut idx) {
+            continue;
+        }
+        let at = base + rec.position().map_or(0, |p| p.byte() as usize);
+        if idx.len() != format.fields {
+            return Err(RowError::Ragged {
+                at,
+                found: idx.len(),
+            });
+        }
+        for (&c, col) in wanted.iter().zip(&mut rows.columns) {
+            let field = field(&rec, idx[c]);
+            let v = std::str::from_utf8(field)
+                .ok()
+                .and_then(|f| f.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| RowError::NonNumeric {
+                    at,
+                    column: c,
+                    value: String::from_utf8_lossy(field).into_owned(),
+                })?;
+            col.push(v);
+        }
+        rows.starts.push(at);
+    }
+    Ok(rows)
+}
+
+/// The sample rate \[Hz\] of the time column `t` \[s\]; `line_of` gives the line of a sample.
+fn fs_from_time(t: &[f64], line_of: &dyn Fn(usize) -> usize, tol: f64) -> Result<f64, RideError> {
     if !(tol.is_finite() && tol > 0.0) {
         return Err(RideError::InvalidParameter {
             name: "time tolerance",
@@ -592,7 +755,7 @@ fn fs_from_time(t: &[f64], lines: &[usize], tol: f64) -> Result<f64, RideError> 
         let dt = t[i] - t[i - 1];
         if nominal <= 0.0 || (dt - nominal).abs() > tol * nominal {
             return Err(RideError::NonUniformTime {
-                line: lines[i],
+                line: line_of(i),
                 dt_s: dt,
                 nominal_s: nominal,
                 tolerance_pct: 100.0 * tol,

@@ -159,4 +159,10 @@ pub enum RideError {
         /// The constraint it violates.
         reason: &'static str,
     },
+    /// A real FFT refused its buffers (the library sizes them from the plan, so this is a bug).
+    #[error("FFT failed: {reason}")]
+    Fft {
+        /// realfft's message.
+        reason: String,
+    },
 }

@@ -10,8 +10,10 @@
 //! below it. The stages are never multiplied into one high-order polynomial (ill-conditioned as
 //! fs grows, docs/ride-indices.md §2.5). [`weight_fft`] is the warping-free alternative for offline records.
 
+use std::sync::Arc;
+
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
-use rustfft::FftPlanner;
 use serde::{Deserialize, Serialize};
 
 use crate::RideError;
@@ -28,15 +30,22 @@ pub struct AnalogSection {
     pub den: [f64; 3],
 }
 
-fn poly2(c: &[f64; 3], s: Complex64) -> Complex64 {
-    (s * c[0] + c[1]) * s + c[2]
+/// `c[0]·s² + c[1]·s + c[2]` at s = j·`w` (`w` in \[rad/s\]): (c2 − c0·w²) + j·c1·w, three
+/// real products (the weightings' FFT path evaluates it on every bin of an hour's record).
+fn poly2_jw(c: &[f64; 3], w: f64) -> Complex64 {
+    Complex64::new(c[2] - c[0] * w * w, c[1] * w)
+}
+
+/// ω = 2π·`f_hz` \[rad/s\].
+fn omega(f_hz: f64) -> f64 {
+    2.0 * std::f64::consts::PI * f_hz
 }
 
 impl AnalogSection {
     /// Complex response at frequency `f_hz` \[Hz\] (s = j·2π·f).
     pub fn response(&self, f_hz: f64) -> Complex64 {
-        let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f_hz);
-        poly2(&self.num, s) / poly2(&self.den, s)
+        let w = omega(f_hz);
+        poly2_jw(&self.num, w) / poly2_jw(&self.den, w)
     }
 }
 
@@ -52,11 +61,13 @@ pub struct AnalogFilter {
 impl AnalogFilter {
     /// Complex response at `f_hz` \[Hz\]; negative frequencies give the complex conjugate.
     pub fn response(&self, f_hz: f64) -> Complex64 {
-        self.sections
-            .iter()
-            .fold(Complex64::new(self.gain, 0.0), |acc, s| {
-                acc * s.response(f_hz)
-            })
+        // Numerators and denominators multiplied apart, one division at the end.
+        let w = omega(f_hz);
+        let one = Complex64::new(1.0, 0.0);
+        let (num, den) = self.sections.iter().fold((one, one), |(n, d), s| {
+            (n * poly2_jw(&s.num, w), d * poly2_jw(&s.den, w))
+        });
+        num / den * self.gain
     }
 
     /// Magnitude |H(j·2π·f)| at `f_hz` \[Hz\].
@@ -300,32 +311,171 @@ pub fn max_relative_error(
 /// The record is zero-padded to twice its length so the product is a linear (not circular)
 /// convolution: the result equals the causal analog filter started at rest, like the IIR path,
 /// so the same settling time must be discarded (docs/ride-indices.md §2.5). Allocates; meant for offline records.
+/// Several weightings of one record: [`FftWeigher`] transforms it once.
 pub fn weight_fft(x: &[f64], fs: f64, filter: &AnalogFilter) -> Result<Vec<f64>, RideError> {
-    check_fs(fs)?;
-    let n = x.len();
-    if n == 0 {
+    if x.is_empty() {
+        check_fs(fs)?;
         return Ok(Vec::new());
     }
-    let m = 2 * n;
-    let mut planner = FftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(m);
-    let inv = planner.plan_fft_inverse(m);
-    let mut buf: Vec<Complex64> = x
-        .iter()
-        .map(|&v| Complex64::new(v, 0.0))
-        .chain(std::iter::repeat_n(Complex64::new(0.0, 0.0), m - n))
-        .collect();
-    fwd.process(&mut buf);
-    let df = fs / m as f64;
-    for (k, b) in buf.iter_mut().enumerate() {
-        let f = if k <= m / 2 {
-            k as f64 * df
-        } else {
-            -((m - k) as f64) * df
-        };
-        *b *= filter.response(f);
+    let weigher = FftWeigher::new(x.len(), fs)?;
+    let mut ws = weigher.workspace();
+    weigher.load(&mut ws, x)?;
+    weigher.weigh(&mut ws, filter)
+}
+
+/// [`weight_fft`] for records of one length: the real FFTs of the zero-padded length
+/// m = 2·n are planned once (planning computes m twiddle factors, as costly as a transform),
+/// a record is transformed once for all its weightings ([`FftWeigher::load`]), and the
+/// buffers of an [`FftWorkspace`] serve record after record. Spectra are one-sided
+/// (m/2 + 1 bins): the record and the weighted result are real, so the negative-frequency half
+/// is the complex conjugate. Plans are shared: one weigher serves several threads, each with
+/// its own workspace.
+#[derive(Clone)]
+pub struct FftWeigher {
+    n: usize,
+    fs: f64,
+    forward: Arc<dyn RealToComplex<f64>>,
+    inverse: Arc<dyn ComplexToReal<f64>>,
+}
+
+impl std::fmt::Debug for FftWeigher {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FftWeigher")
+            .field("n", &self.n)
+            .field("fs", &self.fs)
+            .finish()
     }
-    inv.process(&mut buf);
-    let scale = 1.0 / m as f64;
-    Ok(buf[..n].iter().map(|c| c.re * scale).collect())
+}
+
+/// The buffers of one thread's [`FftWeigher`] work (a few m-long vectors, allocated once).
+#[derive(Debug)]
+pub struct FftWorkspace {
+    /// The record, zero-padded to m (the forward transform's input, overwritten by it).
+    padded: Vec<f64>,
+    /// One-sided spectrum of the loaded record.
+    spectrum: Vec<Complex64>,
+    /// Spectrum × response (the inverse transform's input, overwritten by it).
+    product: Vec<Complex64>,
+    /// The inverse transform's m samples.
+    out: Vec<f64>,
+    scratch: Vec<Complex64>,
+    /// Whether `spectrum` holds a record.
+    loaded: bool,
+}
+
+impl FftWeigher {
+    /// A weigher of records of `n` (> 0) samples at `fs` \[Hz\].
+    pub fn new(n: usize, fs: f64) -> Result<Self, RideError> {
+        check_fs(fs)?;
+        if n == 0 {
+            return Err(RideError::TooFewSamples {
+                got: 0,
+                need: 1,
+                reason: "frequency-domain weighting of an empty record".into(),
+            });
+        }
+        // Planning computes the twiddle factors: the two plans at once.
+        let (forward, inverse) = rayon::join(
+            || RealFftPlanner::<f64>::new().plan_fft_forward(2 * n),
+            || RealFftPlanner::<f64>::new().plan_fft_inverse(2 * n),
+        );
+        Ok(FftWeigher {
+            n,
+            fs,
+            forward,
+            inverse,
+        })
+    }
+
+    /// Record length n \[samples\].
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Always `false` (a weigher of empty records cannot be built).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Sample rate \[Hz\].
+    pub fn fs(&self) -> f64 {
+        self.fs
+    }
+
+    /// Buffers for [`Self::load`] and [`Self::weigh`].
+    pub fn workspace(&self) -> FftWorkspace {
+        let scratch_len = self
+            .forward
+            .get_scratch_len()
+            .max(self.inverse.get_scratch_len());
+        FftWorkspace {
+            padded: self.forward.make_input_vec(),
+            spectrum: self.forward.make_output_vec(),
+            product: self.inverse.make_input_vec(),
+            out: self.inverse.make_output_vec(),
+            scratch: vec![Complex64::new(0.0, 0.0); scratch_len],
+            loaded: false,
+        }
+    }
+
+    /// Transforms `x` (n samples, zero-padded to m = 2·n) into `ws`, for [`Self::weigh`].
+    pub fn load(&self, ws: &mut FftWorkspace, x: &[f64]) -> Result<(), RideError> {
+        if x.len() != self.n {
+            return Err(RideError::LengthMismatch {
+                signal: "weighted record",
+                len: x.len(),
+                expected: self.n,
+            });
+        }
+        let (head, tail) = ws.padded.split_at_mut(self.n);
+        head.copy_from_slice(x);
+        tail.fill(0.0);
+        let scratch_len = self.forward.get_scratch_len();
+        self.forward
+            .process_with_scratch(
+                &mut ws.padded,
+                &mut ws.spectrum,
+                &mut ws.scratch[..scratch_len],
+            )
+            .map_err(fft_failed)?;
+        ws.loaded = true;
+        Ok(())
+    }
+
+    /// The record loaded in `ws` weighted with `filter` \[unit of the record\]: its spectrum
+    /// times the analog H(j·2π·f_k) on the bins f_k = k·fs/m, inverse FFT, first n samples.
+    pub fn weigh(
+        &self,
+        ws: &mut FftWorkspace,
+        filter: &AnalogFilter,
+    ) -> Result<Vec<f64>, RideError> {
+        if !ws.loaded {
+            return Err(RideError::TooFewSamples {
+                got: 0,
+                need: self.n,
+                reason: "no record loaded into the FFT workspace".into(),
+            });
+        }
+        let df = self.fs / (2 * self.n) as f64;
+        for (k, (p, x)) in ws.product.iter_mut().zip(&ws.spectrum).enumerate() {
+            *p = x * filter.response(k as f64 * df);
+        }
+        // DC and Nyquist of a real signal's spectrum are real: the imaginary part the complex
+        // transform gives there adds nothing to the real part of its inverse.
+        ws.product[0].im = 0.0;
+        ws.product[self.n].im = 0.0;
+        let scratch_len = self.inverse.get_scratch_len();
+        self.inverse
+            .process_with_scratch(&mut ws.product, &mut ws.out, &mut ws.scratch[..scratch_len])
+            .map_err(fft_failed)?;
+        let scale = 1.0 / (2 * self.n) as f64;
+        Ok(ws.out[..self.n].iter().map(|v| v * scale).collect())
+    }
+}
+
+/// A real FFT refused its buffers: cannot happen with buffers made by the plan itself.
+pub(crate) fn fft_failed(e: realfft::FftError) -> RideError {
+    RideError::Fft {
+        reason: e.to_string(),
+    }
 }

@@ -4,11 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::en12299::{n_mv, En12299Config, NmvResult};
 use crate::filter::{check_fs, max_relative_error};
-use crate::iso2631::{
-    apply_weighting, vibration_total_value, AxisVibration, IsoConfig, WeightingMethod,
-};
+use crate::iso2631::{vibration_total_value, AxisVibration, IsoConfig, WeightingMethod};
 use crate::sperling::{check_band, Direction, SperlingAnalyzer, SperlingConfig, SperlingWz};
 use crate::stats::rms;
+use crate::weighted::Weighted;
 use crate::weighting::Weighting;
 use crate::RideError;
 
@@ -268,6 +267,53 @@ pub(crate) fn sperling_set(
     }
 }
 
+/// Sperling over `v` and `l` \[m/s²\] (settling dropped) at `fs` \[Hz\]: exact B(f) on the FFT
+/// lines of every block of `sp_block` samples and of the whole record, the two directions at
+/// once (rayon), sharing the FFT plans.
+fn sperling_result(
+    v: &[f64],
+    l: &[f64],
+    fs: f64,
+    sp_block: usize,
+    cfg: &SperlingConfig,
+) -> Result<SperlingResult, RideError> {
+    let band = cfg.band_hz;
+    let block_an = SperlingAnalyzer::new(sp_block, fs, band)?;
+    let whole_an = if v.len() == sp_block {
+        None
+    } else {
+        Some(SperlingAnalyzer::new(v.len(), fs, band)?)
+    };
+    let direction = |x: &[f64],
+                     dir: Direction,
+                     mut block_an: SperlingAnalyzer,
+                     whole_an: Option<SperlingAnalyzer>| {
+        let blocks = x
+            .chunks_exact(sp_block)
+            .map(|b| block_an.analyze(b, dir))
+            .collect::<Result<Vec<_>, _>>()?;
+        let whole = match whole_an {
+            Some(mut an) => an.analyze(x, dir)?,
+            None => blocks[0],
+        };
+        Ok::<_, RideError>((whole, blocks))
+    };
+    let (v_an, v_whole_an) = (block_an.clone(), whole_an.clone());
+    let (vr, lr) = rayon::join(
+        || direction(v, Direction::Vertical, v_an, v_whole_an),
+        || direction(l, Direction::Lateral, block_an, whole_an),
+    );
+    let ((v_whole, v_blocks), (l_whole, l_blocks)) = (vr?, lr?);
+    Ok(SperlingResult {
+        band_hz: band,
+        block_s: sp_block as f64 / fs,
+        filter: sperling_set(v_whole, l_whole, &v_blocks, &l_blocks, false),
+        classic: cfg
+            .classic
+            .then(|| sperling_set(v_whole, l_whole, &v_blocks, &l_blocks, true)),
+    })
+}
+
 impl RideIndices {
     /// Compute every index of `signals` with `cfg`.
     ///
@@ -302,7 +348,6 @@ impl RideIndices {
                 ),
             });
         }
-        let post = |x: &[f64]| -> Vec<f64> { x[n0..].to_vec() };
         let v = &signals.vertical[n0..];
         let l = &signals.lateral[n0..];
         let m = n - n0;
@@ -315,57 +360,37 @@ impl RideIndices {
             lateral_disp: signals.lateral_displacement.map(|x| rms(&x[n0..])),
         };
 
-        // Sperling: exact B(f) on the FFT lines of each block and of the whole record.
-        let band = cfg.sperling.band_hz;
-        let mut block_an = SperlingAnalyzer::new(sp_block, fs, band)?;
-        let mut v_blocks = Vec::with_capacity(m / sp_block);
-        let mut l_blocks = Vec::with_capacity(m / sp_block);
-        for (bv, bl) in v.chunks_exact(sp_block).zip(l.chunks_exact(sp_block)) {
-            v_blocks.push(block_an.analyze(bv, Direction::Vertical)?);
-            l_blocks.push(block_an.analyze(bl, Direction::Lateral)?);
-        }
-        let (v_whole, l_whole) = if m == sp_block {
-            (v_blocks[0], l_blocks[0])
-        } else {
-            let mut whole = SperlingAnalyzer::new(m, fs, band)?;
-            (
-                whole.analyze(v, Direction::Vertical)?,
-                whole.analyze(l, Direction::Lateral)?,
-            )
-        };
-        let sperling = SperlingResult {
-            band_hz: band,
-            block_s: sp_block as f64 / fs,
-            filter: sperling_set(v_whole, l_whole, &v_blocks, &l_blocks, false),
-            classic: cfg
-                .sperling
-                .classic
-                .then(|| sperling_set(v_whole, l_whole, &v_blocks, &l_blocks, true)),
-        };
+        // Sperling and the weightings are independent: both at once (rayon, one task each).
+        let (sperling, weighted) = rayon::join(
+            || sperling_result(v, l, fs, sp_block, &cfg.sperling),
+            || Weighted::compute(signals, cfg),
+        );
+        let (sperling, weighted) = (sperling?, weighted?);
 
-        // ISO 2631 weighted signals (filters run from sample 0, settling then dropped).
+        // ISO 2631 quantities: the filters ran from sample 0, settling is dropped here.
         let iso = &cfg.iso;
-        let weigh = |x: &[f64], w: Weighting| -> Result<Vec<f64>, RideError> {
-            let y = apply_weighting(x, fs, w, iso.method, iso.discretization)?;
-            Ok(post(&y))
-        };
         let wb_iso = Weighting::Wb(iso.wb);
-        let wb_en = Weighting::Wb(cfg.en12299.wb);
-        let z_wk = weigh(signals.vertical, Weighting::Wk)?;
-        let z_wb = weigh(signals.vertical, wb_iso)?;
-        let y_wd = weigh(signals.lateral, Weighting::Wd)?;
-        let x_wd = match signals.longitudinal {
-            Some(x) => Some(weigh(x, Weighting::Wd)?),
-            None => None,
-        };
+        let z_wb = &weighted.z_wb[n0..];
+        let y_wd = &weighted.y_wd[n0..];
+        let x_wd = weighted.x_wd.as_ref().map(|x| &x[n0..]);
         let tau = iso.running_rms_tau_s;
-        let vertical_wk = AxisVibration::from_weighted(&z_wk, fs, tau, Weighting::Wk)?;
-        let vertical_wb = AxisVibration::from_weighted(&z_wb, fs, tau, wb_iso)?;
-        let lateral_wd = AxisVibration::from_weighted(&y_wd, fs, tau, Weighting::Wd)?;
-        let longitudinal_wd = match &x_wd {
-            Some(x) => Some(AxisVibration::from_weighted(x, fs, tau, Weighting::Wd)?),
-            None => None,
-        };
+        let vib = |x: &[f64], w: Weighting| AxisVibration::from_weighted(x, fs, tau, w);
+        let ((vertical_wk, vertical_wb), (lateral_wd, longitudinal_wd)) = rayon::join(
+            || {
+                rayon::join(
+                    || vib(&weighted.z_wk[n0..], Weighting::Wk),
+                    || vib(z_wb, wb_iso),
+                )
+            },
+            || {
+                rayon::join(
+                    || vib(y_wd, Weighting::Wd),
+                    || x_wd.map(|x| vib(x, Weighting::Wd)).transpose(),
+                )
+            },
+        );
+        let (vertical_wk, vertical_wb) = (vertical_wk?, vertical_wb?);
+        let (lateral_wd, longitudinal_wd) = (lateral_wd?, longitudinal_wd?);
         let ax = longitudinal_wd.as_ref().map_or(0.0, |a| a.a_w_rms);
         let iso2631 = IsoResult {
             a_v_comfort: vibration_total_value(
@@ -382,13 +407,10 @@ impl RideIndices {
             longitudinal_wd,
         };
 
-        // EN 12299 N_MV.
-        let z_en = if wb_en == wb_iso {
-            z_wb
-        } else {
-            weigh(signals.vertical, wb_en)?
-        };
-        let en12299 = n_mv(x_wd.as_deref(), &y_wd, &z_en, fs, &cfg.en12299)?;
+        // EN 12299 N_MV (its Wb is the ISO one unless configured otherwise).
+        let wb_en = Weighting::Wb(cfg.en12299.wb);
+        let z_en = weighted.z_en.as_ref().map_or(z_wb, |z| &z[n0..]);
+        let en12299 = n_mv(x_wd, y_wd, z_en, fs, &cfg.en12299)?;
 
         let iir_max_error_pct = iir_max_error_pct(iso, wb_en, fs)?;
 

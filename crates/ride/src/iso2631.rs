@@ -148,22 +148,79 @@ pub struct AxisVibration {
 }
 
 impl AxisVibration {
-    /// Every quantity of an already weighted record `weighted` \[m/s²\] at `fs` \[Hz\].
+    /// Every quantity of an already weighted record `weighted` \[m/s²\] at `fs` \[Hz\], with a
+    /// running rms of `tau_s` \[s\] for the MTVV; one pass over the record, the same values as
+    /// [`rms`], [`mtvv`], [`vdv`], [`peak`] and [`crest_factor`] one by one.
     pub fn from_weighted(
         weighted: &[f64],
         fs: f64,
         tau_s: f64,
         weighting: Weighting,
     ) -> Result<Self, RideError> {
-        let cf = crest_factor(weighted);
+        let window = window_len(fs, tau_s)?;
+        let m = Moments::of(weighted, window);
+        let n = weighted.len() as f64;
+        let a_w_rms = if weighted.is_empty() {
+            0.0
+        } else {
+            (m.sum_sq / n).sqrt()
+        };
+        let mtvv = match m.max_window_sum_sq {
+            // sqrt and /window rise with their argument: the largest running rms.
+            Some(s) => (s / window as f64).sqrt(),
+            None => a_w_rms,
+        };
+        let cf = if a_w_rms > 0.0 { m.peak / a_w_rms } else { 0.0 };
         Ok(AxisVibration {
             weighting,
-            a_w_rms: rms(weighted),
-            mtvv: mtvv(weighted, fs, tau_s)?,
-            vdv: vdv(weighted, fs)?,
-            peak: peak(weighted),
+            a_w_rms,
+            mtvv,
+            vdv: (m.sum_4 / fs).powf(0.25),
+            peak: m.peak,
             crest_factor: cf,
             basic_method_adequate: cf <= 9.0,
         })
+    }
+}
+
+/// Sums over a weighted record a \[m/s²\], accumulated in sample order (as the one-quantity
+/// functions do, so the results are bit for bit theirs).
+struct Moments {
+    /// Σ a² \[m²/s⁴\].
+    sum_sq: f64,
+    /// Σ a⁴ \[m⁴/s⁸\].
+    sum_4: f64,
+    /// max |a| \[m/s²\].
+    peak: f64,
+    /// The largest Σ a² over `window` consecutive samples (difference of the running Σ a², as
+    /// in [`running_rms`], never below 0); `None` if the record is shorter than the window.
+    max_window_sum_sq: Option<f64>,
+}
+
+impl Moments {
+    fn of(x: &[f64], window: usize) -> Self {
+        // The running Σ a² at the last `window` samples, a ring (no record-long buffer).
+        let mut ring = vec![0.0; window];
+        let (mut sum_sq, mut sum_4, mut peak) = (0.0, 0.0, 0.0f64);
+        let mut max_window: Option<f64> = None;
+        let mut slot = 0;
+        for (i, &v) in x.iter().enumerate() {
+            sum_sq += v * v;
+            sum_4 += v.powi(4);
+            peak = peak.max(v.abs());
+            // ring[slot] holds the running sum `window` samples back (0 before the start).
+            let d = (sum_sq - ring[slot]).max(0.0);
+            ring[slot] = sum_sq;
+            slot = if slot + 1 == window { 0 } else { slot + 1 };
+            if i + 1 >= window {
+                max_window = Some(max_window.map_or(d, |m| m.max(d)));
+            }
+        }
+        Moments {
+            sum_sq,
+            sum_4,
+            peak,
+            max_window_sum_sq: max_window,
+        }
     }
 }

@@ -58,6 +58,7 @@ pub mod sperling;
 pub mod stats;
 pub mod stream;
 mod stream_parts;
+mod weighted;
 pub mod weighting;
 pub mod welch_stream;
 

@@ -19,8 +19,8 @@
 use std::f64::consts::SQRT_2;
 use std::sync::Arc;
 
-use rustfft::num_complex::{Complex, Complex64};
-use rustfft::{Fft, FftPlanner};
+use realfft::{RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::RideError;
@@ -200,14 +200,17 @@ pub struct SperlingWz {
 
 /// Reusable FFT-based Sperling evaluator for records of one fixed length.
 ///
-/// Plans the FFT and tabulates the per-line weights once; [`SperlingAnalyzer::analyze`] then only
-/// copies into a preallocated buffer and transforms (about 0.1 ms for 5000 samples).
+/// Plans the (real-input) FFT and tabulates the per-line weights once;
+/// [`SperlingAnalyzer::analyze`] then only copies into a preallocated buffer and transforms
+/// (about 0.1 ms for 5000 samples). A clone shares the plan.
+#[derive(Clone)]
 pub struct SperlingAnalyzer {
     len: usize,
     fs: f64,
     k_lo: usize,
-    fft: Arc<dyn Fft<f64>>,
-    buf: Vec<Complex64>,
+    fft: Arc<dyn RealToComplex<f64>>,
+    input: Vec<f64>,
+    spectrum: Vec<Complex64>,
     scratch: Vec<Complex64>,
     // Per line k_lo..=k_hi: B², F/f for RQ, RC vertical, RC lateral.
     b2_rq: Vec<f64>,
@@ -269,15 +272,14 @@ impl SperlingAnalyzer {
         let tab = |g: &dyn Fn(f64) -> f64| freqs.iter().map(|&f| g(f)).collect::<Vec<_>>();
         use Direction::{Lateral, Vertical};
         use SperlingIndex::{RideComfort, RideQuality};
-        let mut planner = FftPlanner::<f64>::new();
-        let fft = planner.plan_fft_forward(len);
-        let scratch = vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(len);
         Ok(SperlingAnalyzer {
             len,
             fs,
             k_lo,
-            buf: vec![Complex::new(0.0, 0.0); len],
-            scratch,
+            input: fft.make_input_vec(),
+            spectrum: fft.make_output_vec(),
+            scratch: fft.make_scratch_vec(),
             fft,
             b2_rq: tab(&|f| b_weight(RideQuality, Vertical, f).powi(2)),
             b2_rc_v: tab(&|f| b_weight(RideComfort, Vertical, f).powi(2)),
@@ -324,11 +326,11 @@ impl SperlingAnalyzer {
                 expected: self.len,
             });
         }
-        for (b, &x) in self.buf.iter_mut().zip(first.iter().chain(second)) {
-            *b = Complex::new(x, 0.0);
-        }
+        self.input[..first.len()].copy_from_slice(first);
+        self.input[first.len()..].copy_from_slice(second);
         self.fft
-            .process_with_scratch(&mut self.buf, &mut self.scratch);
+            .process_with_scratch(&mut self.input, &mut self.spectrum, &mut self.scratch)
+            .map_err(crate::filter::fft_failed)?;
         let (b2_rc, c_rc) = match dir {
             Direction::Vertical => (&self.b2_rc_v, &self.c_rc_v),
             Direction::Lateral => (&self.b2_rc_l, &self.c_rc_l),
@@ -336,7 +338,7 @@ impl SperlingAnalyzer {
         // Single-sided peak amplitude in cm/s²: b = 100 · 2|X_k|/N (k strictly inside 0..N/2).
         let amp_scale = 200.0 / self.len as f64;
         let (mut s_rq, mut s_rc, mut c3_rq, mut c3_rc) = (0.0, 0.0, 0.0, 0.0);
-        for (i, x) in self.buf[self.k_lo..self.k_lo + self.b2_rq.len()]
+        for (i, x) in self.spectrum[self.k_lo..self.k_lo + self.b2_rq.len()]
             .iter()
             .enumerate()
         {
