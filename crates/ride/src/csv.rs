@@ -583,19 +583,19 @@ struct RowFormat {
 fn split_rows(text: &str, start: usize, parts: usize) -> Vec<std::ops::Range<usize>> {
     const MIN_SPLIT_BYTES: usize = 1 << 20;
     let bytes = text.as_bytes();
-    let len = bytes.len() - start.min(bytes.len());
-    if parts < 2 || len < MIN_SPLIT_BYTES || bytes[start..].contains(&b'"') {
-        return vec![start..bytes.len()];
-    }
+    let start = start.min(bytes.len());
+    let len = bytes.len() - start;
     let mut cuts = vec![start];
-    for k in 1..parts {
-        let at = start + k * len / parts;
-        let after_newline = bytes[at..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(bytes.len(), |i| at + i + 1);
-        if after_newline > *cuts.last().unwrap_or(&start) && after_newline < bytes.len() {
-            cuts.push(after_newline);
+    if len >= MIN_SPLIT_BYTES && !bytes[start..].contains(&b'"') {
+        for k in 1..parts {
+            let at = start + k * len / parts;
+            let after_newline = bytes[at..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(bytes.len(), |i| at + i + 1);
+            if after_newline > cuts[cuts.len() - 1] && after_newline < bytes.len() {
+                cuts.push(after_newline);
+            }
         }
     }
     cuts.push(bytes.len());

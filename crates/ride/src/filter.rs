@@ -311,7 +311,8 @@ pub fn max_relative_error(
 /// The record is zero-padded to twice its length so the product is a linear (not circular)
 /// convolution: the result equals the causal analog filter started at rest, like the IIR path,
 /// so the same settling time must be discarded (docs/ride-indices.md §2.5). Allocates; meant for offline records.
-/// Several weightings of one record: [`FftWeigher`] transforms it once.
+///
+/// For several weightings of one record, [`FftWeigher`] transforms it once.
 pub fn weight_fft(x: &[f64], fs: f64, filter: &AnalogFilter) -> Result<Vec<f64>, RideError> {
     if x.is_empty() {
         check_fs(fs)?;
@@ -350,17 +351,14 @@ impl std::fmt::Debug for FftWeigher {
 /// The buffers of one thread's [`FftWeigher`] work (a few m-long vectors, allocated once).
 #[derive(Debug)]
 pub struct FftWorkspace {
-    /// The record, zero-padded to m (the forward transform's input, overwritten by it).
-    padded: Vec<f64>,
+    /// m real samples: the record zero-padded (the forward transform's input, overwritten by
+    /// it), then the inverse transform's output.
+    real: Vec<f64>,
     /// One-sided spectrum of the loaded record.
     spectrum: Vec<Complex64>,
     /// Spectrum × response (the inverse transform's input, overwritten by it).
     product: Vec<Complex64>,
-    /// The inverse transform's m samples.
-    out: Vec<f64>,
     scratch: Vec<Complex64>,
-    /// Whether `spectrum` holds a record.
-    loaded: bool,
 }
 
 impl FftWeigher {
@@ -409,12 +407,10 @@ impl FftWeigher {
             .get_scratch_len()
             .max(self.inverse.get_scratch_len());
         FftWorkspace {
-            padded: self.forward.make_input_vec(),
+            real: self.forward.make_input_vec(),
             spectrum: self.forward.make_output_vec(),
             product: self.inverse.make_input_vec(),
-            out: self.inverse.make_output_vec(),
             scratch: vec![Complex64::new(0.0, 0.0); scratch_len],
-            loaded: false,
         }
     }
 
@@ -427,35 +423,27 @@ impl FftWeigher {
                 expected: self.n,
             });
         }
-        let (head, tail) = ws.padded.split_at_mut(self.n);
+        let (head, tail) = ws.real.split_at_mut(self.n);
         head.copy_from_slice(x);
         tail.fill(0.0);
         let scratch_len = self.forward.get_scratch_len();
         self.forward
             .process_with_scratch(
-                &mut ws.padded,
+                &mut ws.real,
                 &mut ws.spectrum,
                 &mut ws.scratch[..scratch_len],
             )
-            .map_err(fft_failed)?;
-        ws.loaded = true;
-        Ok(())
+            .map_err(fft_failed)
     }
 
     /// The record loaded in `ws` weighted with `filter` \[unit of the record\]: its spectrum
     /// times the analog H(j·2π·f_k) on the bins f_k = k·fs/m, inverse FFT, first n samples.
+    /// A workspace never loaded holds the all-zero record.
     pub fn weigh(
         &self,
         ws: &mut FftWorkspace,
         filter: &AnalogFilter,
     ) -> Result<Vec<f64>, RideError> {
-        if !ws.loaded {
-            return Err(RideError::TooFewSamples {
-                got: 0,
-                need: self.n,
-                reason: "no record loaded into the FFT workspace".into(),
-            });
-        }
         let df = self.fs / (2 * self.n) as f64;
         for (k, (p, x)) in ws.product.iter_mut().zip(&ws.spectrum).enumerate() {
             *p = x * filter.response(k as f64 * df);
@@ -466,10 +454,14 @@ impl FftWeigher {
         ws.product[self.n].im = 0.0;
         let scratch_len = self.inverse.get_scratch_len();
         self.inverse
-            .process_with_scratch(&mut ws.product, &mut ws.out, &mut ws.scratch[..scratch_len])
+            .process_with_scratch(
+                &mut ws.product,
+                &mut ws.real,
+                &mut ws.scratch[..scratch_len],
+            )
             .map_err(fft_failed)?;
         let scale = 1.0 / (2 * self.n) as f64;
-        Ok(ws.out[..self.n].iter().map(|v| v * scale).collect())
+        Ok(ws.real[..self.n].iter().map(|v| v * scale).collect())
     }
 }
 

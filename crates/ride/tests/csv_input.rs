@@ -421,3 +421,43 @@ fn quoted_delimiters_indented_comments_and_whitespace_runs() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_large_file_read_in_parts_gives_the_rows_and_lines_of_one_read() {
+    // 120 s at 1 kHz is about 5 MB, read in one part per core; a comment on line 12 shifts
+    // every later line by one.
+    let comment = |k: usize, l: String| if k == 10 { format!("# note\n{l}") } else { l };
+    let csv = make_csv(1000.0, 120.0, |k, l| Some(comment(k, l)));
+    let parts = temp_file("large.csv", &csv);
+    // A quote anywhere makes the file one part (a quoted field may hold a line break).
+    let one = temp_file("large-one.csv", &csv.replacen("note", "\"note\"", 1));
+    let read = |p: &TempCsv| read_acceleration_csv(p, &ColumnSpec::default(), None, 0.01);
+    let (a, b) = (read(&parts).expect("parts"), read(&one).expect("one part"));
+    assert_eq!(a.vertical.len(), 120_000);
+    assert_eq!((a.vertical, a.lateral), (b.vertical, b.lateral));
+    assert_eq!(a.fs_hz, b.fs_hz);
+
+    // Row 100 000 (line 100 003) late in the file, not a number.
+    let bad = make_csv(1000.0, 120.0, |k, l| {
+        Some(comment(
+            k,
+            if k == 100_000 {
+                l.replacen(',', ",abc", 1)
+            } else {
+                l
+            },
+        ))
+    });
+    match read(&temp_file("large-bad.csv", &bad)) {
+        Err(RideError::NonNumeric { line, column, .. }) => {
+            assert_eq!((line, column.as_str()), (100_003, "az_cg"))
+        }
+        other => panic!("{other:?}"),
+    }
+    // Row 90 000 dropped: the step ending on line 90 003 is twice the mean.
+    let gap = make_csv(1000.0, 120.0, |k, l| (k != 90_000).then(|| comment(k, l)));
+    match read(&temp_file("large-gap.csv", &gap)) {
+        Err(RideError::NonUniformTime { line, .. }) => assert_eq!(line, 90_003),
+        other => panic!("{other:?}"),
+    }
+}
