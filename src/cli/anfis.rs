@@ -9,8 +9,10 @@ use railcosim_anfis::{run_benchmark_with, BenchmarkName, LseMethod, TrainOptions
 use railcosim_controller::bench::{bench_inverse_command, Timing};
 use railcosim_damper::{MrConfig, DEFAULT_SCALE};
 use railcosim_identify::{identify, IdentifyOptions, IdentifyReport};
+use railcosim_runtime::cpu;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
 
 /// Arguments of `anfis`.
 #[derive(Debug, Args)]
@@ -95,7 +97,11 @@ fn benchmark(b: BenchmarkArgs) -> anyhow::Result<ExitCode> {
     } else {
         (d.lse, d.gamma)
     };
+    // CPU time of this thread, which does all of it: unlike the wall time it does not
+    // grow when other work shares the cores.
+    let cpu0 = cpu::thread_cpu_ns();
     let report = run_benchmark_with(name, lse, gamma)?;
+    let cpu_seconds = (cpu::thread_cpu_ns() - cpu0) as f64 * 1e-9;
     let reference = reference_model_27();
     let mut eval: Vec<f64> = (0..9)
         .map(|_| eval_ns_per_call(&reference, 200_000))
@@ -105,12 +111,14 @@ fn benchmark(b: BenchmarkArgs) -> anyhow::Result<ExitCode> {
     if b.json {
         let doc = serde_json::json!({
             "benchmark": report,
+            "cpu_seconds_data_and_training": cpu_seconds,
             "eval_ns_27_rules_median": eval[eval.len() / 2],
             "sa_c_inverse_command_ns": sa_c,
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print!("{report}");
+        println!("CPU time of data, training and figures: {cpu_seconds:.3} s (this thread)");
         println!();
         println!("evaluation cost (medians of 9 repeats)");
         println!(
@@ -167,8 +175,23 @@ fn identify_damper(a: IdentifyArgs) -> anyhow::Result<ExitCode> {
     };
     rail.excitation.seed = a.seed;
     rail.damper.scale = DEFAULT_SCALE;
+    let lab = IdentifyOptions {
+        damper: MrConfig::spencer_1997(),
+        ..rail
+    };
+    let (started, cpu0) = (Instant::now(), cpu::process_cpu_ns());
+    // The two scales are independent (and each trains its two models side by side): all
+    // four trainings share the cores, so none waits for a slower one of another scale.
+    let (found, lab_found) = rayon::join(
+        || identify(&rail),
+        || (!a.rail_only).then(|| identify(&lab)),
+    );
+    let (found, lab_found) = (found?, lab_found.transpose()?);
+    let (wall, cpu_seconds) = (
+        started.elapsed().as_secs_f64(),
+        (cpu::process_cpu_ns() - cpu0) as f64 * 1e-9,
+    );
     let mut reports = Vec::new();
-    let found = identify(&rail)?;
     if let Some(p) = &a.out {
         found
             .inverse
@@ -187,19 +210,16 @@ fn identify_damper(a: IdentifyArgs) -> anyhow::Result<ExitCode> {
         None => Vec::new(),
     };
     reports.push(found.report);
-    if !a.rail_only {
-        let lab = IdentifyOptions {
-            damper: MrConfig::spencer_1997(),
-            ..rail
-        };
-        reports.push(identify(&lab)?.report);
-    }
+    reports.extend(lab_found.map(|l| l.report));
     if a.json {
         println!("{}", serde_json::to_string_pretty(&reports)?);
     } else {
         for r in &reports {
             print_identification(r);
         }
+        println!(
+            "identification: {wall:.1} s wall, {cpu_seconds:.1} s CPU (all threads; the per-model times above are wall times of trainings that shared the cores)"
+        );
         if let Some(p) = &a.out {
             println!(
                 "inverse model (S = {DEFAULT_SCALE}) saved to {}",

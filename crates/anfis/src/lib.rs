@@ -68,6 +68,7 @@ pub mod mackey_glass;
 pub mod membership;
 pub mod model;
 pub mod semi_normal;
+mod simd;
 pub mod stepsize;
 pub mod train;
 

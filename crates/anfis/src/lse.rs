@@ -15,21 +15,37 @@
 //! factor (square-root information form): same cost as the recursive form, and with no
 //! ridge it gives the plain least-squares solution accurately.
 //!
-//! All three keep an `n × n` matrix in a flat row-major `Vec<f64>` and touch only its
-//! upper triangle (`j ≥ i`): `S` and `AᵀA` are symmetric, `R` is triangular.
+//! All three touch only the upper triangle (`j ≥ i`) of an `n × n` matrix: `S` and `AᵀA`
+//! are symmetric, `R` is triangular. [`SequentialLse`] packs it; the other two keep the
+//! full row-major stride.
 
 use crate::dot::dot;
 use crate::error::{AnfisError, Result};
+use crate::simd;
 
 /// Recursive least squares with `S_0 = γ I`, `θ_0 = 0` (docs/anfis.md §3.2 step 1).
+///
+/// `S` is symmetric, so only its upper triangle is kept, packed row by row (`n(n+1)/2`
+/// values: 47 kB for the damper's 108 parameters, which stays in the L1 cache). Each
+/// [`SequentialLse::update`] makes **one** pass over it: row `i` first receives the
+/// previous sample's rank-one downdate `S ← S − (S a)(S a)ᵀ/(1 + aᵀS a)` and is then
+/// multiplied into this sample's `S a`. Every element sees exactly the operations, in
+/// the same order, of the two-pass form (downdate after the sample, product before the
+/// next), so the estimates are the same to the bit; only the memory traffic halves.
 #[derive(Debug, Clone)]
 pub struct SequentialLse {
     n: usize,
     gamma: f64,
-    /// Upper triangle of S (row-major, full stride n).
+    /// Upper triangle of S, packed: row `i` holds `S_ii … S_i,n−1`.
     s: Vec<f64>,
     theta: Vec<f64>,
+    /// `S a` of the sample being added.
     sa: Vec<f64>,
+    /// `S a` of the previous sample, whose downdate of `S` is still to be applied
+    /// (all zero when none is pending).
+    pending: Vec<f64>,
+    /// `1/(1 + aᵀ S a)` of the previous sample (0 when none is pending).
+    pending_inv: f64,
 }
 
 impl SequentialLse {
@@ -39,9 +55,11 @@ impl SequentialLse {
         let mut lse = Self {
             n,
             gamma,
-            s: vec![0.0; n * n],
+            s: vec![0.0; n * (n + 1) / 2],
             theta: vec![0.0; n],
             sa: vec![0.0; n],
+            pending: vec![0.0; n],
+            pending_inv: 0.0,
         };
         lse.reset();
         lse
@@ -50,10 +68,14 @@ impl SequentialLse {
     /// Back to `S = γ I`, `θ = 0` (MATLAB resets every epoch).
     pub fn reset(&mut self) {
         self.s.fill(0.0);
+        let mut start = 0;
         for i in 0..self.n {
-            self.s[i * self.n + i] = self.gamma;
+            self.s[start] = self.gamma;
+            start += self.n - i;
         }
         self.theta.fill(0.0);
+        self.pending.fill(0.0);
+        self.pending_inv = 0.0;
     }
 
     /// Number of parameters.
@@ -73,43 +95,101 @@ impl SequentialLse {
     pub fn update(&mut self, a: &[f64], y: f64) {
         let n = self.n;
         assert_eq!(a.len(), n, "SequentialLse::update: row length");
-        // sa = S a with S symmetric and only its upper triangle stored.
-        let sa = &mut self.sa;
-        sa.fill(0.0);
-        for i in 0..n {
-            let row = &self.s[i * n + i..(i + 1) * n];
-            let ai = a[i];
-            let (diag, rest) = (row[0], &row[1..]);
-            let tail_a = &a[i + 1..];
-            let dot = dot(rest, tail_a);
-            let (head, tail_sa) = sa.split_at_mut(i + 1);
-            head[i] += diag * ai + dot;
-            for (dst, &sij) in tail_sa.iter_mut().zip(rest) {
-                *dst += sij * ai;
-            }
-        }
-        let denom = 1.0 + dot(a, sa);
+        self.sa.fill(0.0);
+        fused_pass(
+            &mut self.s,
+            &self.pending,
+            self.pending_inv,
+            a,
+            &mut self.sa,
+        );
+        let denom = 1.0 + dot(a, &self.sa);
         let err = y - dot(a, &self.theta);
-        // S ← S − sa saᵀ / denom (upper triangle).
         let inv = 1.0 / denom;
-        for i in 0..n {
-            let f = sa[i] * inv;
-            let row = &mut self.s[i * n + i..(i + 1) * n];
-            for (dst, &saj) in row.iter_mut().zip(&sa[i..]) {
-                *dst -= f * saj;
-            }
-        }
         // θ ← θ + S_{p+1} a e,  S_{p+1} a = S_p a / denom.
         let g = err * inv;
-        for (t, &v) in self.theta.iter_mut().zip(sa.iter()) {
+        for (t, &v) in self.theta.iter_mut().zip(&self.sa) {
             *t += g * v;
         }
+        // This sample's downdate of S waits for the next pass.
+        std::mem::swap(&mut self.sa, &mut self.pending);
+        self.pending_inv = inv;
     }
 
     /// Current estimate θ.
     pub fn theta(&self) -> &[f64] {
         &self.theta
     }
+}
+
+simd::multiversion! {
+    /// The pass of [`SequentialLse::update`] over the packed `S`: every row receives the
+    /// pending downdate (`pending`, `pending_inv`) and adds its part of `S a` to `sa`
+    /// (zeroed by the caller).
+    fn fused_pass(s: &mut [f64], pending: &[f64], pending_inv: f64, a: &[f64], sa: &mut [f64]) {
+        let n = a.len();
+        let mut rows = s;
+        for i in 0..n {
+            let (row, rest) = rows.split_at_mut(n - i);
+            rows = rest;
+            let f = pending[i] * pending_inv;
+            downdate_and_multiply(row, &pending[i..], f, &a[i..], &mut sa[i..]);
+        }
+    }
+}
+
+/// One packed row `i` of `S` (`row = S_ii … S_i,n−1`): applies the pending downdate
+/// `row_j −= f · p_j` (`f = p_i/(1 + aᵀSa)` of the previous sample), then adds the row's
+/// part of `S a` for the symmetric `S`: `row_j a_i` to `sa_j` (`j > i`) and
+/// `S_ii a_i + Σ_{j>i} S_ij a_j` to `sa_i`. `p`, `a`, `sa` start at index `i`.
+///
+/// The sum over `j > i` uses four partial sums exactly as [`dot`] does, so the result
+/// is that of the plain two-pass loops to the bit.
+#[inline(always)]
+fn downdate_and_multiply(row: &mut [f64], p: &[f64], f: f64, a: &[f64], sa: &mut [f64]) {
+    let len = row.len();
+    let (p, a, sa) = (&p[..len], &a[..len], &mut sa[..len]);
+    let ai = a[0];
+    let diag = row[0] - f * p[0];
+    row[0] = diag;
+    let (row_c, row_t) = row[1..].as_chunks_mut::<4>();
+    let (p_c, p_t) = p[1..].as_chunks::<4>();
+    let (a_c, a_t) = a[1..].as_chunks::<4>();
+    let (sa_i, sa_r) = sa.split_at_mut(1);
+    let (sa_c, sa_t) = sa_r.as_chunks_mut::<4>();
+    let mut acc = [0.0f64; 4];
+    for (((r, p), a), s) in row_c.iter_mut().zip(p_c).zip(a_c).zip(sa_c.iter_mut()) {
+        let v = [
+            r[0] - f * p[0],
+            r[1] - f * p[1],
+            r[2] - f * p[2],
+            r[3] - f * p[3],
+        ];
+        *r = v;
+        acc = [
+            acc[0] + v[0] * a[0],
+            acc[1] + v[1] * a[1],
+            acc[2] + v[2] * a[2],
+            acc[3] + v[3] * a[3],
+        ];
+        *s = [
+            s[0] + v[0] * ai,
+            s[1] + v[1] * ai,
+            s[2] + v[2] * ai,
+            s[3] + v[3] * ai,
+        ];
+    }
+    // Through memory, so that the compiler keeps the four lanes in order in the loop
+    // above instead of regrouping them for this reduction (which costs shuffles).
+    let acc = std::hint::black_box(acc);
+    let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (((r, p), a), s) in row_t.iter_mut().zip(p_t).zip(a_t).zip(sa_t.iter_mut()) {
+        let v = *r - f * p;
+        *r = v;
+        sum += v * a;
+        *s += v * ai;
+    }
+    sa_i[0] += diag * ai + sum;
 }
 
 /// Batch least squares with ridge `1/γ` via the normal equations and Cholesky.
@@ -175,26 +255,7 @@ impl NormalEquations {
         for i in 0..n {
             m[i * n + i] += ridge;
         }
-        // In-place upper Cholesky, AᵀA + ridge = Uᵀ U, U stored in the upper triangle.
-        for i in 0..n {
-            let mut d = m[i * n + i];
-            for k in 0..i {
-                d -= m[k * n + i] * m[k * n + i];
-            }
-            let positive = d.is_finite() && d > 0.0;
-            if !positive {
-                return Err(AnfisError::SingularNormalMatrix { pivot: i });
-            }
-            let d = d.sqrt();
-            m[i * n + i] = d;
-            for j in i + 1..n {
-                let mut v = m[i * n + j];
-                for k in 0..i {
-                    v -= m[k * n + i] * m[k * n + j];
-                }
-                m[i * n + j] = v / d;
-            }
-        }
+        cholesky_upper(m, n).map_err(|pivot| AnfisError::SingularNormalMatrix { pivot })?;
         // Uᵀ z = Aᵀ y, then U θ = z.
         let t = &mut self.theta;
         t.copy_from_slice(&self.aty);
@@ -214,6 +275,38 @@ impl NormalEquations {
         }
         Ok(&self.theta)
     }
+}
+
+/// In-place upper Cholesky factorisation `M = UᵀU` of the symmetric `n × n` matrix whose
+/// upper triangle is in `m` (row-major, stride `n`); `U` replaces it. `Err(i)` if pivot `i`
+/// is not positive and finite.
+///
+/// Row `i` of `U` is `(m_ij − Σ_{k<i} u_ki u_kj) / u_ii`, the sum subtracted term by term
+/// in increasing `k`. It is formed by subtracting `u_ki` times the finished row `k` from
+/// row `i` for `k = 0, 1, …`: the same operations in the same order as the column-wise
+/// inner products, but over contiguous rows, which vectorise, instead of strided
+/// columns.
+pub(crate) fn cholesky_upper(m: &mut [f64], n: usize) -> std::result::Result<(), usize> {
+    for i in 0..n {
+        let (done, rest) = m.split_at_mut(i * n);
+        let row = &mut rest[i..n];
+        for row_k in done.chunks_exact(n) {
+            let (f, tail) = (row_k[i], &row_k[i..]);
+            for (dst, &ukj) in row.iter_mut().zip(tail) {
+                *dst -= f * ukj;
+            }
+        }
+        let d = row[0];
+        if !(d.is_finite() && d > 0.0) {
+            return Err(i);
+        }
+        let d = d.sqrt();
+        row[0] = d;
+        for v in &mut row[1..] {
+            *v /= d;
+        }
+    }
+    Ok(())
 }
 
 /// Least squares by a Givens QR factorisation updated one row at a time (the
@@ -339,6 +432,103 @@ mod tests {
         }
         rls.reset();
         assert!(rls.theta().iter().all(|&t| t == 0.0));
+    }
+
+    /// The recursive form as two plain passes per sample over the full-stride upper
+    /// triangle (S a, then the downdate): the reference for the fused, packed pass.
+    fn two_pass_rls(rows: &[(Vec<f64>, f64)], n: usize, gamma: f64) -> Vec<Vec<f64>> {
+        let mut s = vec![0.0; n * n];
+        for i in 0..n {
+            s[i * n + i] = gamma;
+        }
+        let mut theta = vec![0.0; n];
+        let mut out = Vec::new();
+        for (a, y) in rows {
+            let mut sa = vec![0.0; n];
+            for i in 0..n {
+                let row = &s[i * n + i..(i + 1) * n];
+                let d = dot(&row[1..], &a[i + 1..]);
+                sa[i] += row[0] * a[i] + d;
+                for (dst, &sij) in sa[i + 1..].iter_mut().zip(&row[1..]) {
+                    *dst += sij * a[i];
+                }
+            }
+            let inv = 1.0 / (1.0 + dot(a, &sa));
+            let err = y - dot(a, &theta);
+            for i in 0..n {
+                let f = sa[i] * inv;
+                for j in i..n {
+                    s[i * n + j] -= f * sa[j];
+                }
+            }
+            for (t, &v) in theta.iter_mut().zip(&sa) {
+                *t += err * inv * v;
+            }
+            out.push(theta.clone());
+        }
+        out
+    }
+
+    #[test]
+    fn the_fused_pass_is_the_two_pass_recursion_to_the_bit() {
+        for n in [1usize, 2, 5, 8, 13, 27] {
+            let mut st = n as u64;
+            let rows: Vec<(Vec<f64>, f64)> = (0..3 * n + 4)
+                .map(|_| ((0..n).map(|_| lcg(&mut st)).collect(), lcg(&mut st)))
+                .collect();
+            let expect = two_pass_rls(&rows, n, 1e6);
+            let mut rls = SequentialLse::new(n, 1e6);
+            for _ in 0..2 {
+                rls.reset();
+                for ((a, y), e) in rows.iter().zip(&expect) {
+                    rls.update(a, *y);
+                    assert_eq!(rls.theta(), e.as_slice(), "n = {n}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn row_wise_cholesky_is_the_column_wise_one_to_the_bit() {
+        let n = 9;
+        let mut st = 5;
+        let b: Vec<f64> = (0..n * n).map(|_| lcg(&mut st)).collect();
+        // M = BᵀB + I, symmetric positive definite.
+        let mut m = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                m[i * n + j] = (0..n).map(|k| b[k * n + i] * b[k * n + j]).sum::<f64>()
+                    + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        let mut expect = m.clone();
+        for i in 0..n {
+            let mut d = expect[i * n + i];
+            for k in 0..i {
+                d -= expect[k * n + i] * expect[k * n + i];
+            }
+            let d = d.sqrt();
+            expect[i * n + i] = d;
+            for j in i + 1..n {
+                let mut v = expect[i * n + j];
+                for k in 0..i {
+                    v -= expect[k * n + i] * expect[k * n + j];
+                }
+                expect[i * n + j] = v / d;
+            }
+        }
+        cholesky_upper(&mut m, n).unwrap();
+        for i in 0..n {
+            for j in i..n {
+                assert_eq!(
+                    m[i * n + j].to_bits(),
+                    expect[i * n + j].to_bits(),
+                    "({i}, {j})"
+                );
+            }
+        }
+        let mut singular = vec![1.0, 1.0, 1.0, 1.0];
+        assert_eq!(cholesky_upper(&mut singular, 2), Err(1));
     }
 
     #[test]

@@ -16,8 +16,9 @@
 //! refinement does not converge (κ near 1/√ε, or a column without data), the rows are
 //! rotated into a [`GivensLse`] instead, whose answer is then returned.
 
-use crate::dot::dot;
-use crate::lse::GivensLse;
+use crate::dot::{dot, dot_tile};
+use crate::lse::{cholesky_upper, GivensLse};
+use crate::simd;
 
 /// Most refinement steps before the Givens fallback.
 const MAX_REFINEMENTS: usize = 8;
@@ -89,12 +90,18 @@ impl SemiNormalLse {
         &self.theta
     }
 
+    /// `cols` from `rows`, eight rows at a time, so that each column receives a run of
+    /// eight consecutive values (one cache line) instead of one scattered store per value.
     fn transpose(&mut self) {
+        const BLOCK: usize = 8;
         let (n, m) = (self.n, self.ys.len());
         self.cols.resize(n * m, 0.0);
-        for (s, row) in self.rows.chunks_exact(n).enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                self.cols[j * m + s] = v;
+        for (b, block) in self.rows.chunks(BLOCK * n).enumerate() {
+            let s0 = b * BLOCK;
+            for (j, col) in self.cols.chunks_exact_mut(m).enumerate() {
+                for (dst, row) in col[s0..].iter_mut().zip(block.chunks_exact(n)) {
+                    *dst = row[j];
+                }
             }
         }
     }
@@ -103,32 +110,11 @@ impl SemiNormalLse {
     fn factor(&mut self) -> bool {
         let (n, m) = (self.n, self.ys.len());
         let u = &mut self.u;
+        gram_upper(&self.cols, n, m, u);
         for i in 0..n {
-            let ci = &self.cols[i * m..(i + 1) * m];
-            for j in i..n {
-                u[i * n + j] = dot(ci, &self.cols[j * m..(j + 1) * m]);
-            }
             u[i * n + i] += self.ridge;
         }
-        for i in 0..n {
-            let mut d = u[i * n + i];
-            for k in 0..i {
-                d -= u[k * n + i] * u[k * n + i];
-            }
-            if !(d.is_finite() && d > 0.0) {
-                return false;
-            }
-            let d = d.sqrt();
-            u[i * n + i] = d;
-            for j in i + 1..n {
-                let mut v = u[i * n + j];
-                for k in 0..i {
-                    v -= u[k * n + i] * u[k * n + j];
-                }
-                u[i * n + j] = v / d;
-            }
-        }
-        true
+        cholesky_upper(u, n).is_ok()
     }
 
     /// θ from Aᵀy, then corrections until they stop mattering; `false` if they do not.
@@ -140,10 +126,11 @@ impl SemiNormalLse {
         let mut prev = f64::INFINITY;
         for _ in 0..=MAX_REFINEMENTS {
             let ridge = self.ridge;
-            for (i, (g, t)) in self.rhs.iter_mut().zip(&self.theta).enumerate() {
+            dots_with(&self.cols, m, &self.resid, &mut self.rhs);
+            for (g, t) in self.rhs.iter_mut().zip(&self.theta) {
                 // The ridge's part of the gradient at the current θ: γ⁻¹ θ_i.
                 let rt = if ridge == 0.0 { 0.0 } else { ridge * t };
-                *g = dot(&self.cols[i * m..(i + 1) * m], &self.resid) - rt;
+                *g -= rt;
             }
             cholesky_solve(&self.u, self.n, &mut self.rhs);
             let (mut step, mut size) = (0.0f64, 0.0f64);
@@ -155,13 +142,9 @@ impl SemiNormalLse {
             if !(step.is_finite() && size.is_finite()) {
                 return false;
             }
-            for ((r, row), &y) in self
-                .resid
-                .iter_mut()
-                .zip(self.rows.chunks_exact(self.n))
-                .zip(&self.ys)
-            {
-                *r = y - dot(row, &self.theta);
+            dots_with(&self.rows, self.n, &self.theta, &mut self.resid);
+            for (r, &y) in self.resid.iter_mut().zip(&self.ys) {
+                *r = y - *r;
             }
             // Converged, or stalled at the round-off floor of the residual (a correction
             // no longer halving, and below sqrt(eps) of the solution).
@@ -173,6 +156,63 @@ impl SemiNormalLse {
             prev = step;
         }
         false
+    }
+}
+
+simd::multiversion! {
+    /// Upper triangle of the Gram matrix of the `n` columns of length `m` in `cols`
+    /// (column-major) into `u` (row-major, stride `n`): `u_ij = cᵢ · c_j` for `j ≥ i`, each
+    /// entry exactly [`dot`]'s sum (same partial sums, same order). Computed in tiles of
+    /// two by four columns, so every loaded column value serves several products.
+    fn gram_upper(cols: &[f64], n: usize, m: usize, u: &mut [f64]) {
+        let col = |k: usize| &cols[k * m..(k + 1) * m];
+        let mut i = 0;
+        while i + 2 <= n {
+            let mut j = i;
+            while j + 4 <= n {
+                let t = dot_tile([col(i), col(i + 1)], [col(j), col(j + 1), col(j + 2), col(j + 3)]);
+                for (ii, row) in t.iter().enumerate() {
+                    for (jj, &v) in row.iter().enumerate() {
+                        if j + jj >= i + ii {
+                            u[(i + ii) * n + j + jj] = v;
+                        }
+                    }
+                }
+                j += 4;
+            }
+            for ii in i..i + 2 {
+                for jj in j.max(ii)..n {
+                    u[ii * n + jj] = dot(col(ii), col(jj));
+                }
+            }
+            i += 2;
+        }
+        for jj in i..n {
+            u[i * n + jj] = dot(col(i), col(jj));
+        }
+    }
+}
+
+simd::multiversion! {
+    /// `out_k = v_k · x` for the consecutive vectors `v_k` of length `len` in `vs`, each
+    /// exactly [`dot`]'s sum, four at a time.
+    fn dots_with(vs: &[f64], len: usize, x: &[f64], out: &mut [f64]) {
+        if len == 0 {
+            out.fill(0.0);
+            return;
+        }
+        let mut outs = out.chunks_exact_mut(4);
+        let mut blocks = vs.chunks_exact(4 * len);
+        for (o, v) in outs.by_ref().zip(blocks.by_ref()) {
+            let (v0, rest) = v.split_at(len);
+            let (v1, rest) = rest.split_at(len);
+            let (v2, v3) = rest.split_at(len);
+            let [t] = dot_tile([x], [v0, v1, v2, v3]);
+            o.copy_from_slice(&t);
+        }
+        for (o, v) in outs.into_remainder().iter_mut().zip(blocks.remainder().chunks_exact(len)) {
+            *o = dot(v, x);
+        }
     }
 }
 
@@ -223,6 +263,28 @@ mod tests {
         let scale = q.iter().fold(0.0f64, |s, v| s.max(v.abs()));
         for (x, y) in c.iter().zip(&q) {
             assert!((x - y).abs() < 1e-7 * scale, "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn the_tiled_gram_matrix_is_the_column_dot_products_to_the_bit() {
+        let mut st = 11;
+        for n in 1..12 {
+            for m in [0usize, 1, 3, 4, 9, 37] {
+                let cols: Vec<f64> = (0..n * m).map(|_| lcg(&mut st)).collect();
+                let mut u = vec![f64::NAN; n * n];
+                gram_upper(&cols, n, m, &mut u);
+                for i in 0..n {
+                    for j in i..n {
+                        let expect = dot(&cols[i * m..(i + 1) * m], &cols[j * m..(j + 1) * m]);
+                        assert_eq!(
+                            u[i * n + j].to_bits(),
+                            expect.to_bits(),
+                            "n {n} m {m} ({i}, {j})"
+                        );
+                    }
+                }
+            }
         }
     }
 

@@ -161,7 +161,11 @@ pub struct TrainReport {
 
 /// Scratch for the training passes, sized once per run.
 pub(crate) struct Workspace {
+    /// Layer 1 of every training sample (sample-major, `n_mf` per sample): the LSE pass
+    /// and the backward pass of an epoch see the same premises, so each membership is
+    /// evaluated once per epoch ([`Anfis::fill_layer1`]).
     parts: Vec<GBellEval>,
+    /// The membership values of `parts`, as layer 2 takes them.
     mu: Vec<f64>,
     w: Vec<f64>,
     f: Vec<f64>,
@@ -174,7 +178,8 @@ pub(crate) struct Workspace {
 }
 
 impl Workspace {
-    pub(crate) fn new(m: &Anfis) -> Self {
+    /// Scratch for training `m` on `samples` samples.
+    pub(crate) fn new(m: &Anfis, samples: usize) -> Self {
         let n_mf = m.mfs.len();
         Self {
             parts: vec![
@@ -183,9 +188,9 @@ impl Workspace {
                     d: 0.0,
                     ln_t2: 0.0
                 };
-                n_mf
+                n_mf * samples
             ],
-            mu: vec![0.0; n_mf],
+            mu: vec![0.0; n_mf * samples],
             w: vec![0.0; m.n_rules],
             f: vec![0.0; m.n_rules],
             row: vec![0.0; m.consequents.len()],
@@ -239,7 +244,7 @@ impl Anfis {
             LseMethod::Qr => Estimator::Givens(GivensLse::new(n_par, opts.gamma)),
             LseMethod::SemiNormal => Estimator::Csne(SemiNormalLse::new(n_par, opts.gamma)),
         };
-        let mut ws = Workspace::new(self);
+        let mut ws = Workspace::new(self, trn.len());
         let mut step = StepSize::new(opts.step_size, opts.decrease, opts.increase);
 
         let mut report = TrainReport {
@@ -259,44 +264,33 @@ impl Anfis {
 
         for epoch in 0..opts.epochs {
             // 1. Forward pass and LSE for the consequents.
+            self.fill_layer1(trn, &mut ws);
             match &mut est {
                 Estimator::Sequential(lse) => {
                     lse.reset();
-                    for (x, y) in trn.iter() {
-                        self.lse_row(x, &mut ws);
-                        lse.update(&ws.row, y);
-                    }
+                    self.lse_pass(trn, &mut ws, |a, y| lse.update(a, y));
                     self.set_consequents_flat(lse.theta());
                 }
                 Estimator::Batch(ne) => {
                     ne.reset();
-                    for (x, y) in trn.iter() {
-                        self.lse_row(x, &mut ws);
-                        ne.update(&ws.row, y);
-                    }
+                    self.lse_pass(trn, &mut ws, |a, y| ne.update(a, y));
                     let theta = ne.solve()?;
                     self.set_consequents_flat(theta);
                 }
                 Estimator::Givens(qr) => {
                     qr.reset();
-                    for (x, y) in trn.iter() {
-                        self.lse_row(x, &mut ws);
-                        qr.update(&ws.row, y);
-                    }
+                    self.lse_pass(trn, &mut ws, |a, y| qr.update(a, y));
                     self.set_consequents_flat(qr.solve());
                 }
                 Estimator::Csne(cs) => {
                     cs.reset();
-                    for (x, y) in trn.iter() {
-                        self.lse_row(x, &mut ws);
-                        cs.update(&ws.row, y);
-                    }
+                    self.lse_pass(trn, &mut ws, |a, y| cs.update(a, y));
                     self.set_consequents_flat(cs.solve());
                 }
             }
 
             // 2. Errors after the LSE; 3. backward pass.
-            let sse = self.error_gradient(trn, &mut ws);
+            let sse = self.error_gradient_filled(trn, &mut ws);
             let rmse_trn = (sse / trn.len() as f64).sqrt();
             let broken = if !rmse_trn.is_finite() {
                 Some(format!("the training RMSE is {rmse_trn}"))
@@ -370,10 +364,39 @@ impl Anfis {
             && self.consequents.iter().all(|c| c.is_finite())
     }
 
-    /// Builds the LSE row `a = [w̄_1·[x, 1], …, w̄_R·[x, 1]]` in `ws.row`.
-    fn lse_row(&self, x: &[f64], ws: &mut Workspace) {
-        self.layer1(x, &mut ws.mu);
-        self.layer2(&ws.mu, &mut ws.w);
+    /// Layer 1 with the pieces the derivatives need, for every sample of `data`, into
+    /// `ws.parts` and `ws.mu`.
+    fn fill_layer1(&self, data: &Dataset, ws: &mut Workspace) {
+        let n_mf = self.mfs.len();
+        let per_sample = ws
+            .parts
+            .chunks_exact_mut(n_mf)
+            .zip(ws.mu.chunks_exact_mut(n_mf));
+        for ((x, _), (parts, mu)) in data.iter().zip(per_sample) {
+            for ((&m, &off), &xj) in self.n_mfs.iter().zip(&self.mf_offset).zip(x) {
+                for k in off..off + m {
+                    let e = self.mfs[k].eval_parts(xj);
+                    parts[k] = e;
+                    mu[k] = e.mu;
+                }
+            }
+        }
+    }
+
+    /// Hands the LSE row of every sample of `data` (layer 1 filled by
+    /// [`Anfis::fill_layer1`]) and its target to `add`.
+    fn lse_pass(&self, data: &Dataset, ws: &mut Workspace, mut add: impl FnMut(&[f64], f64)) {
+        for (p, (x, y)) in data.iter().enumerate() {
+            self.lse_row(x, p, ws);
+            add(&ws.row, y);
+        }
+    }
+
+    /// Builds the LSE row `a = [w̄_1·[x, 1], …, w̄_R·[x, 1]]` of sample `p` (inputs `x`,
+    /// layer 1 filled by [`Anfis::fill_layer1`]) in `ws.row`.
+    fn lse_row(&self, x: &[f64], p: usize, ws: &mut Workspace) {
+        let n_mf = self.mfs.len();
+        self.layer2(&ws.mu[p * n_mf..(p + 1) * n_mf], &mut ws.w);
         let sum: f64 = ws.w.iter().sum();
         let inv = if sum == 0.0 { 0.0 } else { 1.0 / sum };
         let width = self.n_inputs + 1;
@@ -400,22 +423,24 @@ impl Anfis {
     /// `∂E/∂μ_jk = Σ_{rules i using MF k of input j} ∂E/∂w_i · Π_{l≠j} μ_{l, r_il}`,
     /// with the product of the other memberships taken directly (prefix × suffix
     /// products), never as `w_i/μ_jk`; `∂E/∂w_i = −2(y − o)(f_i − o)/Σw`.
+    #[cfg(test)]
     pub(crate) fn error_gradient(&self, data: &Dataset, ws: &mut Workspace) -> f64 {
+        self.fill_layer1(data, ws);
+        self.error_gradient_filled(data, ws)
+    }
+
+    /// [`Anfis::error_gradient`] with layer 1 already in `ws` ([`Anfis::fill_layer1`]).
+    fn error_gradient_filled(&self, data: &Dataset, ws: &mut Workspace) -> f64 {
         let n = self.n_inputs;
         let width = n + 1;
+        let n_mf = self.mfs.len();
         ws.grad.fill(0.0);
         let mut sse = 0.0;
-        for (x, y) in data.iter() {
-            // Layer 1 with the pieces the derivatives need.
-            for ((&m, &off), &xj) in self.n_mfs.iter().zip(&self.mf_offset).zip(x) {
-                for k in off..off + m {
-                    let e = self.mfs[k].eval_parts(xj);
-                    ws.parts[k] = e;
-                    ws.mu[k] = e.mu;
-                }
-            }
+        for (sample, (x, y)) in data.iter().enumerate() {
+            let mu = &ws.mu[sample * n_mf..(sample + 1) * n_mf];
+            let parts = &ws.parts[sample * n_mf..(sample + 1) * n_mf];
             // Layers 2-5.
-            self.layer2(&ws.mu, &mut ws.w);
+            self.layer2(mu, &mut ws.w);
             let mut num = 0.0;
             let mut den = 0.0;
             for ((fi, &wi), row) in
@@ -446,12 +471,12 @@ impl Anfis {
                 let mut p = 1.0;
                 for (pre, &k) in ws.prefix.iter_mut().zip(idx) {
                     *pre = p;
-                    p *= ws.mu[k];
+                    p *= mu[k];
                 }
                 let mut suffix = 1.0;
                 for (pre, &k) in ws.prefix.iter().zip(idx).rev() {
                     ws.de_dmu[k] += de_dw * pre * suffix;
-                    suffix *= ws.mu[k];
+                    suffix *= mu[k];
                 }
             }
             // Chain rule to the premise parameters.
@@ -459,7 +484,7 @@ impl Anfis {
                 .grad
                 .chunks_exact_mut(3)
                 .zip(&self.mfs)
-                .zip(&ws.parts)
+                .zip(parts)
                 .zip(&ws.de_dmu)
             {
                 if d == 0.0 {
@@ -533,7 +558,7 @@ mod tests {
     fn premise_gradient_matches_central_differences() {
         let m = test_model();
         let d = test_data();
-        let mut ws = Workspace::new(&m);
+        let mut ws = Workspace::new(&m, d.len());
         let sse = m.error_gradient(&d, &mut ws);
         assert!((sse - sse_at(&m, &d)).abs() < 1e-12 * sse.max(1.0));
         let h = 1e-6;

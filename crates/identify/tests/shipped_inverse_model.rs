@@ -5,7 +5,7 @@
 //! Table 2 (E_t 0.0869, E_x 0.0573, E_xdot 0.1136 over 10 s) or better.
 //!
 //! Cost: data generation plus 50 epochs of each 27-rule model on 25 000 samples, about
-//! 25 s in release on one core.
+//! 10 s of CPU in release (the two models train side by side).
 
 use railcosim_anfis::Anfis;
 use railcosim_controller::inverse::SHIPPED_INVERSE_JSON;
