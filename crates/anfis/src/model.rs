@@ -523,10 +523,17 @@ impl Anfis {
         w[0] = 1.0;
         for (&m, &off) in self.n_mfs.iter().zip(&self.mf_offset) {
             let mu_j = &mu[off..off + m];
-            for k in (0..len).rev() {
-                let v = w[k];
-                for (dst, &u) in w[k * m..k * m + m].iter_mut().zip(mu_j) {
-                    *dst = v * u;
+            // Two and three MFs per input (the benchmarks, the damper models) unrolled.
+            match *mu_j {
+                [a, b] => expand(&mut w[..len * 2], [a, b]),
+                [a, b, c] => expand(&mut w[..len * 3], [a, b, c]),
+                _ => {
+                    for k in (0..len).rev() {
+                        let v = w[k];
+                        for (dst, &u) in w[k * m..k * m + m].iter_mut().zip(mu_j) {
+                            *dst = v * u;
+                        }
+                    }
                 }
             }
             len *= m;
@@ -556,6 +563,18 @@ impl Anfis {
             r.min = r.min.min(lo);
             r.max = r.max.max(hi);
         }
+    }
+}
+
+/// One step of [`Anfis::layer2`] for an input with `M` MFs: `w[k·M + t] = w[k] · μ_t` for
+/// every `k` below `w.len() / M`, in place from the last `k` down (block `k` starts at
+/// `k·M ≥ k`, so every `w[k]` is read before it is overwritten).
+#[inline(always)]
+fn expand<const M: usize>(w: &mut [f64], mu: [f64; M]) {
+    let (blocks, _) = w.as_chunks_mut::<M>();
+    for k in (0..blocks.len()).rev() {
+        let v = blocks[k / M][k % M];
+        blocks[k] = mu.map(|u| v * u);
     }
 }
 
