@@ -43,12 +43,14 @@ enum Law {
 
 /// Most elements evaluated one by one (18 in every damper mode of the default vehicle).
 pub const MAX_NONLINEAR: usize = 32;
-/// Most laws of one kind (8 exp-quadratic springs, 8 sine and 2 tanh dampers by default).
+/// Most laws of one kind (checked when the model is built; the default vehicle's 26-30
+/// laws per derivative are spread over the three kinds).
 const KIND_MAX: usize = 16;
 
-/// The laws of one kind across the elements, structure of arrays: element `el[i]` gets
-/// `a[i] * kernel(b[i] * v[el[i]] + c[i]) + extra`, so the kernel runs as one loop over
-/// the set (the compiler vectorises it) instead of one serial chain per element.
+/// The laws of one kind across the elements, structure of arrays: the law of element
+/// `el[i]` is `a[i]` and `d[i]` applied to `kernel(b[i] v + c[i])`, `v` that element's
+/// deflection or rate, so the kernel runs as one loop over the set (the compiler
+/// vectorises it) instead of one serial chain per element.
 #[derive(Debug, Clone, Default, PartialEq)]
 struct LawSet {
     el: Vec<usize>,
