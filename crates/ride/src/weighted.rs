@@ -2,7 +2,7 @@
 
 use crate::filter::FftWeigher;
 use crate::indices::{RideConfig, SignalSet};
-use crate::iso2631::WeightingMethod;
+use crate::iso2631::{apply_weighting, WeightingMethod};
 use crate::weighting::Weighting;
 use crate::RideError;
 
@@ -36,9 +36,14 @@ impl Weighted {
         let (z, y, x) = (signals.vertical, signals.lateral, signals.longitudinal);
         let (vertical, horizontal) = match cfg.iso.method {
             WeightingMethod::Iir => {
-                let iir = |x: &[f64], w: Weighting| -> Result<Vec<f64>, RideError> {
-                    Ok(w.digital(signals.fs, cfg.iso.discretization)?
-                        .process_vec(x))
+                let iir = |x: &[f64], w: Weighting| {
+                    apply_weighting(
+                        x,
+                        signals.fs,
+                        w,
+                        WeightingMethod::Iir,
+                        cfg.iso.discretization,
+                    )
                 };
                 rayon::join(
                     || -> Result<Vertical, RideError> {
