@@ -102,6 +102,7 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         serves_summary: node.kind.spec().caps.summary,
         rt_priority: run.rt_priority,
         linger: node.config.linger(),
+        catch_up: railcosim_runtime::shell::pace::control_catch_up_ticks(run.catch_up_s, run.dt),
     };
     let (auth, peer_users) = match &a.credentials {
         Some(f) => {

@@ -55,6 +55,13 @@ pub struct RunSection {
     /// `SCHED_FIFO` priority for realtime tick threads (needs root or CAP_SYS_NICE).
     #[serde(default)]
     pub rt_priority: Option<i32>,
+    /// Realtime: how far behind the wall clock a control-path node may come back from a
+    /// stall and still step the late ticks back to back instead of shedding them [s]
+    /// (the realtime pacer's "Catch-up", docs/cosim-protocol.md §3); 0 sheds every tick whose release
+    /// passed. Below the recorder's lag ([`railcosim_runtime::schedule::SINK_LAG_S`]),
+    /// so that the caught-up ticks reach the recorder before it takes their row.
+    #[serde(default = "default_catch_up")]
+    pub catch_up_s: f64,
     /// Reference suspension run in-process after the run, on the same track and seed, for
     /// the PRI table (`baseline = "passive"`; see [`crate::baseline`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -93,6 +100,9 @@ fn default_seed() -> u64 {
 }
 fn default_watchdog() -> f64 {
     5.0
+}
+fn default_catch_up() -> f64 {
+    railcosim_runtime::schedule::CONTROL_CATCH_UP_S
 }
 
 impl RunSection {

@@ -384,6 +384,16 @@ fn check_run(file: &str, r: &RunSection) -> Result<(), LaunchError> {
             format!("must be > 0 s, got {}", r.watchdog_s),
         ));
     }
+    let lag = railcosim_runtime::schedule::SINK_LAG_S;
+    if !(r.catch_up_s >= 0.0 && r.catch_up_s < lag) {
+        return Err(bad(
+            "catch_up_s",
+            format!(
+                "must be in [0, {lag}) s (below the recorder's lag), got {}",
+                r.catch_up_s
+            ),
+        ));
+    }
     if !railcosim_msgs::keys::valid_run_id(&r.name) {
         return Err(bad(
             "name",

@@ -126,6 +126,7 @@ const KEYS: &[&str] = &[
     "settle_s",
     "watchdog_s",
     "rt_priority",
+    "catch_up_s",
     "profile",
     "amplitude",
     "wavelength",

@@ -113,3 +113,30 @@ fn a_settling_time_not_shorter_than_the_run_is_refused_naming_both() {
     let ok = ["run.duration=30".to_owned(), "run.settle_s=29.9".to_owned()];
     assert!(LaunchPlan::from_text("settle.toml", &text, &ok).is_ok());
 }
+
+#[test]
+fn the_catch_up_window_must_stay_below_the_recorders_lag() {
+    let text = eq19();
+    let with =
+        |v: &str| LaunchPlan::from_text("limits.toml", &text, &[format!("run.catch_up_s={v}")]);
+    let default = LaunchPlan::from_text("limits.toml", &text, &[]).expect("shipped file");
+    assert_eq!(
+        default.launch.run.catch_up_s,
+        railcosim_runtime::schedule::CONTROL_CATCH_UP_S
+    );
+    assert_eq!(
+        with("0")
+            .expect("0 sheds every late tick")
+            .launch
+            .run
+            .catch_up_s,
+        0.0
+    );
+    for bad in ["0.05", "1", "-0.001", "nan"] {
+        let e = with(bad).expect_err(bad).to_string();
+        assert!(
+            e.contains("run.catch_up_s") && e.contains("below the recorder's lag"),
+            "{bad}: {e}"
+        );
+    }
+}

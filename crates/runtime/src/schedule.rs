@@ -43,3 +43,13 @@ impl RunClock {
         }
     }
 }
+
+/// How far behind the others the realtime recorder (a sink) runs [s]
+/// (`shell::pace::sink_lag_ticks`).
+pub const SINK_LAG_S: f64 = 0.050;
+
+/// Default catch-up window of a control-path node (`run.catch_up_s`) [s]: 30 ms. The
+/// stalls of every node at once measured on the 2-core development VM lasted 3-16 ms
+/// (README, "Tick protocol and clock modes"); catching up 30 ticks costs about 30 hops (~3 ms), and 30 ms
+/// stays inside the recorder's [`SINK_LAG_S`].
+pub const CONTROL_CATCH_UP_S: f64 = 0.030;

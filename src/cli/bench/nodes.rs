@@ -1,5 +1,5 @@
 //! Node figures of a realtime run, for every node: stale ticks per input port, deadline
-//! misses, p99 release jitter, and from the recorder's summary the fail-safe ticks and the
+//! misses (of which ticks caught up after a stall), ticks shed, p99 release jitter, and from the recorder's summary the fail-safe ticks and the
 //! recorder's gap ticks (ticks without fresh input, summed over its inputs).
 
 use crate::launcher::Outcome;
@@ -14,6 +14,8 @@ pub fn figures(o: &Outcome) -> Value {
             "stale": r.stale,
             "stale_max_pct": stale_max_pct(&r.stale, r.ticks),
             "deadline_misses": r.deadline_misses,
+            "ticks_caught_up": r.ticks_caught_up,
+            "ticks_shed": r.ticks_shed,
             "jitter_p50_us": r.jitter_p50_us,
             "jitter_p99_us": r.jitter_p99_us,
             "jitter_max_us": r.jitter_max_us,
@@ -50,8 +52,16 @@ fn gap_ticks(gaps: &Value) -> u64 {
 pub fn print(title: &str, figs: &Value) {
     println!("  {title}:");
     println!(
-        "    {:<12} {:>8} {:>9} {:>8} {:>9} {:>9} {:>9}  stale per port",
-        "node", "misses", "p50 [us]", "p99 [us]", "max [us]", "failsafe", "gap ticks"
+        "    {:<12} {:>8} {:>9} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  stale per port",
+        "node",
+        "misses",
+        "caught up",
+        "shed",
+        "p50 [us]",
+        "p99 [us]",
+        "max [us]",
+        "failsafe",
+        "gap ticks"
     );
     let Some(m) = figs.as_object() else { return };
     for (n, r) in m {
@@ -61,9 +71,11 @@ pub fn print(title: &str, figs: &Value) {
             .map(|s| s.iter().map(|(p, c)| format!("{p} {c}")).collect())
             .unwrap_or_default();
         println!(
-            "    {:<12} {:>8} {:>9} {:>8} {:>9} {:>9} {:>9}  {}",
+            "    {:<12} {:>8} {:>9} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}",
             n,
             u("deadline_misses"),
+            u("ticks_caught_up"),
+            u("ticks_shed"),
             u("jitter_p50_us"),
             u("jitter_p99_us"),
             u("jitter_max_us"),

@@ -224,6 +224,7 @@ mod tests {
             serves_summary: false,
             rt_priority: None,
             linger: Duration::ZERO,
+            catch_up: 0,
         }
     }
 

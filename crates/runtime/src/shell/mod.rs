@@ -66,6 +66,10 @@ pub struct ShellConfig {
     /// With `serves_summary`: keep answering summary queries with the final summary this
     /// long after the end (zero: stop at once).
     pub linger: Duration,
+    /// Realtime: how many ticks behind the wall clock a node with outputs may come back
+    /// from a stall and still step the late ticks instead of shedding them
+    /// ([`pace`], "Catch-up"; `run.catch_up_s`).
+    pub catch_up: u64,
 }
 
 /// The start signal the launcher publishes (JSON).
@@ -98,6 +102,10 @@ pub struct DoneReport {
     /// back from an overrun; nothing is published for them, see [`pace`]).
     #[serde(default)]
     pub ticks_shed: u64,
+    /// Realtime: ticks caught up after a stall (stepped back to back after the end of their
+    /// own window, within `run.catch_up_s`, see [`pace`]); each is also a deadline miss.
+    #[serde(default)]
+    pub ticks_caught_up: u64,
     /// Realtime: median release jitter [us].
     pub jitter_p50_us: u32,
     /// Realtime: 99th-percentile release jitter [us].
@@ -425,19 +433,18 @@ fn publish_init(t: &mut ticks::Ticker<'_>, first: u64) -> Result<(), ShellError>
     Ok(())
 }
 
-/// The pacer of a realtime node: on the wall clock from tick 0 at `t0`; a sink (a node
-/// without outputs: the recorder) runs [`pace::sink_lag_ticks`] behind and catches up
-/// (up to [`pace::sink_catch_up_ticks`]) instead of shedding, since nothing waits for it
-/// and it records every tick.
+/// The pacer of a realtime node: on the wall clock from tick 0 at `t0`, catching up to
+/// `cfg.catch_up` ticks; a sink (a node without outputs: the recorder) runs
+/// [`pace::sink_lag_ticks`] behind and catches up (up to [`pace::sink_catch_up_ticks`])
+/// instead of shedding, since nothing waits for it and it records every tick.
 fn realtime_pacer(node: &dyn Node, cfg: &ShellConfig, t0: Instant, first: u64) -> pace::Pacer {
-    let dt = cfg.clock.dt;
-    let (lag, catch_up) = if node.outputs().is_empty() {
-        (pace::sink_lag_ticks(dt), pace::sink_catch_up_ticks(dt))
-    } else {
-        (0, 0)
-    };
-    let phase = Duration::from_secs_f64(lag as f64 * dt);
-    pace::Pacer::new(t0, phase, dt, first, cfg.clock.end_tick, catch_up)
+    let (dt, end) = (cfg.clock.dt, cfg.clock.end_tick);
+    if node.outputs().is_empty() {
+        let lag = pace::sink_lag_ticks(dt);
+        let phase = Duration::from_secs_f64(lag as f64 * dt);
+        return pace::Pacer::sink(t0, phase, dt, first, end, pace::sink_catch_up_ticks(dt));
+    }
+    pace::Pacer::new(t0, Duration::ZERO, dt, first, end, cfg.catch_up)
 }
 
 /// Realtime: 1 us timer slack on the tick thread; `run.rt_priority` on every thread of the

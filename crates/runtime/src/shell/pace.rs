@@ -1,14 +1,27 @@
-//! Realtime pacing: absolute releases `t0 + phase + k dt`, shedding of ticks whose release
-//! has passed, and the gather budget inside a tick.
+//! Realtime pacing: absolute releases `t0 + phase + k dt`, catch-up after a short stall,
+//! shedding of ticks whose release has passed, and the gather budget inside a tick.
 //!
 //! The pacer reads time through [`Clock`], so that the shedding rule is tested on a fake
 //! clock with injected step costs (which ticks are shed, never how long anything took).
 //!
+//! # Catch-up
+//!
+//! A stall of the whole host (this VM's host takes its vCPUs away for a few milliseconds
+//! at a time) stops every node at once. If each then shed the ticks it missed, the run
+//! would lose them for nothing: every node is back, and one tick of the co-simulation costs
+//! about one message hop (~0.1 ms), far less than its 1 ms period. So a node that comes
+//! back at most `catch_up` ticks behind the wall clock (`run.catch_up_s`, default
+//! [`CONTROL_CATCH_UP_S`], 30 ms) steps the late ticks back to back, each as soon as its inputs
+//! stamped k-1 are there ([`Pacer::budget_end`]: a late tick waits for them until the
+//! end of the window after the one the wall clock is in); every one of them counts as a
+//! deadline miss and its lateness as release jitter. The run is back on the wall clock a few hops
+//! later and never falls further behind than `catch_up` ticks.
+//!
 //! # Shedding
 //!
-//! A node that overruns does not run the late ticks back to back (that drifts behind the
-//! wall clock and makes every later tick late too). When it comes back for tick `k` and
-//! the wall clock is already in the window of tick `m > k` (`release(m) <= now <
+//! Beyond that window a node does not run the late ticks back to back (that drifts behind
+//! the wall clock and makes every later tick late too). When it comes back for tick `k` and
+//! the wall clock is already in the window of tick `m > k + catch_up` (`release(m) <= now <
 //! release(m+1)`), ticks `k..m` are shed: the model is not stepped for them and **nothing
 //! is published stamped with them** (no output claims a tick the model did not compute).
 //! Consumers hold the last value they have (zero-order hold, counted stale), the recorder
@@ -19,9 +32,11 @@
 //! A sink (a node without outputs: the recorder) is not on the control path and records
 //! every tick by its stamp: it runs [`sink_lag_ticks`] behind the others (late inputs have
 //! arrived by then) and, after a stall (a file flush, a loaded host), runs the late ticks
-//! back to back from its queued inputs instead of shedding them, up to
-//! [`sink_catch_up_ticks`] behind; only beyond that does it shed too.
+//! back to back from its queued inputs, up to [`sink_catch_up_ticks`] behind; only beyond
+//! that does it shed too, and then only down to that many ticks behind
+//! ([`Pacer::sink`]).
 
+pub use crate::schedule::{CONTROL_CATCH_UP_S, SINK_LAG_S};
 use std::time::{Duration, Instant};
 
 /// Time as the pacer sees it: the wall clock in a run, a fake one in tests.
@@ -72,11 +87,14 @@ pub struct Pacer {
     next: u64,
     end: u64,
     catch_up: u64,
+    /// How far behind the wall clock a node resumes after shedding [ticks].
+    resume_behind: u64,
 }
 
 impl Pacer {
-    /// Ticks `first..=end` of `dt` released at `t0 + phase + k dt`; a node may be up to
-    /// `catch_up` ticks behind before it sheds (0 on the control path).
+    /// Ticks `first..=end` of `dt` released at `t0 + phase + k dt`; a node up to
+    /// `catch_up` ticks behind steps the late ticks back to back, one further behind sheds
+    /// them down to the tick the wall clock is in (a control-path node).
     pub fn new(t0: Instant, phase: Duration, dt: f64, first: u64, end: u64, catch_up: u64) -> Self {
         Self {
             origin: t0 + phase,
@@ -84,6 +102,23 @@ impl Pacer {
             next: first,
             end,
             catch_up,
+            resume_behind: 0,
+        }
+    }
+
+    /// As [`Pacer::new`] for a sink, which sheds only down to `catch_up` ticks behind: its
+    /// inputs wait in its queue, and every tick it need not shed is a row kept.
+    pub fn sink(
+        t0: Instant,
+        phase: Duration,
+        dt: f64,
+        first: u64,
+        end: u64,
+        catch_up: u64,
+    ) -> Self {
+        Self {
+            resume_behind: catch_up,
+            ..Self::new(t0, phase, dt, first, end, catch_up)
         }
     }
 
@@ -97,15 +132,34 @@ impl Pacer {
         now.saturating_duration_since(self.origin).as_nanos() as u64 / self.dt_ns
     }
 
-    /// Waits for the next tick's release and returns it, after shedding the ticks whose
-    /// release passed more than `catch_up` ticks ago; `None` after the end tick.
+    /// End of the gather budget of tick `k` at `now`: the next release for a tick on time;
+    /// for a late tick being caught up, the end of the window after the one the wall clock
+    /// is in, since its inputs are being caught up too (one hop each, and the step-cost
+    /// margin the caller subtracts is at most half a tick, so a late tick waits at least
+    /// half a tick for them).
+    pub fn budget_end(&self, k: u64, now: Instant) -> Instant {
+        let now_tick = self.current(now);
+        if k >= now_tick {
+            self.release(k + 1)
+        } else {
+            self.release(now_tick + 2)
+        }
+    }
+
+    /// Waits for the next tick's release and returns it: the next tick itself if it is at
+    /// most `catch_up` ticks behind the wall clock, else a later one after shedding the
+    /// ticks between; `None` after the end tick.
     pub fn next(&mut self, clock: &impl Clock) -> Option<Release> {
         if self.next > self.end {
             return None;
         }
         let k = self.next;
-        let behind_to = self.current(clock.now()).saturating_sub(self.catch_up);
-        let step = behind_to.clamp(k, self.end);
+        let now_tick = self.current(clock.now());
+        let step = if now_tick.saturating_sub(k) <= self.catch_up {
+            k
+        } else {
+            (now_tick - self.resume_behind).clamp(k, self.end)
+        };
         let shed = (step > k).then(|| (k, step - 1));
         clock.sleep_until(self.release(step));
         let late = clock.now().saturating_duration_since(self.release(step));
@@ -119,17 +173,15 @@ impl Pacer {
 }
 
 /// Phase and catch-up of a sink [ticks]: it steps tick k at `release(k + lag)` and may fall
-/// `lag` ticks behind before it sheds. 20 ms (at least 2 ticks): late inputs have arrived
-/// by then on a loaded host, and a flush of the recorder's 1000-row block fits in it.
+/// `lag` ticks behind before it sheds. 50 ms (at least 2 ticks): late inputs have arrived
+/// by then on a loaded host, a flush of the recorder's 1000-row block fits in it, and so
+/// do the ticks the control path catches up after a stall ([`CONTROL_CATCH_UP_S`]).
 pub fn sink_lag_ticks(dt: f64) -> u64 {
     if dt.is_nan() || dt <= 0.0 {
         return 2;
     }
     ((SINK_LAG_S / dt).ceil() as u64).max(2)
 }
-
-/// [`sink_lag_ticks`] in seconds.
-pub const SINK_LAG_S: f64 = 0.020;
 
 /// How far a sink may fall behind before it sheds [ticks]: [`SINK_CATCH_UP_S`], at least
 /// [`sink_lag_ticks`]. Its inputs wait in its queue meanwhile (about 1 kB a tick).
@@ -142,6 +194,15 @@ pub fn sink_catch_up_ticks(dt: f64) -> u64 {
 
 /// [`sink_catch_up_ticks`] in seconds: a recorder stalled for less than this loses no row.
 pub const SINK_CATCH_UP_S: f64 = 5.0;
+
+/// A control-path node's catch-up window in ticks of `dt`: `catch_up_s / dt`, rounded
+/// down (0 for a bad `dt`).
+pub fn control_catch_up_ticks(catch_up_s: f64, dt: f64) -> u64 {
+    if dt.is_nan() || dt <= 0.0 || catch_up_s.is_nan() || catch_up_s <= 0.0 {
+        return 0;
+    }
+    (catch_up_s / dt + 1e-9).floor() as u64
+}
 
 /// The step-cost margin a node keeps before its next release: the gather waits for late
 /// inputs until `release(k+1) - margin`, so that the step and its publication still end
@@ -212,12 +273,29 @@ mod tests {
 
     const DT: Duration = Duration::from_millis(1);
 
-    /// Runs a pacer of ticks 1..=end whose steps cost `cost(k)`; returns the stepped ticks
-    /// and the shed ranges.
-    fn run(end: u64, catch_up: u64, cost: impl Fn(u64) -> Duration) -> (Vec<u64>, Vec<(u64, u64)>) {
+    type Trace = (Vec<u64>, Vec<(u64, u64)>);
+
+    /// Runs a control-path pacer of ticks 1..=end whose steps cost `cost(k)`; returns the
+    /// stepped ticks and the shed ranges.
+    fn run(end: u64, catch_up: u64, cost: impl Fn(u64) -> Duration) -> Trace {
+        run_pacer(
+            |t0| Pacer::new(t0, Duration::ZERO, 1e-3, 1, end, catch_up),
+            cost,
+        )
+    }
+
+    /// [`run`] for a sink's pacer.
+    fn run_sink(end: u64, catch_up: u64, cost: impl Fn(u64) -> Duration) -> Trace {
+        run_pacer(
+            |t0| Pacer::sink(t0, Duration::ZERO, 1e-3, 1, end, catch_up),
+            cost,
+        )
+    }
+
+    fn run_pacer(pacer: impl Fn(Instant) -> Pacer, cost: impl Fn(u64) -> Duration) -> Trace {
         let t0 = Instant::now();
         let clock = FakeClock(Cell::new(t0));
-        let mut p = Pacer::new(t0, Duration::ZERO, 1e-3, 1, end, catch_up);
+        let mut p = pacer(t0);
         let (mut stepped, mut shed) = (Vec::new(), Vec::new());
         while let Some(r) = p.next(&clock) {
             stepped.push(r.tick);
@@ -259,14 +337,51 @@ mod tests {
     }
 
     #[test]
+    fn a_control_node_catches_up_a_short_stall_and_sheds_a_long_one_to_now() {
+        // Tick 5 ends at 8.5 ms (tick 8's window), 3 behind with a catch-up of 10: ticks
+        // 6, 7, 8 run back to back (each a tenth of a tick), nothing is shed.
+        let (stepped, shed) = run(14, 10, |k| if k == 5 { DT * 7 / 2 } else { DT / 10 });
+        assert_eq!(stepped, (1..=14).collect::<Vec<_>>());
+        assert!(shed.is_empty());
+        // Exactly the window: tick 5 ends at 16.5 ms, tick 6 is 10 behind: caught up.
+        let (stepped, shed) = run(30, 10, |k| if k == 5 { DT * 23 / 2 } else { DT / 10 });
+        assert_eq!(stepped, (1..=30).collect::<Vec<_>>());
+        assert!(shed.is_empty());
+        // One past the window: tick 5 ends at 17.5 ms, tick 6 is 11 behind: 6..=16 are
+        // shed and the node resumes at the wall clock's tick 17, not 10 behind it.
+        let (stepped, shed) = run(30, 10, |k| if k == 5 { DT * 25 / 2 } else { DT / 10 });
+        assert_eq!(shed, vec![(6, 16)]);
+        assert_eq!(stepped[..7], [1, 2, 3, 4, 5, 17, 18]);
+    }
+
+    #[test]
+    fn a_late_tick_waits_for_its_inputs_until_the_window_the_clock_is_in() {
+        let t0 = Instant::now();
+        let p = Pacer::new(t0, Duration::ZERO, 1e-3, 1, 100, 10);
+        // On time: tick 7 at 7.3 ms waits until tick 8's release.
+        assert_eq!(p.budget_end(7, t0 + DT * 73 / 10), t0 + DT * 8);
+        // Caught up: tick 7 at 9.3 ms waits until tick 11's release, not 8's (past).
+        assert_eq!(p.budget_end(7, t0 + DT * 93 / 10), t0 + DT * 11);
+    }
+
+    #[test]
+    fn the_control_catch_up_window_in_ticks() {
+        assert_eq!(control_catch_up_ticks(CONTROL_CATCH_UP_S, 1e-3), 30);
+        assert_eq!(control_catch_up_ticks(0.0105, 1e-3), 10);
+        assert_eq!(control_catch_up_ticks(0.010, 0.005), 2);
+        assert_eq!(control_catch_up_ticks(0.0, 1e-3), 0);
+        assert_eq!(control_catch_up_ticks(0.010, f64::NAN), 0);
+    }
+
+    #[test]
     fn a_sink_catches_up_within_its_lag_and_sheds_beyond() {
         // Behind by 3.5 ticks with a catch-up of 5: nothing shed, ticks run back to back.
-        let (stepped, shed) = run(12, 5, |k| if k == 5 { DT * 7 / 2 } else { DT / 10 });
+        let (stepped, shed) = run_sink(12, 5, |k| if k == 5 { DT * 7 / 2 } else { DT / 10 });
         assert_eq!(stepped, (1..=12).collect::<Vec<_>>());
         assert!(shed.is_empty());
         // Behind by 9.5 ticks with a catch-up of 5: shed down to 5 behind.
         // Tick 5 ends at 14.5 ms (tick 14's window); 14 - 5 = 9: shed 6..=8, step 9.
-        let (stepped, shed) = run(20, 5, |k| if k == 5 { DT * 19 / 2 } else { DT / 10 });
+        let (stepped, shed) = run_sink(20, 5, |k| if k == 5 { DT * 19 / 2 } else { DT / 10 });
         assert_eq!(shed, vec![(6, 8)]);
         assert_eq!(stepped[..6], [1, 2, 3, 4, 5, 9]);
         assert_eq!(*stepped.last().unwrap_or(&0), 20);
@@ -299,8 +414,8 @@ mod tests {
     }
 
     #[test]
-    fn the_sink_lag_is_20_ms_and_at_least_two_ticks() {
-        assert_eq!(sink_lag_ticks(1e-3), 20);
+    fn the_sink_lag_is_50_ms_and_at_least_two_ticks() {
+        assert_eq!(sink_lag_ticks(1e-3), 50);
         assert_eq!(sink_lag_ticks(0.05), 2);
         assert_eq!(sink_lag_ticks(f64::NAN), 2);
         assert_eq!(sink_catch_up_ticks(1e-3), 5000);

@@ -116,9 +116,9 @@ impl Ticker<'_> {
         Ok(())
     }
 
-    /// Realtime: each tick at its release (shedding the ticks whose release passed, see
-    /// [`super::pace`]), inputs waited for until the next release minus the step-cost
-    /// margin, then held.
+    /// Realtime: each tick at its release (catching up a short stall, shedding the ticks
+    /// of a longer one, see [`super::pace`]), inputs waited for until the end of the
+    /// gather budget ([`Pacer::budget_end`]) minus the step-cost margin, then held.
     pub fn run_realtime(&mut self, mut pacer: Pacer) -> Result<(), ShellError> {
         let dt = self.cfg.clock.dt;
         let dt_d = std::time::Duration::from_secs_f64(dt);
@@ -129,17 +129,21 @@ impl Ticker<'_> {
             if let Some((first, last)) = r.shed {
                 self.shed(first, last);
             }
+            if r.late >= dt_d {
+                self.st.report.ticks_caught_up += 1;
+            }
             jitter.record(k, r.late);
             self.before_gather(k);
-            let next = pacer.release(k + 1);
-            let until = next.checked_sub(cost.margin(dt_d)).unwrap_or(next);
+            let budget = pacer.budget_end(k, Instant::now());
+            let until = budget.checked_sub(cost.margin(dt_d)).unwrap_or(budget);
             let inbox = self.st.gather_realtime(&self.rx, self.node, k, until)?;
             let began = Instant::now();
             self.step(k, &inbox)?;
             let ended = Instant::now();
             cost.record(ended - began);
-            if ended > next {
-                self.deadline_miss(k, ended - next);
+            let deadline = pacer.release(k + 1);
+            if ended > deadline {
+                self.deadline_miss(k, ended - deadline);
             }
             self.end_of_tick(k)?;
         }
