@@ -287,10 +287,29 @@ fn row_fields(rec: &::csv::ByteRecord, whitespace: bool, out: &mut Vec<usize>) -
     } else {
         out.extend(0..rec.len());
     }
-    match out.first().map(|&i| rec[i].trim_ascii()) {
+    is_row(out.first().map(|&i| &rec[i]), out.len())
+}
+
+/// Whether fields of a line, `first` of `count`, are a row: not a blank line nor a `#`
+/// comment.
+fn is_row(first: Option<&[u8]>, count: usize) -> bool {
+    match first.map(<[u8]>::trim_ascii) {
         None => false,
-        Some(first) => !(first.starts_with(b"#") || (out.len() == 1 && first.is_empty())),
+        Some(first) => !(first.starts_with(b"#") || (count == 1 && first.is_empty())),
     }
+}
+
+/// The fields of `line` (one line of data without a `"`, its end left out) into `out`:
+/// what the `csv` crate and [`row_fields`] give for it, without the crate's state machine
+/// (a third of the time of a 720 000-row read). Empty fields are dropped when
+/// whitespace-delimited; false for a blank line or a `#` comment.
+fn plain_fields<'a>(line: &'a [u8], delim: Option<u8>, out: &mut Vec<&'a [u8]>) -> bool {
+    out.clear();
+    match delim {
+        Some(d) => out.extend(line.split(|&b| b == d)),
+        None => out.extend(line.split(|&b| b == b' ').filter(|f| !f.is_empty())),
+    }
+    is_row(out.first().copied(), out.len())
 }
 
 /// Field `i` of `rec`, without surrounding spaces.
@@ -498,37 +517,27 @@ pub fn read_acceleration_csv(
     let format = RowFormat {
         delim,
         fields: header.names.len(),
+        quoted: text.as_bytes()[data_start.min(text.len())..].contains(&b'"'),
     };
-    // Rows are about as long as the header: size the columns once. The first part is sized
-    // for every row, so the others append to it without a copy.
-    let rows_in = |bytes: usize| bytes / header_line.len().max(1) + 1;
-    let parts = split_rows(text, data_start, rayon::current_num_threads());
-    let read_part = |(i, r): (usize, &std::ops::Range<usize>)| {
-        let capacity = rows_in(if i == 0 {
-            text.len() - r.start
-        } else {
-            r.len()
-        });
-        read_rows(text, r.clone(), format, &wanted, capacity)
-            .map_err(|e| e.into_error(text, &header, path))
-    };
-    let parts = parts
-        .par_iter()
-        .enumerate()
-        .map(read_part)
-        .collect::<Vec<_>>();
-    // The first bad row in file order is reported, as a sequential read would.
-    let mut data = Rows::default();
-    for part in parts {
-        data.append(part?);
-    }
-    if data.starts.is_empty() {
+    let parts = split_rows(
+        text,
+        data_start,
+        format.quoted,
+        rayon::current_num_threads(),
+    );
+    let mut data =
+        read_parts(text, &parts, format, &wanted).map_err(|e| e.into_error(text, &header, path))?;
+    if data.rows == 0 {
         return Err(RideError::NoDataRows {
             path: PathBuf::from(path),
         });
     }
-    let line_of =
-        |sample: usize| LineCounter::new(text.as_bytes()).line_of_byte(data.starts[sample]);
+    // Only an error needs a sample's line: its row is found again then.
+    let data_rows = data_start..text.len();
+    let line_of = |sample: usize| {
+        let at = nth_row_start(text, data_rows.clone(), format, sample);
+        LineCounter::new(text.as_bytes()).line_of_byte(at)
+    };
 
     let (fs_hz, fs_source) = match (fs, time) {
         (Some(f), _) => {
@@ -575,18 +584,20 @@ struct RowFormat {
     delim: Option<u8>,
     /// Fields of the header.
     fields: usize,
+    /// Whether the data rows hold a `"`: only then are they read by the `csv` crate.
+    quoted: bool,
 }
 
 /// Parts of `text[start..]` that hold whole lines, about equal in size, at most `parts` of
 /// them: read one per core. A file with a `"` is one part, since a quoted field may hold a
 /// line break; so is a small one (under 1 MiB), where a thread costs more than it saves.
-fn split_rows(text: &str, start: usize, parts: usize) -> Vec<std::ops::Range<usize>> {
+fn split_rows(text: &str, start: usize, quoted: bool, parts: usize) -> Vec<std::ops::Range<usize>> {
     const MIN_SPLIT_BYTES: usize = 1 << 20;
     let bytes = text.as_bytes();
     let start = start.min(bytes.len());
     let len = bytes.len() - start;
     let mut cuts = vec![start];
-    if len >= MIN_SPLIT_BYTES && !bytes[start..].contains(&b'"') {
+    if len >= MIN_SPLIT_BYTES && !quoted {
         for k in 1..parts {
             let at = start + k * len / parts;
             let after_newline = bytes[at..]
@@ -602,28 +613,15 @@ fn split_rows(text: &str, start: usize, parts: usize) -> Vec<std::ops::Range<usi
     cuts.windows(2).map(|w| w[0]..w[1]).collect()
 }
 
-/// The selected columns of some data rows.
-#[derive(Default)]
+/// The selected columns of the data rows.
 struct Rows {
-    /// One vector per selected column, in the order of `wanted`.
+    /// One vector per selected column, in the order of `wanted`, each of `rows` samples.
     columns: Vec<Vec<f64>>,
-    /// Byte offset in the text of each row (its line is counted only for an error).
-    starts: Vec<usize>,
+    /// Data rows read.
+    rows: usize,
 }
 
 impl Rows {
-    /// `next`'s rows after these.
-    fn append(&mut self, mut next: Rows) {
-        if self.columns.is_empty() {
-            *self = next;
-            return;
-        }
-        for (c, n) in self.columns.iter_mut().zip(&mut next.columns) {
-            c.append(n);
-        }
-        self.starts.append(&mut next.starts);
-    }
-
     /// Header column `c` (one of `wanted`).
     fn column(&self, wanted: &[usize], c: usize) -> &[f64] {
         wanted
@@ -681,53 +679,208 @@ impl RowError {
     }
 }
 
-/// The `wanted` columns of the data rows in `text[range]` (whole lines), in vectors of
-/// `capacity` rows.
+/// Lines of `bytes`: its `\n`s, and one more for a last line without one. Every record
+/// but one that a lone `\r` ends takes at least one of them.
+fn count_lines(bytes: &[u8]) -> usize {
+    // Counted in bytes per 255-byte chunk: vectorised 16 or 32 bytes a step (a plain
+    // `filter().count()` widens every byte to a usize, and took 8 % of a 720 000-row read).
+    bytes
+        .chunks(255)
+        .map(|c| usize::from(c.iter().map(|&b| u8::from(b == b'\n')).sum::<u8>()))
+        .sum::<usize>()
+        + usize::from(bytes.last().is_some_and(|&b| b != b'\n'))
+}
+
+/// The `wanted` columns of the data rows in the `parts` of `text` (whole lines each, in
+/// file order), read at once (rayon, one task per part); the first bad row in file order
+/// is reported, as a sequential read would.
+///
+/// Each part writes its rows straight into its own stretch of the columns, one slot per
+/// line of it: the columns are allocated once, zeroed, so their pages are mapped by the
+/// thread that first writes them, and the parts are joined without a copy unless some
+/// lines held no row (blank, comment), when the later rows move down.
+fn read_parts(
+    text: &str,
+    parts: &[std::ops::Range<usize>],
+    format: RowFormat,
+    wanted: &[usize],
+) -> Result<Rows, RowError> {
+    let lines: Vec<usize> = parts
+        .par_iter()
+        .map(|r| count_lines(&text.as_bytes()[r.clone()]))
+        .collect();
+    let total = lines.iter().sum();
+    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| vec![0.0; total]).collect();
+    let mut slots: Vec<Vec<&mut [f64]>> = parts.iter().map(|_| Vec::new()).collect();
+    for column in &mut columns {
+        let mut rest = column.as_mut_slice();
+        for (slot, &n) in slots.iter_mut().zip(&lines) {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(n);
+            slot.push(head);
+            rest = tail;
+        }
+    }
+    let read = parts
+        .par_iter()
+        .zip(slots)
+        .map(|(r, slot)| read_rows(text, r.clone(), format, wanted, slot))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let rows = read.iter().map(|p| p.filled + p.extra_rows()).sum();
+    if read.iter().any(|p| p.extra_rows() > 0) {
+        // More records than lines (lone `\r` line ends): joined by copying.
+        let mut joined: Vec<Vec<f64>> = wanted.iter().map(|_| Vec::with_capacity(rows)).collect();
+        let mut start = 0;
+        for (p, &n) in read.iter().zip(&lines) {
+            for ((out, column), extra) in joined.iter_mut().zip(&columns).zip(&p.extra) {
+                out.extend_from_slice(&column[start..start + p.filled]);
+                out.extend_from_slice(extra);
+            }
+            start += n;
+        }
+        return Ok(Rows {
+            columns: joined,
+            rows,
+        });
+    }
+    let (mut start, mut end) = (0, 0);
+    for (p, &n) in read.iter().zip(&lines) {
+        if start != end {
+            for column in &mut columns {
+                column.copy_within(start..start + p.filled, end);
+            }
+        }
+        end += p.filled;
+        start += n;
+    }
+    for column in &mut columns {
+        column.truncate(rows);
+    }
+    Ok(Rows { columns, rows })
+}
+
+/// What [`read_rows`] read of one part.
+struct PartRows {
+    /// Rows written into the part's slots.
+    filled: usize,
+    /// Rows beyond its slots, one vector per column (only where records outnumber lines).
+    extra: Vec<Vec<f64>>,
+}
+
+impl PartRows {
+    /// Rows beyond the slots.
+    fn extra_rows(&self) -> usize {
+        self.extra.first().map_or(0, Vec::len)
+    }
+}
+
+/// A data field as a finite number (the syntax of Rust's `f64::from_str`, correctly
+/// rounded, by `fast-float2`: the same value, about twice as fast on a 720 000-row file).
+fn parse_number(field: &[u8]) -> Option<f64> {
+    fast_float2::parse::<f64, _>(field)
+        .ok()
+        .filter(|v| v.is_finite())
+}
+
+/// The `wanted` columns of the data rows in `text[range]` (whole lines), into `slots` (one
+/// per column, all of one length) and past them into [`PartRows::extra`].
 fn read_rows(
     text: &str,
     range: std::ops::Range<usize>,
     format: RowFormat,
     wanted: &[usize],
-    capacity: usize,
-) -> Result<Rows, RowError> {
+    slots: Vec<&mut [f64]>,
+) -> Result<PartRows, RowError> {
+    let mut out = PartRows {
+        filled: 0,
+        extra: wanted.iter().map(|_| Vec::new()).collect(),
+    };
+    let mut slots = slots;
     let base = range.start;
     let part = &text[range];
-    let mut rows = Rows {
-        columns: wanted
-            .iter()
-            .map(|_| Vec::with_capacity(capacity))
-            .collect(),
-        starts: Vec::with_capacity(capacity),
-    };
+    if !format.quoted {
+        // Line ends as the `csv` crate's: `\n`, `\r\n` or a lone `\r` (the empty piece
+        // between `\r` and `\n` is a blank line).
+        let mut fields = Vec::new();
+        let mut at = base;
+        for line in part.as_bytes().split(|&b| b == b'\n' || b == b'\r') {
+            let start = at;
+            at += line.len() + 1;
+            if plain_fields(line, format.delim, &mut fields) {
+                out.push_row(&mut slots, wanted, format, start, fields.len(), |i| {
+                    fields[i].trim_ascii()
+                })?;
+            }
+        }
+        return Ok(out);
+    }
     let mut reader = csv_reader(part, format.delim);
     let (mut rec, mut idx) = (::csv::ByteRecord::new(), Vec::new());
     while reader.read_byte_record(&mut rec).map_err(RowError::Csv)? {
+        if row_fields(&rec, format.delim.is_none(), &mut idx) {
+            let at = base + rec.position().map_or(0, |p| p.byte() as usize);
+            out.push_row(&mut slots, wanted, format, at, idx.len(), |i| {
+                field(&rec, idx[i])
+            })?;
+        }
+    }
+    Ok(out)
+}
+
+impl PartRows {
+    /// One data row that starts at byte `at` and has `count` fields, field `i` given by
+    /// `field`: its `wanted` columns into `slots` while they have room, else into `extra`.
+    fn push_row<'f>(
+        &mut self,
+        slots: &mut [&mut [f64]],
+        wanted: &[usize],
+        format: RowFormat,
+        at: usize,
+        count: usize,
+        field: impl Fn(usize) -> &'f [u8],
+    ) -> Result<(), RowError> {
+        if count != format.fields {
+            return Err(RowError::Ragged { at, found: count });
+        }
+        let in_slot = self.filled < slots.first().map_or(0, |s| s.len());
+        for (j, &c) in wanted.iter().enumerate() {
+            let field = field(c);
+            let v = parse_number(field).ok_or_else(|| RowError::NonNumeric {
+                at,
+                column: c,
+                value: String::from_utf8_lossy(field).into_owned(),
+            })?;
+            match (in_slot, slots.get_mut(j), self.extra.get_mut(j)) {
+                (true, Some(slot), _) => slot[self.filled] = v,
+                (_, _, Some(extra)) => extra.push(v),
+                _ => {}
+            }
+        }
+        self.filled += usize::from(in_slot);
+        Ok(())
+    }
+}
+
+/// Byte offset of data row `n` (0-based) of `text[range]` (whole lines), read again for an
+/// error's line; the end of the range if it has fewer rows.
+fn nth_row_start(text: &str, range: std::ops::Range<usize>, format: RowFormat, n: usize) -> usize {
+    let base = range.start;
+    let end = range.end;
+    let mut reader = csv_reader(&text[range], format.delim);
+    let (mut rec, mut idx) = (::csv::ByteRecord::new(), Vec::new());
+    let mut row = 0;
+    while let Ok(true) = reader.read_byte_record(&mut rec) {
         if !row_fields(&rec, format.delim.is_none(), &mut idx) {
             continue;
         }
-        let at = base + rec.position().map_or(0, |p| p.byte() as usize);
-        if idx.len() != format.fields {
-            return Err(RowError::Ragged {
-                at,
-                found: idx.len(),
-            });
+        if row == n {
+            return base + rec.position().map_or(0, |p| p.byte() as usize);
         }
-        for (&c, col) in wanted.iter().zip(&mut rows.columns) {
-            let field = field(&rec, idx[c]);
-            let v = std::str::from_utf8(field)
-                .ok()
-                .and_then(|f| f.parse::<f64>().ok())
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| RowError::NonNumeric {
-                    at,
-                    column: c,
-                    value: String::from_utf8_lossy(field).into_owned(),
-                })?;
-            col.push(v);
-        }
-        rows.starts.push(at);
+        row += 1;
     }
-    Ok(rows)
+    end
 }
 
 /// The sample rate \[Hz\] of the time column `t` \[s\]; `line_of` gives the line of a sample.

@@ -461,3 +461,98 @@ fn a_large_file_read_in_parts_gives_the_rows_and_lines_of_one_read() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn crlf_and_lone_cr_line_ends_in_a_large_file_read_as_lf() {
+    // The csv crate ends a line at `\n`, `\r\n` or a lone `\r`; so does the reader of files
+    // without quotes, in parts. A lone `\r` file has more rows than `\n`s.
+    let comment = |k: usize, l: String| if k == 10 { format!("# note\n{l}") } else { l };
+    let lf = make_csv(1000.0, 120.0, |k, l| Some(comment(k, l)));
+    let read = |name: &str, text: &str| {
+        read_acceleration_csv(temp_file(name, text), &ColumnSpec::default(), None, 0.01)
+    };
+    let want = read("lf.csv", &lf).expect("lf");
+    assert_eq!(want.vertical.len(), 120_000);
+    for (name, end) in [("crlf.csv", "\r\n"), ("cr.csv", "\r")] {
+        let got = read(name, &lf.replace('\n', end)).expect(name);
+        assert_eq!(
+            (&got.vertical, &got.lateral, got.fs_hz),
+            (&want.vertical, &want.lateral, want.fs_hz),
+            "{name}"
+        );
+    }
+    // A bad number late in a CRLF file: its line and column (row 100 000 is on line 100 003).
+    let bad = lf
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match i {
+            100_002 => l.replacen(',', ",1.2.3", 1) + "\r\n",
+            _ => l.to_string() + "\r\n",
+        })
+        .collect::<String>();
+    match read("crlf-bad.csv", &bad) {
+        Err(RideError::NonNumeric {
+            line,
+            column,
+            value,
+        }) => assert_eq!(
+            (line, column.as_str()),
+            (100_003, "az_cg"),
+            "value {value:?}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn number_fields_take_the_syntax_of_rust_f64_parsing() {
+    // Accepted as `str::parse::<f64>` accepts them, to the same value; spaces around a
+    // field are dropped.
+    for field in [
+        "+1.5", "-2", "1e-3", "1E+2", ".5", "5.", " 2.25 ", "0.1", "-0",
+    ] {
+        let text = format!("t,az,ay\n0,{field},0\n0.01,0,0\n");
+        let d = read_acceleration_csv(
+            temp_file("num.csv", &text),
+            &ColumnSpec::default(),
+            None,
+            0.01,
+        )
+        .expect(field);
+        let want: f64 = field.trim().parse().expect(field);
+        assert_eq!(d.vertical[0].to_bits(), want.to_bits(), "{field:?}");
+    }
+    // Rejected, naming the line and the column: not numbers, or not finite.
+    for field in [
+        "1.2.3",
+        "--1",
+        "1e",
+        "0x10",
+        "abc",
+        "",
+        "1 2",
+        "inf",
+        "-infinity",
+        "NaN",
+        "1e999",
+    ] {
+        let text = format!("t,az,ay\n0,0,0\n0.01,{field},0\n");
+        match read_acceleration_csv(
+            temp_file("bad.csv", &text),
+            &ColumnSpec::default(),
+            None,
+            0.01,
+        ) {
+            Err(RideError::NonNumeric {
+                line,
+                column,
+                value,
+            }) => assert_eq!(
+                (line, column.as_str(), value.as_str()),
+                (3, "az", field.trim()),
+                "{field:?}"
+            ),
+            other => panic!("{field:?}: {other:?}"),
+        }
+    }
+}
