@@ -6,7 +6,9 @@
 //!   `#` are skipped (before and after the header). A leading UTF-8 BOM is ignored.
 //! - Delimiter detected from the header: `,` if present, else `;`, else tab, else runs of
 //!   whitespace. Fields may be wrapped in double quotes (RFC 4180, read by the `csv` crate),
-//!   which may hold the delimiter.
+//!   which may hold the delimiter. A file without a `"` in its data rows is split by this
+//!   module itself, by the same rules (line ends `\n`, `\r\n` or a lone `\r`), in one part
+//!   per core.
 //! - Every data row must have as many fields as the header. Only the selected columns are parsed;
 //!   their fields must be finite numbers.
 //! - Accelerations in \[m/s²\], displacements in \[m\], time in \[s\].
