@@ -284,26 +284,23 @@ fn sperling_result(
     } else {
         Some(SperlingAnalyzer::new(v.len(), fs, band)?)
     };
-    let direction = |x: &[f64],
-                     dir: Direction,
-                     mut block_an: SperlingAnalyzer,
-                     whole_an: Option<SperlingAnalyzer>| {
+    // One pair of analyzers for both directions, one after the other: a copy of the
+    // whole-record one for a second thread (its three record-long buffers) cost more page
+    // faults and copying than it saved, the weightings running beside it.
+    let (mut block_an, mut whole_an) = (block_an, whole_an);
+    let mut direction = |x: &[f64], dir: Direction| {
         let blocks = x
             .chunks_exact(sp_block)
             .map(|b| block_an.analyze(b, dir))
             .collect::<Result<Vec<_>, _>>()?;
-        let whole = match whole_an {
-            Some(mut an) => an.analyze(x, dir)?,
+        let whole = match &mut whole_an {
+            Some(an) => an.analyze(x, dir)?,
             None => blocks[0],
         };
         Ok::<_, RideError>((whole, blocks))
     };
-    let (v_an, v_whole_an) = (block_an.clone(), whole_an.clone());
-    let (vr, lr) = rayon::join(
-        || direction(v, Direction::Vertical, v_an, v_whole_an),
-        || direction(l, Direction::Lateral, block_an, whole_an),
-    );
-    let ((v_whole, v_blocks), (l_whole, l_blocks)) = (vr?, lr?);
+    let (v_whole, v_blocks) = direction(v, Direction::Vertical)?;
+    let (l_whole, l_blocks) = direction(l, Direction::Lateral)?;
     Ok(SperlingResult {
         band_hz: band,
         block_s: sp_block as f64 / fs,
