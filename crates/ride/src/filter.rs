@@ -70,6 +70,32 @@ impl AnalogFilter {
         num / den * self.gain
     }
 
+    /// [`Self::response`] at `L` frequencies `f_hz` \[Hz\] at once: the same operations in
+    /// the same order on each (so the same bits), lane by lane, which the compiler
+    /// vectorises (the FFT weighting evaluates an hour's record on 720 000 bins).
+    pub fn response_lanes<const L: usize>(&self, f_hz: [f64; L]) -> [Complex64; L] {
+        let w = f_hz.map(omega);
+        let (mut nr, mut ni, mut dr, mut di) = ([1.0; L], [0.0; L], [1.0; L], [0.0; L]);
+        for s in &self.sections {
+            for l in 0..L {
+                // n · poly2_jw(num), d · poly2_jw(den), as Complex64's product.
+                let (pr, pi) = (s.num[2] - s.num[0] * w[l] * w[l], s.num[1] * w[l]);
+                let (qr, qi) = (s.den[2] - s.den[0] * w[l] * w[l], s.den[1] * w[l]);
+                (nr[l], ni[l]) = (nr[l] * pr - ni[l] * pi, nr[l] * pi + ni[l] * pr);
+                (dr[l], di[l]) = (dr[l] * qr - di[l] * qi, dr[l] * qi + di[l] * qr);
+            }
+        }
+        // num / den · gain, as Complex64's quotient and scaling.
+        let mut out = [Complex64::new(0.0, 0.0); L];
+        for l in 0..L {
+            let norm = dr[l] * dr[l] + di[l] * di[l];
+            let re = (nr[l] * dr[l] + ni[l] * di[l]) / norm;
+            let im = (ni[l] * dr[l] - nr[l] * di[l]) / norm;
+            out[l] = Complex64::new(re * self.gain, im * self.gain);
+        }
+        out
+    }
+
     /// Magnitude |H(j·2π·f)| at `f_hz` \[Hz\].
     pub fn magnitude(&self, f_hz: f64) -> f64 {
         self.response(f_hz).norm()
@@ -445,8 +471,19 @@ impl FftWeigher {
         filter: &AnalogFilter,
     ) -> Result<Vec<f64>, RideError> {
         let df = self.fs / (2 * self.n) as f64;
-        for (k, (p, x)) in ws.product.iter_mut().zip(&ws.spectrum).enumerate() {
-            *p = x * filter.response(k as f64 * df);
+        const L: usize = 4;
+        let mut products = ws.product.chunks_exact_mut(L);
+        let mut spectrum = ws.spectrum.chunks_exact(L);
+        for (i, (p, x)) in (&mut products).zip(&mut spectrum).enumerate() {
+            let f = std::array::from_fn(|l| (i * L + l) as f64 * df);
+            for ((p, x), h) in p.iter_mut().zip(x).zip(filter.response_lanes::<L>(f)) {
+                *p = x * h;
+            }
+        }
+        let done = ws.spectrum.len() / L * L;
+        let tail = products.into_remainder().iter_mut();
+        for (k, (p, x)) in tail.zip(spectrum.remainder()).enumerate() {
+            *p = x * filter.response((done + k) as f64 * df);
         }
         // DC and Nyquist of a real signal's spectrum are real: the imaginary part the complex
         // transform gives there adds nothing to the real part of its inverse.

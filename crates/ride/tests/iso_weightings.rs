@@ -376,3 +376,34 @@ fn filter_is_restartable_and_chunk_invariant() {
     assert_eq!(d.fs(), fs);
     assert_eq!(d.order_sections(), 4);
 }
+
+#[test]
+fn responses_evaluated_lane_by_lane_match_one_at_a_time_to_the_bit() {
+    // AnalogFilter::response_lanes (the FFT weighting's bins, four at once) gives what
+    // AnalogFilter::response gives at each frequency, to the last bit, DC included.
+    let all = [
+        WB,
+        WB_EN,
+        Weighting::Wc,
+        Weighting::Wd,
+        Weighting::We,
+        Weighting::Wf,
+        Weighting::Wj,
+        Weighting::Wk,
+    ];
+    for w in all {
+        let h = w.analog();
+        for start in [0.0, 0.013, 0.49, 3.7, 15.9, 79.0, 400.0] {
+            let f: [f64; 4] = std::array::from_fn(|l| start + 0.37 * l as f64);
+            let lanes = h.response_lanes(f);
+            for (fk, z) in f.iter().zip(lanes) {
+                let one = h.response(*fk);
+                assert_eq!(
+                    (z.re.to_bits(), z.im.to_bits()),
+                    (one.re.to_bits(), one.im.to_bits()),
+                    "{w:?} at {fk} Hz"
+                );
+            }
+        }
+    }
+}
