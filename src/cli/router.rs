@@ -89,6 +89,7 @@ pub fn run(a: RouterArgs) -> anyhow::Result<ExitCode> {
             keep_alive: None,
             wait_before_drop_us: a.wait_before_drop_us,
             wait_before_close_us: a.wait_before_close_us,
+            queue_data: None,
         },
         auth,
         overrides,

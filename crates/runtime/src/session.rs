@@ -37,15 +37,24 @@ pub struct LinkTuning {
     /// Longest wait for queue space before a `Block` message closes the link [us]
     /// (`.../congestion_control/block/wait_before_close`, Zenoh default 5 000 000).
     pub wait_before_close_us: Option<u64>,
+    /// Batches the transmit queue of the data priority holds, 1..=16
+    /// (`transport/link/tx/queue/size/data`, Zenoh default 2; allocated lazily).
+    pub queue_data: Option<usize>,
 }
 
 impl LinkTuning {
-    /// Project default for sessions without a config file: 1 s lease, 4 keep-alives.
+    /// Project default for sessions without a config file: 1 s lease, 4 keep-alives, and
+    /// a data queue of 16 batches. Every `express` message takes a batch of its own, so
+    /// Zenoh's 2 batches drop the third `Drop` message a node publishes while its
+    /// transmit thread waits for a CPU (measured: a realtime controller catching up 4
+    /// ticks after a stall lost 4 commands on the way to the recorder); 16 hold a catch-up
+    /// burst.
     pub const PROJECT: LinkTuning = LinkTuning {
         lease_ms: Some(1000),
         keep_alive: Some(4),
         wait_before_drop_us: None,
         wait_before_close_us: None,
+        queue_data: Some(16),
     };
 
     /// Failure-detection time of a cut link with this lease [ms] (the lease itself: the
@@ -207,6 +216,7 @@ impl SessionOptions {
             let d = LinkTuning::PROJECT;
             link.lease_ms = link.lease_ms.or(d.lease_ms);
             link.keep_alive = link.keep_alive.or(d.keep_alive);
+            link.queue_data = link.queue_data.or(d.queue_data);
         }
         if !self.listen.is_empty() {
             set(&mut c, "listen/endpoints", json(&self.listen))?;
@@ -219,6 +229,9 @@ impl SessionOptions {
         }
         if let Some(v) = link.keep_alive {
             set(&mut c, "transport/link/tx/keep_alive", v.to_string())?;
+        }
+        if let Some(v) = link.queue_data {
+            set(&mut c, "transport/link/tx/queue/size/data", v.to_string())?;
         }
         let cc = "transport/link/tx/queue/congestion_control";
         if let Some(v) = link.wait_before_drop_us {
@@ -313,6 +326,10 @@ mod tests {
         assert_eq!(c.get_json("transport/link/tx/lease").unwrap(), "1000");
         assert_eq!(c.get_json("transport/link/tx/keep_alive").unwrap(), "4");
         assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+        assert_eq!(
+            c.get_json("transport/link/tx/queue/size/data").unwrap(),
+            "16"
+        );
         assert_eq!(c.get_json("mode").unwrap(), "\"client\"");
         let o = SessionOptions {
             link: LinkTuning {
