@@ -135,6 +135,10 @@ pub(crate) enum Admit {
     /// Drop it uncounted: a sender's first stamp again before any later one, which is how
     /// a node publishes its initial outputs until the start ([`super::barrier`]).
     Resent,
+    /// Drop it uncounted: a sender's reply to the run's last tick (stamped `end + 1`, what
+    /// a controller that answers state k with command k + 1 sends after the last state).
+    /// Once per sender: a second one is refused as replayed.
+    AfterLast,
 }
 
 impl ReplayWindow {
@@ -273,7 +277,10 @@ impl InputGate {
 
     /// Whether a decoded message of `kind` from `sender` stamped `tick` is let through.
     pub fn admit(&self, kind: MsgKind, sender: SenderId, tick: u64) -> Result<Admit, Refusal> {
-        self.gate.within_run(kind, sender, tick)?;
+        let after_last = tick == self.gate.end_tick.saturating_add(1);
+        if !after_last {
+            self.gate.within_run(kind, sender, tick)?;
+        }
         let mut senders = self.senders.lock().unwrap_or_else(|e| e.into_inner());
         let i = match senders.iter().position(|(s, _)| *s == sender) {
             Some(i) => i,
@@ -283,7 +290,7 @@ impl InputGate {
             }
             None => return Err(Refusal::TooManySenders { kind, sender }),
         };
-        senders[i]
+        let admitted = senders[i]
             .1
             .admit(tick)
             .map_err(|newest| Refusal::Replayed {
@@ -291,7 +298,11 @@ impl InputGate {
                 sender,
                 tick,
                 newest,
-            })
+            })?;
+        Ok(match admitted {
+            Admit::Take if after_last => Admit::AfterLast,
+            a => a,
+        })
     }
 
     /// The node's shared gate.
@@ -379,7 +390,7 @@ mod tests {
     fn stamps_past_the_end_and_extra_senders_are_refused() {
         let gate = Gate::new(100);
         let input = InputGate::new(&gate, Some(id("controller")));
-        let e = input.admit(MsgKind::Command, id("controller"), 101);
+        let e = input.admit(MsgKind::Command, id("controller"), 102);
         assert!(matches!(e, Err(Refusal::PastEnd { end: 100, .. })), "{e:?}");
         // The wired controller holds one place from the start.
         for i in 1..SENDERS_PER_PORT_MAX {
@@ -392,6 +403,19 @@ mod tests {
         assert_eq!(input.admit(MsgKind::Command, id("c1"), 6), Ok(Admit::Take));
         let wired = input.admit(MsgKind::Command, id("controller"), 5);
         assert_eq!(wired, Ok(Admit::Take));
+    }
+
+    #[test]
+    fn the_reply_to_the_last_tick_is_dropped_uncounted_once_per_sender() {
+        let gate = Gate::new(100);
+        let input = InputGate::new(&gate, Some(id("controller")));
+        let c = id("controller");
+        assert_eq!(input.admit(MsgKind::Command, c, 100), Ok(Admit::Take));
+        assert_eq!(input.admit(MsgKind::Command, c, 101), Ok(Admit::AfterLast));
+        let again = input.admit(MsgKind::Command, c, 101);
+        assert_eq!(again.map_err(|r| r.reason_code()), Err("stamp-replayed"));
+        let e = input.admit(MsgKind::Command, c, 102);
+        assert_eq!(e.map_err(|r| r.reason_code()), Err("stamp-past-end"));
     }
 
     #[test]

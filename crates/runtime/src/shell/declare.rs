@@ -91,7 +91,7 @@ fn decode_input(kind: MsgKind, gate: InputGate) -> impl Fn(Sample) -> Option<Inc
             });
         match checked {
             Ok((Admit::Take, env)) => Some(Incoming::Msg(env)),
-            Ok((Admit::Resent, _)) => None,
+            Ok((Admit::Resent | Admit::AfterLast, _)) => None,
             Err(r) => refused(gate.gate(), port, r),
         }
     }
