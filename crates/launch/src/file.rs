@@ -57,9 +57,10 @@ pub struct RunSection {
     pub rt_priority: Option<i32>,
     /// Realtime: how far behind the wall clock a control-path node may come back from a
     /// stall and still step the late ticks back to back instead of shedding them [s]
-    /// (the realtime pacer's "Catch-up", docs/cosim-protocol.md §3); 0 sheds every tick whose release
-    /// passed. Below the recorder's lag ([`railcosim_runtime::schedule::SINK_LAG_S`]),
-    /// so that the caught-up ticks reach the recorder before it takes their row.
+    /// (the realtime pacer's "Catch-up", docs/cosim-protocol.md §3); 0 sheds every tick
+    /// whose release passed. Below the recorder's lag
+    /// ([`railcosim_runtime::schedule::SINK_LAG_S`]), so that the caught-up ticks reach
+    /// the recorder before it takes their row.
     #[serde(default = "default_catch_up")]
     pub catch_up_s: f64,
     /// Reference suspension run in-process after the run, on the same track and seed, for

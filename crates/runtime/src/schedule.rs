@@ -49,7 +49,8 @@ impl RunClock {
 pub const SINK_LAG_S: f64 = 0.050;
 
 /// Default catch-up window of a control-path node (`run.catch_up_s`) [s]: 30 ms. The
-/// stalls of every node at once measured on the 2-core development VM lasted 3-16 ms
-/// (README, "Tick protocol and clock modes"); catching up 30 ticks costs about 30 hops (~3 ms), and 30 ms
-/// stays inside the recorder's [`SINK_LAG_S`].
+/// stalls of every node at once measured on the 2-core development VM lasted 2-8 ms on
+/// the idle machine and up to 27 ms with other builds running (README, "Benchmarks");
+/// catching up 30 ticks costs about 30 hops (~3 ms), and 30 ms stays inside the
+/// recorder's [`SINK_LAG_S`].
 pub const CONTROL_CATCH_UP_S: f64 = 0.030;
