@@ -771,13 +771,6 @@ struct PartRows {
     extra: Vec<Vec<f64>>,
 }
 
-impl PartRows {
-    /// Rows beyond the slots.
-    fn extra_rows(&self) -> usize {
-        self.extra.first().map_or(0, Vec::len)
-    }
-}
-
 /// A data field as a finite number (the syntax of Rust's `f64::from_str`, correctly
 /// rounded, by `fast-float2`: the same value, about twice as fast on a 720 000-row file).
 fn parse_number(field: &[u8]) -> Option<f64> {
@@ -793,13 +786,12 @@ fn read_rows(
     range: std::ops::Range<usize>,
     format: RowFormat,
     wanted: &[usize],
-    slots: Vec<&mut [f64]>,
+    mut slots: Vec<&mut [f64]>,
 ) -> Result<PartRows, RowError> {
     let mut out = PartRows {
         filled: 0,
         extra: wanted.iter().map(|_| Vec::new()).collect(),
     };
-    let mut slots = slots;
     let base = range.start;
     let part = &text[range];
     if !format.quoted {
@@ -832,6 +824,11 @@ fn read_rows(
 }
 
 impl PartRows {
+    /// Rows beyond the slots.
+    fn extra_rows(&self) -> usize {
+        self.extra.first().map_or(0, Vec::len)
+    }
+
     /// One data row that starts at byte `at` and has `count` fields, field `i` given by
     /// `field`: its `wanted` columns into `slots` while they have room, else into `extra`.
     fn push_row<'f>(

@@ -355,7 +355,7 @@ mod tests {
     }
 
     #[test]
-    fn a_late_tick_waits_for_its_inputs_until_the_window_the_clock_is_in() {
+    fn a_late_tick_waits_for_its_inputs_until_the_window_after_the_clocks() {
         let t0 = Instant::now();
         let p = Pacer::new(t0, Duration::ZERO, 1e-3, 1, 100, 10);
         // On time: tick 7 at 7.3 ms waits until tick 8's release.
