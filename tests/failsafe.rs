@@ -1,7 +1,7 @@
 //! Losing the controller: kill -9 of the controller process mid-run. The MR damper node
-//! falls back to its fail-safe command (Sa-L, 0.25 A) within N = 5 ticks in lockstep and,
-//! in realtime, by one of its two mechanisms (token loss, or N + 1 ticks without a fresh
-//! command: no wall-clock bound, which would measure the host's load); the recorder shows
+//! falls back to its fail-safe command (Sa-L, 0.25 A) within 5 ticks in lockstep (the token's
+//! loss) and, in realtime, by one of its two mechanisms (token loss, or N + 1 ticks without a
+//! fresh command: no wall-clock bound, which would measure the host's load); the recorder shows
 //! the interval, and the run completes.
 
 mod common;
@@ -87,8 +87,8 @@ enum Timing {
     TicksAfterLastCommand(u64),
     /// Realtime: the recorder's own view of commands depends on the host's scheduling, so
     /// the damper's own event is checked: the fail-safe engaged by one of its two
-    /// mechanisms (the controller's token disappeared, or exactly N + 1 = 6 ticks without a
-    /// fresh command, N = 5 the default `failsafe_after_ticks`), never by a clock.
+    /// mechanisms (the controller's token disappeared, or exactly N + 1 ticks without a
+    /// fresh command, N the default `failsafe_after_ticks`), never by a clock.
     ByMechanism,
 }
 
@@ -127,7 +127,11 @@ fn check(summary: &serde_json::Value, csv: &str, timing: Timing) {
             let reason = last_enter["reason"].as_str().unwrap_or_default();
             eprintln!("fail-safe from tick {from}: {reason}");
             assert!(
-                reason.contains("liveliness token disappeared") || reason.contains("for 6 ticks"),
+                reason.contains("liveliness token disappeared")
+                    || reason.contains(&format!(
+                        "for {} ticks",
+                        railcosim_damper::DEFAULT_FAILSAFE_AFTER_TICKS + 1
+                    )),
                 "fail-safe engaged by neither mechanism: {last_enter}"
             );
         }

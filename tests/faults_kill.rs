@@ -121,10 +121,12 @@ fn killed_controller_is_respawned_and_resumes() {
         f["to_tick"].as_i64().unwrap(),
     );
     // At once on the loss; or, after a late command, by the watchdog: a dead controller's
-    // command is fresh for at most 5 ticks past its stamp and the watchdog engages 6 ticks
-    // after the last fresh one (12 ticks; the bound keeps 3x that for the damper's own lag).
+    // command is fresh for at most N ticks past its stamp and the watchdog engages N + 1
+    // ticks after the last fresh one (2 (N + 1) ticks; the bound keeps 3x that for the
+    // damper's own lag).
+    let n = railcosim_damper::DEFAULT_FAILSAFE_AFTER_TICKS as i64;
     assert!(
-        f0 <= lost_at + 36,
+        f0 <= lost_at + 6 * (n + 1),
         "fail-safe from {f0}, the token was lost at {lost_at}: {fs:?}"
     );
     assert!(

@@ -3,7 +3,7 @@
 //! lease, bounded congestion waits, fast reconnection).
 //!
 //! What must happen: the damper falls back to fail-safe within its staleness
-//! (`failsafe_after_ticks`, 5) rather than after the lease; the controller's liveliness
+//! (`failsafe_after_ticks`, 30) rather than after the lease; the controller's liveliness
 //! token is seen lost about one lease (1 s) after the cut; the run goes on to its end on
 //! every host; the recorder reports the command gap and the fail-safe interval; the
 //! controller's commands are accepted again once the link is back (a fail-safe exit before
@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 const CUT: Duration = Duration::from_secs(2);
 /// Damper staleness (launch-file default `failsafe_after_ticks`).
-const FAILSAFE_AFTER_TICKS: i64 = 5;
+const FAILSAFE_AFTER_TICKS: u64 = railcosim_damper::DEFAULT_FAILSAFE_AFTER_TICKS;
 
 #[test]
 fn cut_controller_link_failsafe_and_resume() {
@@ -64,7 +64,7 @@ fn cut_controller_link_failsafe_and_resume() {
     );
 
     // Fail-safe: an interval over the command gap, engaged by one of the damper's two
-    // mechanisms (N + 1 = 6 ticks without a fresh command, or the controller's token
+    // mechanisms (N + 1 = 31 ticks without a fresh command, or the controller's token
     // lost), and left again before the end: the controller's commands are taken again once
     // the link is back. No tick count between the recorder's view of the gap and the
     // damper's view is asserted: in realtime both depend on the host's scheduling.

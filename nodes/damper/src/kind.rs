@@ -20,7 +20,8 @@ pub struct DamperOptionsFile {
     /// Initially active controller (default: the node wired to the `command` input).
     #[serde(default)]
     pub active: Option<String>,
-    /// Fail-safe after more than this many ticks without a fresh command (default 5).
+    /// Fail-safe after more than this many ticks without a fresh command (default
+    /// [`crate::node::DEFAULT_FAILSAFE_AFTER_TICKS`], 30).
     #[serde(default)]
     pub failsafe_after_ticks: Option<u64>,
     /// Fail-safe command: a normalised number or `"0.25A"` / `"0.3V"` (default Sa-L).

@@ -42,6 +42,6 @@ pub use hysteresis::{
 pub use integrate::{Cubic, Integrator, Motion, Scheme, TickPlan};
 pub use kind::{DamperKind, DamperOptions, DamperOptionsFile};
 pub use mr::{MrConfig, MrDamper, StaticPreload, DEFAULT_SCALE};
-pub use node::{DamperConfig, DamperModelConfig, DamperNode};
+pub use node::{DamperConfig, DamperModelConfig, DamperNode, DEFAULT_FAILSAFE_AFTER_TICKS};
 pub use passive::{SineDamper, TanhDamper};
 pub use spencer::{SpencerParams, SpencerState};

@@ -53,6 +53,20 @@ use railcosim_runtime::{
 };
 use serde::{Deserialize, Serialize};
 
+/// Default watchdog: fail-safe after more than 30 consecutive ticks without a fresh command
+/// (30 ms at the shipped 1 ms tick).
+///
+/// It is the runtime's catch-up window ([`railcosim_runtime::schedule::CONTROL_CATCH_UP_S`],
+/// 30 ms), so a controller stall that the runtime replays without loss holds the last command
+/// instead of tripping the fail-safe; a controller that stops or lags longer does. With the
+/// earlier 5 ticks, an idle 30-minute realtime soak tripped it 4 times (9 ticks): commands
+/// came 6 ticks late while the damper ran on (at the worst, the plant's and the controller's
+/// processes stalled 14.6 ms at the same tick, the damper's did not). A 30 ms hold is 3 % of
+/// the carbody's bounce period (1.07 Hz) and a fifth of the bogie's (7.05 Hz;
+/// docs/vehicle-model.md §6.2). A killed controller is not detected by this watchdog but
+/// by its liveliness token, at once.
+pub const DEFAULT_FAILSAFE_AFTER_TICKS: u64 = 30;
+
 /// Ticks past the newest plant state over which its stroke rate is extrapolated when
 /// states are late; beyond, the stroke is held.
 pub const EXTRAPOLATION_TICKS: u64 = 4;
@@ -113,8 +127,9 @@ impl DamperModelConfig {
 /// Damper node configuration.
 ///
 /// Launch-file keys besides the model's: `active` (controller id), `failsafe_after_ticks`
-/// (default 5) and `failsafe_command` (a normalised number or a string such as `"0.25A"`
-/// or `"0.3V"`; default Sa-L, 0.25 A = 0.0833 with the default command map).
+/// (default [`DEFAULT_FAILSAFE_AFTER_TICKS`]) and `failsafe_command` (a normalised number
+/// or a string such as `"0.25A"` or `"0.3V"`; default Sa-L, 0.25 A = 0.0833 with the
+/// default command map).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DamperConfig {
     /// Model of the four dampers.
@@ -132,7 +147,7 @@ impl Default for DamperConfig {
         Self {
             model: DamperModelConfig::default(),
             active: SenderId::new("controller").unwrap_or_default(),
-            failsafe_after_ticks: 5,
+            failsafe_after_ticks: DEFAULT_FAILSAFE_AFTER_TICKS,
             failsafe_command: CommandValue::default(),
         }
     }

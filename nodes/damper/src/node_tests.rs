@@ -19,6 +19,9 @@ fn id(s: &str) -> SenderId {
     SenderId::new(s).unwrap()
 }
 
+/// The rig's watchdog [ticks]: short, so that the tests below spell out every tick.
+const RIG_FAILSAFE_AFTER_TICKS: u64 = 5;
+
 struct Rig {
     node: DamperNode,
     out: Outbox,
@@ -30,6 +33,7 @@ impl Rig {
         let cfg = DamperConfig {
             model,
             active: id("ctl-a"),
+            failsafe_after_ticks: RIG_FAILSAFE_AFTER_TICKS,
             ..Default::default()
         };
         let mut node = DamperNode::new(&cfg).unwrap();
@@ -78,6 +82,18 @@ impl Rig {
     fn events(&self) -> Vec<NodeEvent> {
         self.out.events.iter().collect()
     }
+}
+
+#[test]
+fn the_default_watchdog_outlasts_the_runtimes_catch_up_window() {
+    use railcosim_runtime::schedule::CONTROL_CATCH_UP_S;
+    let after = DamperConfig::default().failsafe_after_ticks;
+    assert_eq!(after, crate::node::DEFAULT_FAILSAFE_AFTER_TICKS);
+    // At the shipped 1 ms tick, a stall the runtime catches up does not trip the fail-safe.
+    assert!(
+        after as f64 * 1e-3 >= CONTROL_CATCH_UP_S - 1e-12,
+        "{after} ticks"
+    );
 }
 
 #[test]
