@@ -3,23 +3,29 @@
 //! The element list ([`super::elements`]) is the model; this is the same model rearranged
 //! for speed, built from it at construction:
 //!
+//! - the elements with a *nonlinear* law (exp-quadratic springs, sine and tanh dampers) or
+//!   an external corner force are evaluated one by one: their deflections and rates as one
+//!   sparse product over the gathered vector `z` = (q, u, q', u') ([`SlicedRows`]), their
+//!   laws grouped by kind ([`LawSet`], structure of arrays), so the inlined exp/tanh/sin
+//!   kernels of [`crate::fastmath`] run as one vectorisable loop per kind; their forces go
+//!   into `z`;
 //! - every *linear* law (the linear springs and dampers, the preload terms, the linear
-//!   Kalker rows of the wheel-rail contact) is summed into one constant matrix `A`,
-//!   already divided by the masses, so that q'' = A [q, q', u, u'] + ...; it is stored by
-//!   rows, zeros dropped (about 300 of the 23 x 70 entries are non-zero);
-//! - the *nonlinear* laws (exp-quadratic springs, sine and tanh dampers) and the external
-//!   corner forces stay element by element, each with its scatter coefficients divided by
-//!   the masses; the laws are grouped by kind ([`LawSet`], structure of arrays), so the
-//!   inlined exp/tanh/sin kernels of [`crate::fastmath`] run as one vectorisable loop per
-//!   kind (docs/vehicle-model.md §7.6);
+//!   Kalker rows of the wheel-rail contact) and the scatter of those element forces,
+//!   divided by the masses, are one constant sparse matrix over `z`: q'' = A z, about 200
+//!   non-zero terms for the 23 accelerations;
 //! - the flange contact (piecewise linear) is added per wheelset.
+//!
+//! Both products run in groups of four rows side by side, and the whole derivative is
+//! compiled twice, for the x86-64 baseline and for AVX2, the copy chosen at run time
+//! ([`railcosim_simd::multiversion`]; bit-identical results).
 //!
 //! The result is the same derivative as [`super::VehicleModel::reference_deriv`] up to
 //! rounding: the sums are taken in another order (the tests bound the difference).
 
 use super::elements::{DamperLaw, ElementList, SpringLaw};
-use super::geometry::{wheelset_dof, Row, MAX_TERMS, NDOF, NINPUT, NSTATE};
+use super::geometry::{wheelset_dof, Row, NDOF, NINPUT, NSTATE};
 use super::model::{State, TrackInput};
+use super::sliced::{at, Gathered, SlicedRows, Z_LEN};
 use super::wheel_rail::WheelRail;
 use crate::fastmath;
 use railcosim_msgs::{CORNERS, WHEELSETS};
@@ -27,8 +33,8 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Columns of the linear part: q (23), q' (23), u (12), u' (12).
 pub const NCOL: usize = NSTATE + 2 * NINPUT;
-/// Accelerations, then one sink per unused scatter slot (no false dependency chains).
-const ACC_LEN: usize = NDOF + MAX_TERMS;
+/// The carbody's DOFs (y, z, phi, theta, psi), the first five.
+const CARBODY_DOFS: usize = 5;
 
 /// A nonlinear law of one element, with its exp/tanh/sin arguments prepared.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,7 +83,7 @@ impl LawSet {
     /// `kernel(b v + c)` per law of the set, with `v` the deflection or rate of each
     /// element: the arguments gathered first, then the kernel in one loop.
     #[inline(always)]
-    fn eval(&self, v: &[f64; MAX_NONLINEAR], kernel: impl Fn(f64) -> f64) -> [f64; KIND_MAX] {
+    fn eval(&self, v: &[f64], kernel: impl Fn(f64) -> f64) -> [f64; KIND_MAX] {
         let mut e = [0.0; KIND_MAX];
         for ((e, &el), (&b, &c)) in e.iter_mut().zip(&self.el).zip(self.b.iter().zip(&self.c)) {
             *e = b * v[el] + c;
@@ -90,16 +96,15 @@ impl LawSet {
 }
 
 /// The elements evaluated one by one: their deflection rows, external force slots and
-/// scatter, and their laws grouped by kind.
+/// laws grouped by kind. Their forces reach the accelerations through `z` (at [`at::F`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 struct Nonlinear {
-    rows: Vec<Row>,
+    /// Each element's deflection over q and u (its rate at the same indices, offset).
+    rows: SlicedRows,
+    /// The rows' terms (index into `z`, coefficient) while the model is built.
+    terms: Vec<Vec<(usize, f64)>>,
     /// Index into the external force array (`CORNERS` = none, always 0).
     ext: Vec<usize>,
-    /// Where each generalised-force term goes (unused slots: scratch sinks past NDOF).
-    sink: Vec<[usize; MAX_TERMS]>,
-    /// -J_e / m per term [1/kg or 1/(kg m)] (0 in unused slots).
-    coef: Vec<[f64; MAX_TERMS]>,
     /// F = c1 expm1(-c2 d) + c3 d^2 as a = c1, b = -c2, c = 0, d = c3.
     exp_quad: LawSet,
     /// F = Fmax (sin(clamp(g v + h)) - sin h) as a = Fmax, b = g, c = h, d = sin h.
@@ -109,22 +114,20 @@ struct Nonlinear {
 }
 
 impl Nonlinear {
-    fn push(&mut self, row: Row, laws: [Option<Law>; 2], ext: usize, inv_m: &[f64; NDOF]) {
-        let k = self.rows.len();
+    /// Adds an element; returns its index.
+    fn push(&mut self, row: &Row, laws: [Option<Law>; 2], ext: usize) -> usize {
+        let k = self.ext.len();
         assert!(
             k < MAX_NONLINEAR,
             "more than {MAX_NONLINEAR} nonlinear elements"
         );
-        let mut sink: [usize; MAX_TERMS] = core::array::from_fn(|t| NDOF + t);
-        let mut coef = [0.0; MAX_TERMS];
-        for (t, (i, c)) in row.dof_terms().enumerate() {
-            sink[t] = i;
-            coef[t] = -c * inv_m[i];
-        }
-        self.rows.push(row);
+        let dofs = row.dof_terms().map(|(i, c)| (at::Q + i, c));
+        self.terms.push(
+            dofs.chain(row.input_terms().map(|(j, p)| (at::U + j, p)))
+                .collect(),
+        );
+        self.rows = SlicedRows::new(&self.terms, MAX_NONLINEAR);
         self.ext.push(ext);
-        self.sink.push(sink);
-        self.coef.push(coef);
         for law in laws.into_iter().flatten() {
             match law {
                 Law::ExpQuad { c1, c2, c3 } => self.exp_quad.push(k, c1, -c2, 0.0, c3),
@@ -132,26 +135,17 @@ impl Nonlinear {
                 Law::Tanh { fmax, g, h, off } => self.tanh.push(k, fmax, g, h, off),
             }
         }
+        k
     }
 
-    /// Adds the elements' generalised forces, divided by the masses, to `acc`.
+    /// Each element's force [N] (tension positive), into `z` at [`at::F`].
     #[inline(always)]
-    fn add_forces(
-        &self,
-        x: &State,
-        inp: &TrackInput,
-        fx: &[f64; CORNERS + 1],
-        acc: &mut [f64; ACC_LEN],
-    ) {
-        let (q, qd) = x.split_at(NDOF);
-        let (mut d, mut dd, mut f) = (
-            [0.0; MAX_NONLINEAR],
-            [0.0; MAX_NONLINEAR],
-            [0.0; MAX_NONLINEAR],
-        );
-        for (k, row) in self.rows.iter().enumerate() {
-            (d[k], dd[k]) = row.eval2(q, qd, &inp.u, &inp.ud);
-            f[k] = fx[self.ext[k]];
+    fn forces(&self, fx: &[f64; CORNERS + 1], z: &mut Gathered) {
+        let (mut d, mut dd) = ([0.0; MAX_NONLINEAR + 1], [0.0; MAX_NONLINEAR + 1]);
+        self.rows.apply_with_rates(z, &mut d, &mut dd);
+        let mut f = [0.0; MAX_NONLINEAR];
+        for (f, &e) in f.iter_mut().zip(&self.ext) {
+            *f = fx[e];
         }
         let s = &self.exp_quad;
         let e = s.eval(&d, fastmath::expm1);
@@ -170,21 +164,17 @@ impl Nonlinear {
         for (i, &k) in s.el.iter().enumerate() {
             f[k] += s.a[i] * (e[i] - s.d[i]);
         }
-        for (k, (sink, coef)) in self.sink.iter().zip(&self.coef).enumerate() {
-            for t in 0..MAX_TERMS {
-                acc[sink[t]] += f[k] * coef[t];
-            }
-        }
+        z[at::F..at::F + MAX_NONLINEAR].copy_from_slice(&f);
     }
 }
 
 /// The derivative's constant parts, built once per model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Assembled {
-    /// Row r of `A` is `cols[start[r]..start[r + 1]]`, `vals[..]`.
-    start: [usize; NDOF + 1],
-    cols: Vec<usize>,
-    vals: Vec<f64>,
+    /// Every DOF's acceleration: the linear part and the element forces.
+    acc: SlicedRows,
+    /// The carbody's five, from its own elements.
+    carbody_rows: SlicedRows,
     /// Every element evaluated one by one.
     nonlinear: Nonlinear,
     /// Those of them that act on the carbody (the outputs' accelerations).
@@ -194,7 +184,7 @@ pub struct Assembled {
 }
 
 /// Dense accumulator of `A` while assembling.
-type Dense = Vec<[f64; NCOL]>;
+type Dense = Vec<[f64; NCOL + MAX_NONLINEAR]>;
 
 /// Adds the linear law `F = k Delta` (or `F = c Delta'` when `rate`) of the element with
 /// deflection `row` to `a`, divided by the masses.
@@ -242,6 +232,38 @@ fn nonlinear_law(spring: &SpringLaw, damper: &DamperLaw) -> (Option<Law>, Option
     (s, d)
 }
 
+/// Adds element `k`'s force, with the scatter coefficients `-J_e / m`, to the rows of `a`.
+fn add_element(a: &mut Dense, row: &Row, k: usize, inv_m: &[f64; NDOF]) {
+    for (i, c) in row.dof_terms() {
+        if i < a.len() {
+            a[i][NCOL + k] += -c * inv_m[i];
+        }
+    }
+}
+
+/// Where column `c` of a [`Dense`] row (q, q', u, u', then the element forces) sits in `z`.
+fn z_index(c: usize) -> usize {
+    match c {
+        c if c < NDOF => at::Q + c,
+        c if c < NSTATE => at::RATE + at::Q + c - NDOF,
+        c if c < NSTATE + NINPUT => at::U + c - NSTATE,
+        c if c < NCOL => at::RATE + at::U + c - NSTATE - NINPUT,
+        c => at::F + c - NCOL,
+    }
+}
+
+/// The non-zero entries of the dense rows `a`, by groups of rows.
+fn sliced(a: &Dense) -> SlicedRows {
+    let rows: Vec<Vec<(usize, f64)>> = a
+        .iter()
+        .map(|row| {
+            let nz = row.iter().enumerate().filter(|(_, v)| **v != 0.0);
+            nz.map(|(c, &v)| (z_index(c), v)).collect()
+        })
+        .collect();
+    SlicedRows::new(&rows, a.len())
+}
+
 impl Assembled {
     /// Assembles `list` (external corner forces applied when `external`), the wheel-rail
     /// rows `wr`, the preload terms and the masses.
@@ -253,7 +275,8 @@ impl Assembled {
         mass: &[f64; NDOF],
     ) -> Self {
         let inv_m: [f64; NDOF] = core::array::from_fn(|i| 1.0 / mass[i]);
-        let mut a: Dense = vec![[0.0; NCOL]; NDOF];
+        let mut a: Dense = vec![[0.0; NCOL + MAX_NONLINEAR]; NDOF];
+        let mut body: Dense = vec![[0.0; NCOL + MAX_NONLINEAR]; CARBODY_DOFS];
         let (mut nonlinear, mut carbody) = (Nonlinear::default(), Nonlinear::default());
         for (k, el) in list.elements.iter().enumerate() {
             if let SpringLaw::Linear(ks) = el.spring {
@@ -267,9 +290,11 @@ impl Assembled {
             if spring.is_none() && damper.is_none() && ext == CORNERS {
                 continue;
             }
-            nonlinear.push(el.row, [spring, damper], ext, &inv_m);
+            let n = nonlinear.push(&el.row, [spring, damper], ext);
+            add_element(&mut a, &el.row, n, &inv_m);
             if k < list.n_carbody {
-                carbody.push(el.row, [spring, damper], ext, &inv_m);
+                let n = carbody.push(&el.row, [spring, damper], ext);
+                add_element(&mut body, &el.row, n, &inv_m);
             }
         }
         for &(i, k) in preload {
@@ -292,18 +317,13 @@ impl Assembled {
                 a[w + 1][c] += wr.mz[t] * inv_m[w + 1];
             }
         }
-        let (mut start, mut cols, mut vals) = ([0; NDOF + 1], Vec::new(), Vec::new());
-        for (r, row) in a.iter().enumerate() {
-            for (c, &v) in row.iter().enumerate().filter(|(_, v)| **v != 0.0) {
-                cols.push(c);
-                vals.push(v);
-            }
-            start[r + 1] = cols.len();
+        // The carbody's linear part is the first rows' (its elements' forces are its own).
+        for (b, full) in body.iter_mut().zip(&a) {
+            b[..NCOL].copy_from_slice(&full[..NCOL]);
         }
         Self {
-            start,
-            cols,
-            vals,
+            acc: sliced(&a),
+            carbody_rows: sliced(&body),
             nonlinear,
             carbody,
             wr: *wr,
@@ -311,63 +331,65 @@ impl Assembled {
         }
     }
 
-    /// Non-zero entries of the linear part.
+    /// Non-zero entries of the linear part and of the element forces' scatter.
     pub fn linear_entries(&self) -> usize {
-        self.vals.len()
+        self.acc.entries()
     }
 
     /// Elements evaluated one by one (nonlinear laws, external forces).
     pub fn nonlinear_elements(&self) -> usize {
-        self.nonlinear.rows.len()
+        self.nonlinear.ext.len()
     }
 
-    /// Accelerations of rows `rows` from the linear part and the elements `nl` (all DOFs
-    /// in `acc`, only `rows` complete).
+    /// The gathered vector of `x` and `inp` with the forces of the elements `nl`.
     #[inline(always)]
-    fn accelerations(
-        &self,
-        x: &State,
-        inp: &TrackInput,
-        fx: &[f64; CORNERS + 1],
-        rows: usize,
-        nl: &Nonlinear,
-    ) -> [f64; ACC_LEN] {
-        let mut z = [0.0; NCOL];
-        z[..NSTATE].copy_from_slice(x);
-        z[NSTATE..NSTATE + NINPUT].copy_from_slice(&inp.u);
-        z[NSTATE + NINPUT..].copy_from_slice(&inp.ud);
-        let mut acc = [0.0; ACC_LEN];
-        for (r, a) in acc.iter_mut().enumerate().take(rows) {
-            let (s, e) = (self.start[r], self.start[r + 1]);
-            let mut sum = 0.0;
-            for (&c, &v) in self.cols[s..e].iter().zip(&self.vals[s..e]) {
-                sum += v * z[c];
-            }
-            *a = sum;
-        }
-        nl.add_forces(x, inp, fx, &mut acc);
-        acc
+    fn gather(x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1], nl: &Nonlinear) -> Gathered {
+        let mut z = [0.0; Z_LEN];
+        z[at::Q..at::Q + NDOF].copy_from_slice(&x[..NDOF]);
+        z[at::U..at::U + NINPUT].copy_from_slice(&inp.u);
+        z[at::RATE + at::Q..at::RATE + at::Q + NDOF].copy_from_slice(&x[NDOF..]);
+        z[at::RATE + at::U..at::RATE + at::U + NINPUT].copy_from_slice(&inp.ud);
+        nl.forces(fx, &mut z);
+        z
     }
 
     /// Time derivative of `x` with track input `inp` and external forces `fx` (corner
     /// forces [N], tension positive, then a 0 for elements without one).
     #[inline]
     pub fn deriv(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> State {
-        let mut acc = self.accelerations(x, inp, fx, NDOF, &self.nonlinear);
+        deriv(self, x, inp, fx)
+    }
+
+    /// Carbody accelerations (y'', z'', phi'', theta'', psi'') [m/s^2], [rad/s^2].
+    #[inline]
+    pub fn carbody_acc(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> [f64; 5] {
+        carbody_acc(self, x, inp, fx)
+    }
+}
+
+railcosim_simd::multiversion! {
+    /// [`Assembled::deriv`].
+    fn deriv(a: &Assembled, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> State {
+        let z = Assembled::gather(x, inp, fx, &a.nonlinear);
+        let mut acc = [0.0; NDOF + 1];
+        a.acc.apply(&z, &mut acc);
         for j in 0..WHEELSETS {
             let w = wheelset_dof(j);
-            acc[w] += self.wr.flange(x[w] - inp.u[3 * j + 2]) * self.inv_m[w];
+            acc[w] += a.wr.flange(x[w] - inp.u[3 * j + 2]) * a.inv_m[w];
         }
         let mut out = [0.0; NSTATE];
         out[..NDOF].copy_from_slice(&x[NDOF..]);
         out[NDOF..].copy_from_slice(&acc[..NDOF]);
         out
     }
+}
 
-    /// Carbody accelerations (y'', z'', phi'', theta'', psi'') [m/s^2], [rad/s^2].
-    #[inline]
-    pub fn carbody_acc(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> [f64; 5] {
-        let acc = self.accelerations(x, inp, fx, 5, &self.carbody);
+railcosim_simd::multiversion! {
+    /// [`Assembled::carbody_acc`].
+    fn carbody_acc(a: &Assembled, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> [f64; 5] {
+        let z = Assembled::gather(x, inp, fx, &a.carbody);
+        let mut acc = [0.0; CARBODY_DOFS + 1];
+        a.carbody_rows.apply(&z, &mut acc);
         [acc[0], acc[1], acc[2], acc[3], acc[4]]
     }
 }

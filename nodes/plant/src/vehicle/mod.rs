@@ -15,6 +15,7 @@ pub mod elements;
 pub mod geometry;
 pub mod model;
 pub mod params;
+mod sliced;
 pub mod wheel_rail;
 
 pub use elements::{DamperMode, Element, ElementKind};
