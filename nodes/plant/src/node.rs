@@ -308,8 +308,7 @@ impl Node for PlantNode {
                 Some(f) if m.mode().uses_external() => f.body.force,
                 _ => [0.0; CORNERS],
             };
-            m.step(ctx.dt, *substeps, &f, track);
-            let inp = m.input_at(track, 1.0);
+            let inp = m.step(ctx.dt, *substeps, &f, track);
             m.check(ctx.t(), &inp)
                 .map_err(|e| NodeError::Model(e.to_string()))?;
             out.state = Some(m.outputs(ctx.t(), &inp, &f));

@@ -25,7 +25,7 @@
 use super::elements::{DamperLaw, ElementList, SpringLaw};
 use super::geometry::{wheelset_dof, Row, NDOF, NINPUT, NSTATE};
 use super::model::{State, TrackInput};
-use super::sliced::{at, Gathered, SlicedRows, Z_LEN};
+use super::sliced::{at, Gathered, SlicedRows};
 use super::wheel_rail::WheelRail;
 use crate::fastmath;
 use railcosim_msgs::{CORNERS, WHEELSETS};
@@ -341,23 +341,44 @@ impl Assembled {
         self.nonlinear.ext.len()
     }
 
-    /// The gathered vector of `x` and `inp` with the forces of the elements `nl`.
+    /// Fills the gathered vector `z` with `x`, `inp` and the forces of the elements `nl`
+    /// (the entries it does not fill stay 0).
     #[inline(always)]
-    fn gather(x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1], nl: &Nonlinear) -> Gathered {
-        let mut z = [0.0; Z_LEN];
+    fn gather(
+        x: &State,
+        inp: &TrackInput,
+        fx: &[f64; CORNERS + 1],
+        nl: &Nonlinear,
+        z: &mut Gathered,
+    ) {
         z[at::Q..at::Q + NDOF].copy_from_slice(&x[..NDOF]);
         z[at::U..at::U + NINPUT].copy_from_slice(&inp.u);
         z[at::RATE + at::Q..at::RATE + at::Q + NDOF].copy_from_slice(&x[NDOF..]);
         z[at::RATE + at::U..at::RATE + at::U + NINPUT].copy_from_slice(&inp.ud);
-        nl.forces(fx, &mut z);
-        z
+        nl.forces(fx, z);
     }
 
     /// Time derivative of `x` with track input `inp` and external forces `fx` (corner
     /// forces [N], tension positive, then a 0 for elements without one).
     #[inline]
     pub fn deriv(&self, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> State {
-        deriv(self, x, inp, fx)
+        let mut out = [0.0; NSTATE];
+        self.deriv_into(x, inp, fx, &mut Gathered::default(), &mut out);
+        out
+    }
+
+    /// [`Self::deriv`] into `out`, with the caller's gathered vector `z` (all 0, or as
+    /// the last call left it).
+    #[inline]
+    pub(crate) fn deriv_into(
+        &self,
+        x: &State,
+        inp: &TrackInput,
+        fx: &[f64; CORNERS + 1],
+        z: &mut Gathered,
+        out: &mut State,
+    ) {
+        deriv(self, x, inp, fx, z, out);
     }
 
     /// Carbody accelerations (y'', z'', phi'', theta'', psi'') [m/s^2], [rad/s^2].
@@ -368,26 +389,32 @@ impl Assembled {
 }
 
 railcosim_simd::multiversion! {
-    /// [`Assembled::deriv`].
-    fn deriv(a: &Assembled, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> State {
-        let z = Assembled::gather(x, inp, fx, &a.nonlinear);
+    /// [`Assembled::deriv_into`].
+    fn deriv(
+        a: &Assembled,
+        x: &State,
+        inp: &TrackInput,
+        fx: &[f64; CORNERS + 1],
+        z: &mut Gathered,
+        out: &mut State,
+    ) {
+        Assembled::gather(x, inp, fx, &a.nonlinear, z);
         let mut acc = [0.0; NDOF + 1];
-        a.acc.apply(&z, &mut acc);
+        a.acc.apply(z, &mut acc);
         for j in 0..WHEELSETS {
             let w = wheelset_dof(j);
             acc[w] += a.wr.flange(x[w] - inp.u[3 * j + 2]) * a.inv_m[w];
         }
-        let mut out = [0.0; NSTATE];
         out[..NDOF].copy_from_slice(&x[NDOF..]);
         out[NDOF..].copy_from_slice(&acc[..NDOF]);
-        out
     }
 }
 
 railcosim_simd::multiversion! {
     /// [`Assembled::carbody_acc`].
     fn carbody_acc(a: &Assembled, x: &State, inp: &TrackInput, fx: &[f64; CORNERS + 1]) -> [f64; 5] {
-        let z = Assembled::gather(x, inp, fx, &a.carbody);
+        let mut z = Gathered::default();
+        Assembled::gather(x, inp, fx, &a.carbody, &mut z);
         let mut acc = [0.0; CARBODY_DOFS + 1];
         a.carbody_rows.apply(&z, &mut acc);
         [acc[0], acc[1], acc[2], acc[3], acc[4]]

@@ -22,6 +22,7 @@ use super::geometry::{
     NSTATE, PHI_C, PSI_C, THETA_C, Y_C, Z_C,
 };
 use super::params::VehicleParams;
+use super::sliced::Gathered;
 use super::wheel_rail::WheelRail;
 use crate::rail_input::rail_at;
 use railcosim_msgs::{PlantState, TrackIrregularity, BOGIES, CORNERS, POINTS, WHEELSETS};
@@ -129,20 +130,31 @@ pub fn rk4<const N: usize>(
     h: f64,
     mut f: impl FnMut(&[f64; N], usize) -> [f64; N],
 ) {
-    let k1 = f(x, 0);
+    rk4_into(x, h, |y, stage, k| *k = f(y, stage));
+}
+
+/// [`rk4`] with `f(x, stage, k)` writing the derivative into `k`.
+#[inline(always)]
+pub fn rk4_into<const N: usize>(
+    x: &mut [f64; N],
+    h: f64,
+    mut f: impl FnMut(&[f64; N], usize, &mut [f64; N]),
+) {
+    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    f(x, 0, &mut k1);
     let mut y = *x;
     for i in 0..N {
         y[i] = x[i] + 0.5 * h * k1[i];
     }
-    let k2 = f(&y, 1);
+    f(&y, 1, &mut k2);
     for i in 0..N {
         y[i] = x[i] + 0.5 * h * k2[i];
     }
-    let k3 = f(&y, 1);
+    f(&y, 1, &mut k3);
     for i in 0..N {
         y[i] = x[i] + h * k3[i];
     }
-    let k4 = f(&y, 2);
+    f(&y, 2, &mut k4);
     for i in 0..N {
         x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
@@ -412,7 +424,8 @@ impl VehicleModel {
     }
 
     /// Advances by `dt` [s] in `substeps` RK4 steps (at least 1), the corner forces
-    /// `f_ext` [N] held, the rail input from `rail(tau)` for tau in [0, 1] of the tick.
+    /// `f_ext` [N] held, the rail input from `rail(tau)` for tau in [0, 1] of the tick;
+    /// returns the input at the end of the tick (tau = 1).
     #[inline]
     pub fn step_with(
         &mut self,
@@ -420,9 +433,12 @@ impl VehicleModel {
         substeps: u32,
         f_ext: &[f64; CORNERS],
         rail: impl Fn(f64) -> TrackInput,
-    ) {
+    ) -> TrackInput {
         let n = substeps.max(1);
         let h = dt / f64::from(n);
+        let fx = self.ext_forces(f_ext);
+        let mut z = Gathered::default();
+        let mut end = TrackInput::default();
         for s in 0..n {
             let taus = [
                 f64::from(s) / f64::from(n),
@@ -431,14 +447,18 @@ impl VehicleModel {
             ];
             let inputs = taus.map(&rail);
             let mut x = self.x;
-            rk4(&mut x, h, |y, stage| self.deriv(y, &inputs[stage], f_ext));
+            rk4_into(&mut x, h, |y, stage, k| {
+                self.fast.deriv_into(y, &inputs[stage], &fx, &mut z, k)
+            });
             self.x = x;
+            end = inputs[2];
         }
+        end
     }
 
     /// [`Self::step_with`] with the rail from a track message (level track if `None`),
     /// exact at the message's stage samples and Hermite in between
-    /// ([`crate::rail_input::rail_at`]).
+    /// ([`crate::rail_input::rail_at`]); returns the input at the end of the tick.
     #[inline]
     pub fn step(
         &mut self,
@@ -446,11 +466,11 @@ impl VehicleModel {
         substeps: u32,
         f_ext: &[f64; CORNERS],
         track: Option<&TrackIrregularity>,
-    ) {
+    ) -> TrackInput {
         let a = self.params.geometry.a;
         self.step_with(dt, substeps, f_ext, |tau| {
             track.map_or_else(TrackInput::default, |t| TrackInput::from_track(t, tau, a))
-        });
+        })
     }
 
     /// Run guards at time `t` [s] with the track input `inp` at that time: every state

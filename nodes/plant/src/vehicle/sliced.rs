@@ -15,8 +15,28 @@ use super::geometry::{NDOF, NINPUT};
 pub const LANES: usize = 4;
 /// Length of the gathered vector, a power of two (indices are masked by `Z_LEN - 1`).
 pub const Z_LEN: usize = 128;
-/// The gathered vector of one evaluation.
-pub type Gathered = [f64; Z_LEN];
+/// The gathered vector of one evaluation (see [`at`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gathered(pub [f64; Z_LEN]);
+
+impl Default for Gathered {
+    fn default() -> Self {
+        Gathered([0.0; Z_LEN])
+    }
+}
+
+impl std::ops::Index<std::ops::Range<usize>> for Gathered {
+    type Output = [f64];
+    fn index(&self, r: std::ops::Range<usize>) -> &[f64] {
+        &self.0[r]
+    }
+}
+
+impl std::ops::IndexMut<std::ops::Range<usize>> for Gathered {
+    fn index_mut(&mut self, r: std::ops::Range<usize>) -> &mut [f64] {
+        &mut self.0[r]
+    }
+}
 
 /// Where each quantity sits in `z`. The rates sit [`RATE`] after their displacements, so
 /// an element row's deflection and its rate read the same indices, offset.
@@ -94,7 +114,7 @@ impl SlicedRows {
                 .zip(&self.vals[self.start[g]..self.start[g + 1]])
             {
                 for l in 0..LANES {
-                    sum[l] += v[l] * z[c[l] as usize & (Z_LEN - 1)];
+                    sum[l] += v[l] * z.0[c[l] as usize & (Z_LEN - 1)];
                 }
             }
             for l in 0..LANES {
@@ -115,8 +135,8 @@ impl SlicedRows {
             {
                 for l in 0..LANES {
                     let i = c[l] as usize;
-                    s[l] += v[l] * z[i & (Z_LEN - 1)];
-                    r[l] += v[l] * z[(i + at::RATE) & (Z_LEN - 1)];
+                    s[l] += v[l] * z.0[i & (Z_LEN - 1)];
+                    r[l] += v[l] * z.0[(i + at::RATE) & (Z_LEN - 1)];
                 }
             }
             for l in 0..LANES {
@@ -143,8 +163,8 @@ mod tests {
         ];
         let s = SlicedRows::new(&rows, 5);
         assert_eq!(s.entries(), 7);
-        let mut z = [0.0; Z_LEN];
-        z[..4].copy_from_slice(&[10.0, 20.0, 30.0, 40.0]);
+        let mut z = Gathered::default();
+        z[0..4].copy_from_slice(&[10.0, 20.0, 30.0, 40.0]);
         z[at::RATE..at::RATE + 4].copy_from_slice(&[1.0, 2.0, 3.0, 4.0]);
         let (mut out, mut rate) = ([f64::NAN; 6], [f64::NAN; 6]);
         s.apply_with_rates(&z, &mut out, &mut rate);
