@@ -80,6 +80,22 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// Ticks of each timed run of a model's step (0.2-0.6 s of the plant's).
+const STEP_TICKS: u64 = 100_000;
+
+/// Median step costs over `runs` timed runs of [`STEP_TICKS`] ticks [ns/tick]: the 23-DOF
+/// plant (300 km/h, `railcosim_plant::bench_step`) and four MR dampers. One run is too
+/// short to be read alone: the host's speed swings by a third between seconds.
+fn step_costs(runs: usize) -> anyhow::Result<(f64, f64)> {
+    let mut plant = Vec::new();
+    let mut dampers = Vec::new();
+    for _ in 0..runs.max(1) {
+        plant.push(railcosim_plant::bench_step(300.0 / 3.6, STEP_TICKS)?.ns_per_tick);
+        dampers.push(railcosim_damper::bench_four_dampers(STEP_TICKS as usize));
+    }
+    Ok((median(plant), median(dampers)))
+}
+
 /// The files to time: `--file`, else the passive and the MR + Sa-C vehicle.
 fn plans(a: &BenchArgs, sets: &[String]) -> anyhow::Result<Vec<LaunchPlan>> {
     Ok(match &a.file {
@@ -184,8 +200,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
             files[i]["realtime_1khz"] = nodes::figures(&o);
         }
     }
-    let plant = railcosim_plant::bench_step(300.0 / 3.6, 20_000)?;
-    let dampers_ns = railcosim_damper::bench_four_dampers(20_000);
+    let (plant_ns, dampers_ns) = step_costs(a.runs)?;
     let comp_plan = plans(&a, &[format!("run.duration={}", a.duration)])?
         .pop()
         .ok_or_else(|| anyhow::anyhow!("no launch file to time"))?;
@@ -196,7 +211,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         "realtime_s": a.realtime,
         "files": files,
         "transport": tr,
-        "plant_23dof_ns_per_tick": plant.ns_per_tick,
+        "plant_23dof_ns_per_tick": plant_ns,
         "mr_dampers_x4_ns_per_tick": dampers_ns,
         "components": comps,
     });
@@ -236,10 +251,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    println!(
-        "  23-DOF plant step          {:>12.0} ns/tick",
-        plant.ns_per_tick
-    );
+    println!("  23-DOF plant step          {plant_ns:>12.0} ns/tick");
     println!("  four MR dampers step       {dampers_ns:>12.0} ns/tick");
     components::print(&comps);
     Ok(ExitCode::SUCCESS)
