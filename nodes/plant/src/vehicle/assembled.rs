@@ -4,18 +4,18 @@
 //! for speed, built from it at construction:
 //!
 //! - the elements with a *nonlinear* law (exp-quadratic springs, sine and tanh dampers) or
-//!   an external corner force are evaluated one by one: their deflections and rates as one
-//!   sparse product over the gathered vector `z` = (q, u, q', u') ([`SlicedRows`]), their
-//!   laws grouped by kind ([`LawSet`], structure of arrays), so the inlined exp/tanh/sin
-//!   kernels of [`crate::fastmath`] run as one vectorisable loop per kind; their forces go
-//!   into `z`;
+//!   an external corner force are evaluated one by one, their laws grouped by kind
+//!   ([`LawSet`], structure of arrays): each kind takes its elements' deflections or rates
+//!   as one sparse product over the gathered vector `z` = (q, u, q', u') ([`SlicedRows`]),
+//!   in its own order, so the inlined exp/tanh/sin kernels of [`crate::fastmath`] run as
+//!   one vectorisable loop per kind; the elements' forces go into `z`;
 //! - every *linear* law (the linear springs and dampers, the preload terms, the linear
 //!   Kalker rows of the wheel-rail contact) and the scatter of those element forces,
 //!   divided by the masses, are one constant sparse matrix over `z`: q'' = A z, about 200
 //!   non-zero terms for the 23 accelerations;
 //! - the flange contact (piecewise linear) is added per wheelset.
 //!
-//! Both products run in groups of four rows side by side, and the whole derivative is
+//! The sparse products run in groups of four rows side by side, and the whole derivative is
 //! compiled twice, for the x86-64 baseline and for AVX2, the copy chosen at run time
 //! ([`railcosim_simd::multiversion`]; bit-identical results).
 //!
@@ -53,10 +53,11 @@ pub const MAX_NONLINEAR: usize = 32;
 /// laws per derivative are spread over the three kinds).
 const KIND_MAX: usize = 16;
 
-/// The laws of one kind across the elements, structure of arrays: the law of element
-/// `el[i]` is `a[i]` and `d[i]` applied to `kernel(b[i] v + c[i])`, `v` that element's
-/// deflection or rate, so the kernel runs as one loop over the set (the compiler
-/// vectorises it) instead of one serial chain per element.
+/// The laws of one kind across the elements, structure of arrays: law `i` is `a[i]` and
+/// `d[i]` applied to `kernel(b[i] v_i + c[i])`, `v_i` the deflection (or the rate) of
+/// element `el[i]`. The set evaluates its elements' `v` itself, as one sparse product
+/// whose outputs are in the set's order, so the kernel runs as one loop over contiguous
+/// arguments (the compiler vectorises it) instead of one serial chain per element.
 #[derive(Debug, Clone, Default, PartialEq)]
 struct LawSet {
     el: Vec<usize>,
@@ -65,10 +66,24 @@ struct LawSet {
     c: Vec<f64>,
     /// Exp-quadratic springs: c3 [N/m^2]; sine and tanh dampers: sin h or tanh h [-].
     d: Vec<f64>,
+    /// 0: the laws take the elements' deflections; [`at::RATE`]: their rates.
+    offset: usize,
+    /// The elements' rows (index into `z`, coefficient) while the model is built.
+    terms: Vec<Vec<(usize, f64)>>,
+    rows: SlicedRows,
 }
 
 impl LawSet {
-    fn push(&mut self, el: usize, a: f64, b: f64, c: f64, d: f64) {
+    /// A set of laws of the deflections (`rate` false) or of the rates.
+    fn new(rate: bool) -> Self {
+        LawSet {
+            offset: if rate { at::RATE } else { 0 },
+            ..Default::default()
+        }
+    }
+
+    /// Adds the law of element `el`, whose deflection is `row` (over q and u in `z`).
+    fn push(&mut self, el: usize, row: Vec<(usize, f64)>, [a, b, c, d]: [f64; 4]) {
         assert!(
             self.el.len() < KIND_MAX,
             "more than {KIND_MAX} laws of one kind"
@@ -78,31 +93,31 @@ impl LawSet {
         self.b.push(b);
         self.c.push(c);
         self.d.push(d);
+        self.terms.push(row);
+        self.rows = SlicedRows::new(&self.terms, KIND_MAX);
     }
 
-    /// `kernel(b v + c)` per law of the set, with `v` the deflection or rate of each
-    /// element: the arguments gathered first, then the kernel in one loop.
+    /// Each law's `v` and `kernel(b v + c)`.
     #[inline(always)]
-    fn eval(&self, v: &[f64], kernel: impl Fn(f64) -> f64) -> [f64; KIND_MAX] {
+    fn eval(
+        &self,
+        z: &Gathered,
+        kernel: impl Fn(f64) -> f64,
+    ) -> ([f64; KIND_MAX + 1], [f64; KIND_MAX]) {
+        let mut v = [0.0; KIND_MAX + 1];
+        self.rows.apply_at(z, self.offset, &mut v);
         let mut e = [0.0; KIND_MAX];
-        for ((e, &el), (&b, &c)) in e.iter_mut().zip(&self.el).zip(self.b.iter().zip(&self.c)) {
-            *e = b * v[el] + c;
+        for ((e, &v), (&b, &c)) in e.iter_mut().zip(&v).zip(self.b.iter().zip(&self.c)) {
+            *e = kernel(b * v + c);
         }
-        for e in &mut e[..self.el.len()] {
-            *e = kernel(*e);
-        }
-        e
+        (v, e)
     }
 }
 
-/// The elements evaluated one by one: their deflection rows, external force slots and
-/// laws grouped by kind. Their forces reach the accelerations through `z` (at [`at::F`]).
-#[derive(Debug, Clone, Default, PartialEq)]
+/// The elements evaluated one by one: their external force slots and laws grouped by kind.
+/// Their forces reach the accelerations through `z` (at [`at::F`]).
+#[derive(Debug, Clone, PartialEq)]
 struct Nonlinear {
-    /// Each element's deflection over q and u (its rate at the same indices, offset).
-    rows: SlicedRows,
-    /// The rows' terms (index into `z`, coefficient) while the model is built.
-    terms: Vec<Vec<(usize, f64)>>,
     /// Index into the external force array (`CORNERS` = none, always 0).
     ext: Vec<usize>,
     /// F = c1 expm1(-c2 d) + c3 d^2 as a = c1, b = -c2, c = 0, d = c3.
@@ -113,6 +128,17 @@ struct Nonlinear {
     tanh: LawSet,
 }
 
+impl Default for Nonlinear {
+    fn default() -> Self {
+        Nonlinear {
+            ext: Vec::new(),
+            exp_quad: LawSet::new(false),
+            sine: LawSet::new(true),
+            tanh: LawSet::new(true),
+        }
+    }
+}
+
 impl Nonlinear {
     /// Adds an element; returns its index.
     fn push(&mut self, row: &Row, laws: [Option<Law>; 2], ext: usize) -> usize {
@@ -121,18 +147,17 @@ impl Nonlinear {
             k < MAX_NONLINEAR,
             "more than {MAX_NONLINEAR} nonlinear elements"
         );
-        let dofs = row.dof_terms().map(|(i, c)| (at::Q + i, c));
-        self.terms.push(
-            dofs.chain(row.input_terms().map(|(j, p)| (at::U + j, p)))
-                .collect(),
-        );
-        self.rows = SlicedRows::new(&self.terms, MAX_NONLINEAR);
         self.ext.push(ext);
+        let dofs = row.dof_terms().map(|(i, c)| (at::Q + i, c));
+        let terms: Vec<(usize, f64)> = dofs
+            .chain(row.input_terms().map(|(j, p)| (at::U + j, p)))
+            .collect();
         for law in laws.into_iter().flatten() {
+            let t = terms.clone();
             match law {
-                Law::ExpQuad { c1, c2, c3 } => self.exp_quad.push(k, c1, -c2, 0.0, c3),
-                Law::Sine { fmax, g, h, off } => self.sine.push(k, fmax, g, h, off),
-                Law::Tanh { fmax, g, h, off } => self.tanh.push(k, fmax, g, h, off),
+                Law::ExpQuad { c1, c2, c3 } => self.exp_quad.push(k, t, [c1, -c2, 0.0, c3]),
+                Law::Sine { fmax, g, h, off } => self.sine.push(k, t, [fmax, g, h, off]),
+                Law::Tanh { fmax, g, h, off } => self.tanh.push(k, t, [fmax, g, h, off]),
             }
         }
         k
@@ -141,26 +166,22 @@ impl Nonlinear {
     /// Each element's force [N] (tension positive), into `z` at [`at::F`].
     #[inline(always)]
     fn forces(&self, fx: &[f64; CORNERS + 1], z: &mut Gathered) {
-        let (mut d, mut dd) = ([0.0; MAX_NONLINEAR + 1], [0.0; MAX_NONLINEAR + 1]);
-        self.rows.apply_with_rates(z, &mut d, &mut dd);
         let mut f = [0.0; MAX_NONLINEAR];
         for (f, &e) in f.iter_mut().zip(&self.ext) {
             *f = fx[e];
         }
         let s = &self.exp_quad;
-        let e = s.eval(&d, fastmath::expm1);
+        let (d, e) = s.eval(z, fastmath::expm1);
         for (i, &k) in s.el.iter().enumerate() {
-            f[k] += s.a[i] * e[i] + s.d[i] * d[k] * d[k];
+            f[k] += s.a[i] * e[i] + s.d[i] * d[i] * d[i];
         }
         let s = &self.sine;
-        let e = s.eval(&dd, |v| {
-            fastmath::sin_half_pi(v.clamp(-FRAC_PI_2, FRAC_PI_2))
-        });
+        let (_, e) = s.eval(z, |v| fastmath::sin_half_pi(v.clamp(-FRAC_PI_2, FRAC_PI_2)));
         for (i, &k) in s.el.iter().enumerate() {
             f[k] += s.a[i] * (e[i] - s.d[i]);
         }
         let s = &self.tanh;
-        let e = s.eval(&dd, fastmath::tanh);
+        let (_, e) = s.eval(z, fastmath::tanh);
         for (i, &k) in s.el.iter().enumerate() {
             f[k] += s.a[i] * (e[i] - s.d[i]);
         }

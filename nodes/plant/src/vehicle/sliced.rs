@@ -107,6 +107,13 @@ impl SlicedRows {
     /// `out[r] = row r . z` for every row (`out` longer than the scratch index).
     #[inline(always)]
     pub fn apply(&self, z: &Gathered, out: &mut [f64]) {
+        self.apply_at(z, 0, out);
+    }
+
+    /// [`Self::apply`] with every index moved by `offset`: [`at::RATE`] gives the rate of
+    /// a deflection row.
+    #[inline(always)]
+    pub fn apply_at(&self, z: &Gathered, offset: usize, out: &mut [f64]) {
         for (g, lanes) in self.out.iter().enumerate() {
             let mut sum = [0.0; LANES];
             for (c, v) in self.cols[self.start[g]..self.start[g + 1]]
@@ -114,34 +121,11 @@ impl SlicedRows {
                 .zip(&self.vals[self.start[g]..self.start[g + 1]])
             {
                 for l in 0..LANES {
-                    sum[l] += v[l] * z.0[c[l] as usize & (Z_LEN - 1)];
+                    sum[l] += v[l] * z.0[(c[l] as usize + offset) & (Z_LEN - 1)];
                 }
             }
             for l in 0..LANES {
                 out[lanes[l]] = sum[l];
-            }
-        }
-    }
-
-    /// [`Self::apply`] twice in one pass: at the indices and at the indices offset by
-    /// [`at::RATE`] (a deflection and its rate).
-    #[inline(always)]
-    pub fn apply_with_rates(&self, z: &Gathered, out: &mut [f64], rate: &mut [f64]) {
-        for (g, lanes) in self.out.iter().enumerate() {
-            let (mut s, mut r) = ([0.0; LANES], [0.0; LANES]);
-            for (c, v) in self.cols[self.start[g]..self.start[g + 1]]
-                .iter()
-                .zip(&self.vals[self.start[g]..self.start[g + 1]])
-            {
-                for l in 0..LANES {
-                    let i = c[l] as usize;
-                    s[l] += v[l] * z.0[i & (Z_LEN - 1)];
-                    r[l] += v[l] * z.0[(i + at::RATE) & (Z_LEN - 1)];
-                }
-            }
-            for l in 0..LANES {
-                out[lanes[l]] = s[l];
-                rate[lanes[l]] = r[l];
             }
         }
     }
@@ -167,14 +151,12 @@ mod tests {
         z[0..4].copy_from_slice(&[10.0, 20.0, 30.0, 40.0]);
         z[at::RATE..at::RATE + 4].copy_from_slice(&[1.0, 2.0, 3.0, 4.0]);
         let (mut out, mut rate) = ([f64::NAN; 6], [f64::NAN; 6]);
-        s.apply_with_rates(&z, &mut out, &mut rate);
+        s.apply(&z, &mut out);
+        s.apply_at(&z, at::RATE, &mut rate);
         assert_eq!(
             out[..5],
             [40.0, 0.0, 10.0 - 30.0 + 20.0, 160.0 + 20.0, 90.0]
         );
         assert_eq!(rate[..5], [4.0, 0.0, 1.0 - 3.0 + 2.0, 16.0 + 2.0, 9.0]);
-        let mut once = [f64::NAN; 6];
-        s.apply(&z, &mut once);
-        assert_eq!(once[..5], out[..5]);
     }
 }
