@@ -25,14 +25,12 @@
 use super::elements::{DamperLaw, ElementList, SpringLaw};
 use super::geometry::{wheelset_dof, Row, NDOF, NINPUT, NSTATE};
 use super::model::{State, TrackInput};
-use super::sliced::{at, Gathered, SlicedRows};
+use super::sliced::{at, Gathered, SlicedRows, Z_LEN};
 use super::wheel_rail::WheelRail;
 use crate::fastmath;
 use railcosim_msgs::{CORNERS, WHEELSETS};
 use std::f64::consts::FRAC_PI_2;
 
-/// Columns of the linear part: q (23), q' (23), u (12), u' (12).
-pub const NCOL: usize = NSTATE + 2 * NINPUT;
 /// The carbody's DOFs (y, z, phi, theta, psi), the first five.
 const CARBODY_DOFS: usize = 5;
 
@@ -148,10 +146,7 @@ impl Nonlinear {
             "more than {MAX_NONLINEAR} nonlinear elements"
         );
         self.ext.push(ext);
-        let dofs = row.dof_terms().map(|(i, c)| (at::Q + i, c));
-        let terms: Vec<(usize, f64)> = dofs
-            .chain(row.input_terms().map(|(j, p)| (at::U + j, p)))
-            .collect();
+        let terms: Vec<(usize, f64)> = z_terms(row).collect();
         for law in laws.into_iter().flatten() {
             let t = terms.clone();
             match law {
@@ -204,24 +199,24 @@ pub struct Assembled {
     inv_m: [f64; NDOF],
 }
 
-/// Dense accumulator of `A` while assembling.
-type Dense = Vec<[f64; NCOL + MAX_NONLINEAR]>;
+/// Dense accumulator of `A` while assembling, by rows, its columns where `z` holds them.
+type Dense = Vec<Gathered>;
+
+/// The terms (index into `z`, coefficient) of the deflection `row`: its DOF terms on q,
+/// its input terms on u (its rate: the same indices plus [`at::RATE`]).
+fn z_terms(row: &Row) -> impl Iterator<Item = (usize, f64)> + '_ {
+    let dofs = row.dof_terms().map(|(i, c)| (at::Q + i, c));
+    dofs.chain(row.input_terms().map(|(j, p)| (at::U + j, p)))
+}
 
 /// Adds the linear law `F = k Delta` (or `F = c Delta'` when `rate`) of the element with
 /// deflection `row` to `a`, divided by the masses.
 fn add_linear(a: &mut Dense, row: &Row, k: f64, rate: bool, inv_m: &[f64; NDOF]) {
-    let (q_col, u_col) = if rate {
-        (NDOF, NSTATE + NINPUT)
-    } else {
-        (0, NSTATE)
-    };
+    let off = if rate { at::RATE } else { 0 };
     for (i, ci) in row.dof_terms() {
         let s = -k * ci * inv_m[i];
-        for (j, cj) in row.dof_terms() {
-            a[i][q_col + j] += s * cj;
-        }
-        for (j, pj) in row.input_terms() {
-            a[i][u_col + j] += s * pj;
+        for (c, v) in z_terms(row) {
+            a[i][off + c] += s * v;
         }
     }
 }
@@ -257,19 +252,8 @@ fn nonlinear_law(spring: &SpringLaw, damper: &DamperLaw) -> (Option<Law>, Option
 fn add_element(a: &mut Dense, row: &Row, k: usize, inv_m: &[f64; NDOF]) {
     for (i, c) in row.dof_terms() {
         if i < a.len() {
-            a[i][NCOL + k] += -c * inv_m[i];
+            a[i][at::F + k] += -c * inv_m[i];
         }
-    }
-}
-
-/// Where column `c` of a [`Dense`] row (q, q', u, u', then the element forces) sits in `z`.
-fn z_index(c: usize) -> usize {
-    match c {
-        c if c < NDOF => at::Q + c,
-        c if c < NSTATE => at::RATE + at::Q + c - NDOF,
-        c if c < NSTATE + NINPUT => at::U + c - NSTATE,
-        c if c < NCOL => at::RATE + at::U + c - NSTATE - NINPUT,
-        c => at::F + c - NCOL,
     }
 }
 
@@ -278,8 +262,12 @@ fn sliced(a: &Dense) -> SlicedRows {
     let rows: Vec<Vec<(usize, f64)>> = a
         .iter()
         .map(|row| {
-            let nz = row.iter().enumerate().filter(|(_, v)| **v != 0.0);
-            nz.map(|(c, &v)| (z_index(c), v)).collect()
+            row.0
+                .iter()
+                .copied()
+                .enumerate()
+                .filter(|(_, v)| *v != 0.0)
+                .collect()
         })
         .collect();
     SlicedRows::new(&rows, a.len())
@@ -296,8 +284,8 @@ impl Assembled {
         mass: &[f64; NDOF],
     ) -> Self {
         let inv_m: [f64; NDOF] = core::array::from_fn(|i| 1.0 / mass[i]);
-        let mut a: Dense = vec![[0.0; NCOL + MAX_NONLINEAR]; NDOF];
-        let mut body: Dense = vec![[0.0; NCOL + MAX_NONLINEAR]; CARBODY_DOFS];
+        let mut a: Dense = vec![Gathered::default(); NDOF];
+        let mut body: Dense = vec![Gathered::default(); CARBODY_DOFS];
         let (mut nonlinear, mut carbody) = (Nonlinear::default(), Nonlinear::default());
         for (k, el) in list.elements.iter().enumerate() {
             if let SpringLaw::Linear(ks) = el.spring {
@@ -319,19 +307,20 @@ impl Assembled {
             }
         }
         for &(i, k) in preload {
-            a[i][i] += k * inv_m[i];
+            a[i][at::Q + i] += k * inv_m[i];
         }
         for j in 0..WHEELSETS {
             let w = wheelset_dof(j);
             // Columns in wheel_rail::TERMS order: y_w, psi_w, y_w', psi_w', y_t, phi_t, phi_t'.
+            let (q, u) = (at::Q + w, at::U + 3 * j);
             let cols = [
-                w,
-                w + 1,
-                NDOF + w,
-                NDOF + w + 1,
-                NSTATE + 3 * j + 2,
-                NSTATE + 3 * j + 1,
-                NSTATE + NINPUT + 3 * j + 1,
+                q,
+                q + 1,
+                at::RATE + q,
+                at::RATE + q + 1,
+                u + 2,
+                u + 1,
+                at::RATE + u + 1,
             ];
             for (t, &c) in cols.iter().enumerate() {
                 a[w][c] += wr.fy[t] * inv_m[w];
@@ -339,8 +328,10 @@ impl Assembled {
             }
         }
         // The carbody's linear part is the first rows' (its elements' forces are its own).
+        let forces = at::F..at::F + MAX_NONLINEAR;
         for (b, full) in body.iter_mut().zip(&a) {
-            b[..NCOL].copy_from_slice(&full[..NCOL]);
+            b[0..forces.start].copy_from_slice(&full[0..forces.start]);
+            b[forces.end..Z_LEN].copy_from_slice(&full[forces.end..Z_LEN]);
         }
         Self {
             acc: sliced(&a),

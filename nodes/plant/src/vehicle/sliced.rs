@@ -25,16 +25,16 @@ impl Default for Gathered {
     }
 }
 
-impl std::ops::Index<std::ops::Range<usize>> for Gathered {
-    type Output = [f64];
-    fn index(&self, r: std::ops::Range<usize>) -> &[f64] {
-        &self.0[r]
+impl<I: std::slice::SliceIndex<[f64]>> std::ops::Index<I> for Gathered {
+    type Output = I::Output;
+    fn index(&self, i: I) -> &I::Output {
+        &self.0[i]
     }
 }
 
-impl std::ops::IndexMut<std::ops::Range<usize>> for Gathered {
-    fn index_mut(&mut self, r: std::ops::Range<usize>) -> &mut [f64] {
-        &mut self.0[r]
+impl<I: std::slice::SliceIndex<[f64]>> std::ops::IndexMut<I> for Gathered {
+    fn index_mut(&mut self, i: I) -> &mut I::Output {
+        &mut self.0[i]
     }
 }
 
