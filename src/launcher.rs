@@ -197,7 +197,7 @@ impl Spawner<'_> {
         if join.is_some() {
             cmd.arg("--join");
         }
-        local_link::node_env(&mut cmd);
+        local_link::node_env(&mut cmd, self.plan.launch.run.mode);
         cmd.stdout(f.try_clone()?).stderr(f).process_group(0);
         let mut child = cmd
             .spawn()

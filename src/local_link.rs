@@ -19,11 +19,15 @@
 //! **Threads.** Zenoh builds five tokio runtimes per process (`app`, `acc`, `tx`, `rx`,
 //! `net`; 6 worker threads plus up to 50 blocking threads each, zenoh-runtime 1.10.2). Six
 //! processes on two cores then carry well over a hundred threads that compete with the tick
-//! threads. Node processes get [`NODE_RUNTIME`] in `ZENOH_RUNTIME` (there is no config-file
-//! equivalent in 1.10.2) unless the user already set that variable; every node process,
-//! local or joined to an external router, since it is a matter of the host's cores.
+//! threads. Node processes get [`runtime_for`] their clock mode in `ZENOH_RUNTIME` (there
+//! is no config-file equivalent in 1.10.2) unless the user already set that variable; every
+//! node process, local or joined to an external router, since it is a matter of the host's
+//! cores. In lockstep ([`NODE_RUNTIME_LOCKSTEP`]) one thread reads the links, runs the
+//! callbacks and steps the node there (`crates/runtime/src/shell/driven.rs`); see there for
+//! the measurements.
 
 use anyhow::anyhow;
+use railcosim_runtime::schedule::ClockMode;
 use railcosim_runtime::session::SessionOptions;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,10 +35,32 @@ use std::process::Command;
 /// Zenoh's environment variable for its runtime pools (RON, read once per process).
 pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
 
-/// The node processes' Zenoh runtime: one worker thread in every pool (Zenoh's default
-/// gives `rx` two). The blocking pools keep Zenoh's bound: capping them at 2 stalled links
-/// under load (leases expired, lockstep runs lost messages) in the bench of this change.
+/// The realtime node processes' Zenoh runtime: one worker thread in every pool (Zenoh's
+/// default gives `rx` two). The blocking pools keep Zenoh's bound: capping them at 2
+/// stalled links under load (leases expired, lockstep runs lost messages) in the bench of
+/// the change that set it.
 pub const NODE_RUNTIME: &str = "(rx: (worker_threads: 1))";
+
+/// The lockstep node processes' Zenoh runtime: `app`, `acc` and `rx` handed over to `net`,
+/// one worker thread for all four, and `tx` on its own. A socket is registered with the
+/// reactor of the runtime that opened it (`acc` for accepted links, `net` for connected
+/// ones) while its read task runs on `rx`: with separate pools every arrival woke two
+/// threads, the reactor's and then the reader's (perf `sched_wakeup`: about 8 of them per
+/// tick across the five nodes). On one pool the thread that sees the socket ready reads it,
+/// runs the callback and steps the node there. `tx` stays apart so that a `Block`
+/// publication from a callback can wait for queue space while the transmit task drains it:
+/// with `tx` handed over as well, a lockstep run deadlocked (the track's burst filled its
+/// queue while the one thread that could empty it was the one waiting).
+pub const NODE_RUNTIME_LOCKSTEP: &str =
+    "(app: (handover: net), acc: (handover: net), rx: (handover: net), net: (worker_threads: 1))";
+
+/// The Zenoh runtime of a node process in `mode`.
+pub fn runtime_for(mode: ClockMode) -> &'static str {
+    match mode {
+        ClockMode::Lockstep => NODE_RUNTIME_LOCKSTEP,
+        ClockMode::Realtime => NODE_RUNTIME,
+    }
+}
 
 /// Longest Unix socket path the kernel accepts (`sun_path` is 108 bytes with the NUL).
 const SUN_PATH_MAX: usize = 107;
@@ -136,10 +162,10 @@ pub fn open_router(base: &SessionOptions, kind: LinkKind) -> anyhow::Result<Loca
     ))
 }
 
-/// Gives a node process the project's Zenoh runtime unless the user chose one.
-pub fn node_env(cmd: &mut Command) {
+/// Gives a node process the project's Zenoh runtime for `mode` unless the user chose one.
+pub fn node_env(cmd: &mut Command, mode: ClockMode) {
     if std::env::var_os(ZENOH_RUNTIME_ENV).is_none() {
-        cmd.env(ZENOH_RUNTIME_ENV, NODE_RUNTIME);
+        cmd.env(ZENOH_RUNTIME_ENV, runtime_for(mode));
     }
 }
 

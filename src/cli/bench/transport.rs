@@ -1,7 +1,8 @@
 //! The transport's limit, measured between two OS processes on this host with exactly the
 //! session configuration the node processes use (peer sessions connected to the embedded
-//! router and linked directly to each other, the nodes' Zenoh runtime threads, `express` publishers, `Drop` in
-//! realtime and `Block` in lockstep):
+//! router and linked directly to each other, the nodes' Zenoh runtime threads (the
+//! realtime nodes' for the 1 kHz streams, the lockstep nodes' for the ping-pong), `express`
+//! publishers, `Drop` in realtime and `Block` in lockstep):
 //!
 //! - one-way latency of a 1 kHz publication (p50, p99, p99.9, max, share later than 1 ms,
 //!   lost messages), over Zenoh and, as the physical floor, over a plain Unix-domain
@@ -19,6 +20,7 @@ use crate::local_link::{self, LinkKind, LocalRouter};
 use anyhow::{anyhow, bail, Context};
 use clap::{Args, ValueEnum};
 use railcosim_runtime::clock::{percentile, unix_ns};
+use railcosim_runtime::schedule::ClockMode;
 use railcosim_runtime::session::SessionOptions;
 use railcosim_runtime::zenoh_shell::pace::{Clock as _, WallClock};
 use serde::{Deserialize, Serialize};
@@ -174,7 +176,8 @@ struct Peer {
 }
 
 impl Peer {
-    fn spawn(role: &str, args: &[String]) -> anyhow::Result<Self> {
+    /// Starts role `role` with the Zenoh runtime of the nodes of `mode`.
+    fn spawn(role: &str, args: &[String], mode: ClockMode) -> anyhow::Result<Self> {
         let mut cmd = Command::new(std::env::current_exe()?);
         cmd.arg("bench-peer")
             .arg(role)
@@ -182,7 +185,7 @@ impl Peer {
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit());
-        local_link::node_env(&mut cmd);
+        local_link::node_env(&mut cmd, mode);
         let mut child = cmd.spawn().context("spawning bench-peer")?;
         let out = BufReader::new(child.stdout.take().context("bench-peer stdout")?);
         Ok(Self { child, out })
@@ -241,8 +244,17 @@ fn connect_args(r: &LocalRouter, role: &str, cfg: Option<&Path>, count: u64) -> 
 }
 
 fn zenoh_one_way(r: &LocalRouter, cfg: Option<&Path>, count: u64) -> anyhow::Result<Latency> {
-    let sub = Peer::spawn("zenoh-sub", &connect_args(r, "sub", cfg, count))?.ready()?;
-    let publ = Peer::spawn("zenoh-pub", &connect_args(r, "pub", cfg, count))?;
+    let sub = Peer::spawn(
+        "zenoh-sub",
+        &connect_args(r, "sub", cfg, count),
+        ClockMode::Realtime,
+    )?
+    .ready()?;
+    let publ = Peer::spawn(
+        "zenoh-pub",
+        &connect_args(r, "pub", cfg, count),
+        ClockMode::Realtime,
+    )?;
     let lat = sub.result::<Latency>()?;
     drop(publ);
     Ok(lat)
@@ -257,7 +269,7 @@ fn uds_one_way(count: u64) -> anyhow::Result<Latency> {
         "--path".to_owned(),
         path.display().to_string(),
     ];
-    let sub = Peer::spawn("uds-sub", &args)?.ready()?;
+    let sub = Peer::spawn("uds-sub", &args, ClockMode::Realtime)?.ready()?;
     let sock = UnixDatagram::unbound()?;
     stream_1khz(count, |buf| {
         sock.send_to(buf, &path)?;
@@ -269,9 +281,18 @@ fn uds_one_way(count: u64) -> anyhow::Result<Latency> {
 }
 
 fn hop_rate(r: &LocalRouter, cfg: Option<&Path>, pings: u64) -> anyhow::Result<HopRate> {
-    let echo = Peer::spawn("zenoh-echo", &connect_args(r, "echo", cfg, pings))?.ready()?;
-    let hop =
-        Peer::spawn("zenoh-ping", &connect_args(r, "ping", cfg, pings))?.result::<HopRate>()?;
+    let echo = Peer::spawn(
+        "zenoh-echo",
+        &connect_args(r, "echo", cfg, pings),
+        ClockMode::Lockstep,
+    )?
+    .ready()?;
+    let hop = Peer::spawn(
+        "zenoh-ping",
+        &connect_args(r, "ping", cfg, pings),
+        ClockMode::Lockstep,
+    )?
+    .result::<HopRate>()?;
     drop(echo);
     Ok(hop)
 }

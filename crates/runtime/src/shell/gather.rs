@@ -1,7 +1,7 @@
 //! Gathering the inputs of tick k (those stamped k-1).
 //!
-//! - Lockstep blocks until every awaited input stamped k-1 is there (the watchdog ends
-//!   the run when one never comes).
+//! - Lockstep takes every awaited input stamped k-1 as it arrives; [`super::driven`]
+//!   steps the tick when none is missing (its watchdog ends the run when one never comes).
 //! - Realtime waits on message arrival (not sleep-then-poll) for every awaited input
 //!   stamped k-1 until a budget inside the tick (`until`: the next release minus the
 //!   node's step-cost margin, [`super::pace::StepCost`]), and only then takes the newest
@@ -17,37 +17,22 @@ use railcosim_msgs::events::EventKind;
 use railcosim_msgs::MsgKind;
 use std::time::{Duration, Instant};
 
-impl LoopState<'_> {
-    /// Lockstep: blocks until every waited-for input stamped `k-1` is there.
-    pub fn gather_lockstep(
+impl LoopState {
+    /// Lockstep: handles what arrived and moves the inputs stamped `k-1` into `inbox`;
+    /// a kind still missing, or none when every awaited input is in (or the run was
+    /// stopped). It never blocks: [`super::driven`] calls it on each arrival.
+    pub fn poll_lockstep(
         &mut self,
         rx: &flume::Receiver<Incoming>,
         node: &mut dyn Node,
         k: u64,
-    ) -> Result<Inbox, ShellError> {
-        let want = k - 1;
-        let mut inbox = Inbox::default();
-        let waiting_since = Instant::now();
-        loop {
-            self.drain(rx, node);
-            if self.stopped {
-                return Ok(inbox);
-            }
-            let Some(kind) = self.take_lockstep(node, want, &mut inbox) else {
-                return Ok(inbox);
-            };
-            match rx.recv_timeout(Duration::from_millis(50)) {
-                Ok(m) => self.handle(m, node),
-                Err(flume::RecvTimeoutError::Timeout) => {}
-                Err(flume::RecvTimeoutError::Disconnected) => {
-                    return Err(ShellError::Zenoh("input channel closed".into()))
-                }
-            }
-            let waited = waiting_since.elapsed();
-            if waited >= self.cfg.watchdog {
-                return Err(self.watchdog(node, kind, k, waited));
-            }
+        inbox: &mut Inbox,
+    ) -> Option<MsgKind> {
+        self.drain(rx, node);
+        if self.stopped {
+            return None;
         }
+        self.take_lockstep(node, k - 1, inbox)
     }
 
     /// Moves the inputs stamped `want` into `inbox`; returns a kind still missing (or the
@@ -84,7 +69,8 @@ impl LoopState<'_> {
         missing
     }
 
-    fn watchdog(&self, node: &dyn Node, kind: MsgKind, k: u64, waited: Duration) -> ShellError {
+    /// The watchdog's error for tick `k`, waiting `waited` for `kind`.
+    pub fn watchdog(&self, node: &dyn Node, kind: MsgKind, k: u64, waited: Duration) -> ShellError {
         let source = match &self.cfg.pace {
             Some((src, _, _)) if self.cfg.inputs.is_empty() => src.clone(),
             _ => self.sources.get(&kind).cloned().unwrap_or_default(),
@@ -239,8 +225,7 @@ mod tests {
 
     #[test]
     fn an_input_stamped_k_minus_1_is_taken_fresh() {
-        let (cfg, mut report) = (cfg(), DoneReport::default());
-        let mut st = LoopState::new(&cfg, &mut report);
+        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
         let (tx, rx) = flume::unbounded();
         for t in [3, 4] {
             let _ = tx.send(state(t));
@@ -248,13 +233,12 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, Instant::now());
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((4, false)));
-        assert!(report.stale.is_empty());
+        assert!(st.report.stale.is_empty());
     }
 
     #[test]
     fn a_late_input_is_held_and_counted_once_the_budget_is_spent() {
-        let (cfg, mut report) = (cfg(), DoneReport::default());
-        let mut st = LoopState::new(&cfg, &mut report);
+        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
         // Budget already spent: tick 5 takes the newest it has, stamped 3 (counted stale).
@@ -266,13 +250,12 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 6, Instant::now());
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((3, true)));
-        assert_eq!(report.stale.get("state"), Some(&2));
+        assert_eq!(st.report.stale.get("state"), Some(&2));
     }
 
     #[test]
     fn the_gather_waits_for_an_input_that_arrives_within_the_budget() {
-        let (cfg, mut report) = (cfg(), DoneReport::default());
-        let mut st = LoopState::new(&cfg, &mut report);
+        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
         let sender = std::thread::spawn(move || {
@@ -284,14 +267,13 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((4, false)));
-        assert!(report.stale.is_empty());
+        assert!(st.report.stale.is_empty());
         let _ = sender.join();
     }
 
     #[test]
     fn a_lost_source_is_not_waited_for() {
-        let (cfg, mut report) = (cfg(), DoneReport::default());
-        let mut st = LoopState::new(&cfg, &mut report);
+        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
         let _ = tx.send(Incoming::Live("plant".into(), false));
@@ -300,7 +282,7 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((3, false)));
-        assert_eq!(report.stale.get("state"), Some(&1));
+        assert_eq!(st.report.stale.get("state"), Some(&1));
         drop(tx);
     }
 }

@@ -23,9 +23,10 @@ use zenoh::Wait;
 pub const SUMMARY_REUSE_TICKS: u64 = 100;
 
 /// Everything the tick loop keeps between ticks.
-pub(crate) struct LoopState<'a> {
-    pub cfg: &'a ShellConfig,
-    pub report: &'a mut DoneReport,
+pub(crate) struct LoopState {
+    pub cfg: Arc<ShellConfig>,
+    /// The report the node ends with (returned by the shell).
+    pub report: DoneReport,
     /// Refusal counts and waiting queries, shared with the callbacks ([`super::admit`]).
     pub gate: Arc<Gate>,
     pub queues: BTreeMap<MsgKind, InputQueue>,
@@ -49,11 +50,9 @@ pub(crate) struct LoopState<'a> {
     finished: HashSet<String>,
 }
 
-impl<'a> LoopState<'a> {
-    pub fn new(cfg: &'a ShellConfig, report: &'a mut DoneReport) -> Self {
+impl LoopState {
+    pub fn new(cfg: Arc<ShellConfig>, report: DoneReport) -> Self {
         Self {
-            cfg,
-            report,
             gate: Gate::new(cfg.clock.end_tick),
             queues: cfg
                 .inputs
@@ -75,6 +74,8 @@ impl<'a> LoopState<'a> {
             stopped: false,
             logged: Default::default(),
             finished: Default::default(),
+            cfg,
+            report,
         }
     }
 
