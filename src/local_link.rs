@@ -22,9 +22,8 @@
 //! threads. Node processes get [`runtime_for`] their clock mode in `ZENOH_RUNTIME` (there
 //! is no config-file equivalent in 1.10.2) unless the user already set that variable; every
 //! node process, local or joined to an external router, since it is a matter of the host's
-//! cores. In lockstep ([`NODE_RUNTIME_LOCKSTEP`]) one thread reads the links, runs the
-//! callbacks and steps the node there (`crates/runtime/src/shell/driven.rs`); see there for
-//! the measurements.
+//! cores. Lockstep processes get [`NODE_RUNTIME_LOCKSTEP`], where one thread reads every
+//! link and runs the callbacks; see there for the measurements.
 
 use anyhow::anyhow;
 use railcosim_runtime::schedule::ClockMode;
@@ -42,15 +41,22 @@ pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
 pub const NODE_RUNTIME: &str = "(rx: (worker_threads: 1))";
 
 /// The lockstep node processes' Zenoh runtime: `app`, `acc` and `rx` handed over to `net`,
-/// one worker thread for all four, and `tx` on its own. A socket is registered with the
-/// reactor of the runtime that opened it (`acc` for accepted links, `net` for connected
-/// ones) while its read task runs on `rx`: with separate pools every arrival woke two
-/// threads, the reactor's and then the reader's (perf `sched_wakeup`: about 8 of them per
-/// tick across the five nodes). On one pool the thread that sees the socket ready reads it,
-/// runs the callback and steps the node there. `tx` stays apart so that a `Block`
-/// publication from a callback can wait for queue space while the transmit task drains it:
-/// with `tx` handed over as well, a lockstep run deadlocked (the track's burst filled its
-/// queue while the one thread that could empty it was the one waiting).
+/// one worker thread for the four, and `tx` on its own. A link's socket is registered with
+/// the reactor of the runtime that opened it (`acc` for an accepted link, `net` for a
+/// connected one) while its read task runs on `rx`, so with separate pools every arrival
+/// woke two threads, the reactor's and then the reader's (perf `sched_wakeup` of a
+/// five-process lockstep run: `acc` and `net` woke `rx` about 8 times per tick). On one
+/// pool the thread that sees a socket ready reads it. Measured on the 2-core development
+/// host, five-process lockstep `vehicle-mr.toml`, 20 s runs alternated: 3 487 and 3 842
+/// ticks/s against 3 088 and 2 971 with [`NODE_RUNTIME`]; handing `tx` over as well gave
+/// 3 562 and 3 907, but then a reply a callback sends to a session that reads nothing can
+/// block the one thread that also receives. Stepping the node in the callback that brings
+/// its last input (no hand-over to the tick thread) reached about 5 000 ticks/s, but then a
+/// `Block` publication waits on the receiving thread: after a `kill -9` of the controller
+/// the plant's publication waited for the dead peer's full queue until Zenoh closed that
+/// link 5 s later ("Unable to push non droppable network message ... Closing transport!"),
+/// past the lockstep watchdog (tests/failsafe.rs, 1 run of 4); with two threads in the
+/// pool, 2 runs of 6 still stalled 5 s. So the node steps on its own tick thread.
 pub const NODE_RUNTIME_LOCKSTEP: &str =
     "(app: (handover: net), acc: (handover: net), rx: (handover: net), net: (worker_threads: 1))";
 

@@ -19,7 +19,7 @@ use zenoh::liveliness::LivelinessToken;
 /// How often the initial outputs are published again while the run has not started.
 pub const PROBE_EVERY: Duration = Duration::from_millis(20);
 
-impl Ticker {
+impl Ticker<'_> {
     /// Initialises the node, publishes its initial outputs until the start signal comes and
     /// declares `token` once every awaited input's initial output is in; returns the start.
     pub fn start_barrier(
@@ -41,7 +41,7 @@ impl Ticker {
                 match self.rx.recv_deadline(next) {
                     Ok(Incoming::Start(s)) => return Ok(s),
                     Ok(Incoming::Stop) => return Err(self.stopped_at(0)),
-                    Ok(m) => self.st.handle(m, self.node.as_mut()),
+                    Ok(m) => self.st.handle(m, self.node),
                     Err(flume::RecvTimeoutError::Timeout) => break,
                     Err(flume::RecvTimeoutError::Disconnected) => {
                         return Err(ShellError::Zenoh("input channel closed".into()))
@@ -59,8 +59,8 @@ impl Ticker {
         &mut self,
         token: &mut Option<LivelinessToken>,
     ) -> Result<(), ShellError> {
-        if token.is_none() && self.st.awaited_realtime(self.node.as_ref(), 0).is_none() {
-            *token = Some(declare_token(&self.session, &self.cfg)?);
+        if token.is_none() && self.st.awaited_realtime(self.node, 0).is_none() {
+            *token = Some(declare_token(self.session, self.cfg)?);
             tracing::debug!(node = %self.cfg.node_name, "ready: every initial input is in");
         }
         Ok(())

@@ -5,7 +5,6 @@
 //! publishers.
 
 use super::admit::{Admit, Gate, InputGate, Refusal};
-use super::driven::Kick;
 use super::{zerr, ShellConfig, ShellError, StartSignal};
 use crate::inbox::{Outbox, Payload};
 use crate::node::Node;
@@ -13,7 +12,6 @@ use crate::schedule::ClockMode;
 use railcosim_msgs::codec;
 use railcosim_msgs::events::Event;
 use railcosim_msgs::{keys, Envelope, MsgKind, SenderId};
-use std::sync::Arc;
 use zenoh::bytes::Encoding;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
@@ -106,21 +104,7 @@ fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
         .then_some(Incoming::Rejected(port, r, n))
 }
 
-/// Where a callback hands its item: the loop's channel, then a kick, so that in lockstep
-/// the tick is stepped right here when this was its last input ([`super::driven`]).
-#[derive(Clone)]
-struct Tx {
-    chan: flume::Sender<Incoming>,
-    kick: Arc<Kick>,
-}
-
-impl Tx {
-    fn send(&self, m: Incoming) {
-        // The receiver lives as long as the subscriptions (both in the loop's state).
-        let _ = self.chan.send(m);
-        self.kick.kick();
-    }
-}
+type Tx = flume::Sender<Incoming>;
 
 /// Subscribes `key`, mapping each sample to at most one item on `tx`.
 fn sub(
@@ -134,7 +118,7 @@ fn sub(
         .declare_subscriber(key)
         .callback(move |s| {
             if let Some(m) = f(s) {
-                tx.send(m);
+                let _ = tx.send(m);
             }
         })
         .wait()
@@ -148,7 +132,7 @@ fn queryable(
     session: &Session,
     key: String,
     port: &'static str,
-    (tx, gate): (&Tx, &Arc<Gate>),
+    (tx, gate): (&Tx, &std::sync::Arc<Gate>),
     wrap: fn(Query) -> Incoming,
 ) -> Result<Queryable<()>, ShellError> {
     let (tx, gate) = (tx.clone(), gate.clone());
@@ -156,13 +140,13 @@ fn queryable(
         .declare_queryable(key)
         .callback(move |q| {
             if gate.query_in() {
-                tx.send(wrap(q));
+                let _ = tx.send(wrap(q));
                 return;
             }
             let r = Refusal::QueriesBusy;
             let _ = q.reply_err(r.to_string()).wait();
             if let Some(m) = refused(&gate, port, r) {
-                tx.send(m);
+                let _ = tx.send(m);
             }
         })
         .wait()
@@ -175,7 +159,7 @@ fn input_subs(
     session: &Session,
     cfg: &ShellConfig,
     tx: &Tx,
-    gate: &Arc<Gate>,
+    gate: &std::sync::Arc<Gate>,
 ) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
@@ -211,7 +195,7 @@ fn control_subs(
     session: &Session,
     cfg: &ShellConfig,
     tx: &Tx,
-    gate: &Arc<Gate>,
+    gate: &std::sync::Arc<Gate>,
 ) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
@@ -238,7 +222,7 @@ fn control_subs(
             .history(true)
             .callback(move |s| {
                 let name = keys::last_segment(s.key_expr().as_str()).to_owned();
-                tx_live.send(Incoming::Live(name, s.kind() == SampleKind::Put));
+                let _ = tx_live.send(Incoming::Live(name, s.kind() == SampleKind::Put));
             })
             .wait()
             .map_err(zerr)?,
@@ -264,15 +248,10 @@ pub(crate) fn declare(
     session: &Session,
     cfg: &ShellConfig,
     node: &dyn Node,
-    gate: &Arc<Gate>,
-    kick: &Arc<Kick>,
+    gate: &std::sync::Arc<Gate>,
 ) -> Result<(Declared, flume::Receiver<Incoming>), ShellError> {
     let run = cfg.run_id.as_str();
-    let (chan, rx) = flume::unbounded::<Incoming>();
-    let tx = Tx {
-        chan,
-        kick: kick.clone(),
-    };
+    let (tx, rx) = flume::unbounded::<Incoming>();
     let mut subs = input_subs(session, cfg, &tx, gate)?;
     subs.extend(control_subs(session, cfg, &tx, gate)?);
     // Summary queries are answered at tick boundaries with the node's snapshot; admin

@@ -1,7 +1,7 @@
 //! Gathering the inputs of tick k (those stamped k-1).
 //!
-//! - Lockstep takes every awaited input stamped k-1 as it arrives; [`super::driven`]
-//!   steps the tick when none is missing (its watchdog ends the run when one never comes).
+//! - Lockstep blocks until every awaited input stamped k-1 is there (the watchdog ends
+//!   the run when one never comes).
 //! - Realtime waits on message arrival (not sleep-then-poll) for every awaited input
 //!   stamped k-1 until a budget inside the tick (`until`: the next release minus the
 //!   node's step-cost margin, [`super::pace::StepCost`]), and only then takes the newest
@@ -9,7 +9,7 @@
 //!   and counted stale.
 
 use super::declare::Incoming;
-use super::state::LoopState;
+use super::state::{sender_in, LoopState};
 use super::{ShellError, LOST_GRACE};
 use crate::inbox::Inbox;
 use crate::node::Node;
@@ -17,41 +17,53 @@ use railcosim_msgs::events::EventKind;
 use railcosim_msgs::MsgKind;
 use std::time::{Duration, Instant};
 
-impl LoopState {
-    /// Lockstep: handles what arrived and moves the inputs stamped `k-1` into `inbox`;
-    /// a kind still missing, or none when every awaited input is in (or the run was
-    /// stopped). It never blocks: [`super::driven`] calls it on each arrival.
-    pub fn poll_lockstep(
+impl LoopState<'_> {
+    /// Lockstep: blocks until every waited-for input stamped `k-1` is there.
+    pub fn gather_lockstep(
         &mut self,
         rx: &flume::Receiver<Incoming>,
         node: &mut dyn Node,
         k: u64,
-        inbox: &mut Inbox,
-    ) -> Option<MsgKind> {
-        self.drain(rx, node);
-        if self.stopped {
-            return None;
+    ) -> Result<Inbox, ShellError> {
+        let want = k - 1;
+        let mut inbox = Inbox::default();
+        let waiting_since = Instant::now();
+        loop {
+            self.drain(rx, node);
+            if self.stopped {
+                return Ok(inbox);
+            }
+            let Some(kind) = self.take_lockstep(node, want, &mut inbox) else {
+                return Ok(inbox);
+            };
+            match rx.recv_timeout(Duration::from_millis(50)) {
+                Ok(m) => self.handle(m, node),
+                Err(flume::RecvTimeoutError::Timeout) => {}
+                Err(flume::RecvTimeoutError::Disconnected) => {
+                    return Err(ShellError::Zenoh("input channel closed".into()))
+                }
+            }
+            let waited = waiting_since.elapsed();
+            if waited >= self.cfg.watchdog {
+                return Err(self.watchdog(node, kind, k, waited));
+            }
         }
-        self.take_lockstep(node, k - 1, inbox)
     }
 
     /// Moves the inputs stamped `want` into `inbox`; returns a kind still missing (or the
     /// pacing source's, when this node is too far ahead of it).
     fn take_lockstep(&mut self, node: &dyn Node, want: u64, inbox: &mut Inbox) -> Option<MsgKind> {
         let mut missing: Option<MsgKind> = None;
-        let kinds: Vec<MsgKind> = self.queues.keys().copied().collect();
-        for kind in kinds {
+        // Called on every arrival while the loop waits: the queues are walked in place,
+        // with no allocation per call.
+        for (&kind, q) in self.queues.iter_mut() {
             if inbox.tick_of(kind) == Some(want) {
                 continue;
             }
-            let from = self.sender_of(node, kind);
+            let from = sender_in(&self.wired, node, kind);
             let lost =
                 from.is_some_and(|f| self.lost.get(&f).is_some_and(|t| t.elapsed() >= LOST_GRACE));
-            if let Some(m) = self
-                .queues
-                .get_mut(&kind)
-                .and_then(|q| q.take_exact(want, from))
-            {
+            if let Some(m) = q.take_exact(want, from) {
                 inbox.put(m);
             } else if node.must_wait_for(kind) && !lost {
                 // A source whose liveliness token is gone is not waited for: its loss is the
@@ -69,8 +81,7 @@ impl LoopState {
         missing
     }
 
-    /// The watchdog's error for tick `k`, waiting `waited` for `kind`.
-    pub fn watchdog(&self, node: &dyn Node, kind: MsgKind, k: u64, waited: Duration) -> ShellError {
+    fn watchdog(&self, node: &dyn Node, kind: MsgKind, k: u64, waited: Duration) -> ShellError {
         let source = match &self.cfg.pace {
             Some((src, _, _)) if self.cfg.inputs.is_empty() => src.clone(),
             _ => self.sources.get(&kind).cloned().unwrap_or_default(),
@@ -225,7 +236,8 @@ mod tests {
 
     #[test]
     fn an_input_stamped_k_minus_1_is_taken_fresh() {
-        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
         let (tx, rx) = flume::unbounded();
         for t in [3, 4] {
             let _ = tx.send(state(t));
@@ -233,12 +245,13 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, Instant::now());
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((4, false)));
-        assert!(st.report.stale.is_empty());
+        assert!(report.stale.is_empty());
     }
 
     #[test]
     fn a_late_input_is_held_and_counted_once_the_budget_is_spent() {
-        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
         // Budget already spent: tick 5 takes the newest it has, stamped 3 (counted stale).
@@ -250,12 +263,13 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 6, Instant::now());
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((3, true)));
-        assert_eq!(st.report.stale.get("state"), Some(&2));
+        assert_eq!(report.stale.get("state"), Some(&2));
     }
 
     #[test]
     fn the_gather_waits_for_an_input_that_arrives_within_the_budget() {
-        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
         let sender = std::thread::spawn(move || {
@@ -267,13 +281,14 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((4, false)));
-        assert!(st.report.stale.is_empty());
+        assert!(report.stale.is_empty());
         let _ = sender.join();
     }
 
     #[test]
     fn a_lost_source_is_not_waited_for() {
-        let mut st = LoopState::new(std::sync::Arc::new(cfg()), DoneReport::default());
+        let (cfg, mut report) = (cfg(), DoneReport::default());
+        let mut st = LoopState::new(&cfg, &mut report);
         let (tx, rx) = flume::unbounded();
         let _ = tx.send(state(3));
         let _ = tx.send(Incoming::Live("plant".into(), false));
@@ -282,7 +297,7 @@ mod tests {
         let inbox = st.gather_realtime(&rx, &mut Sink, 5, until);
         let inbox = inbox.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(tick_of(&inbox), Some((3, false)));
-        assert_eq!(st.report.stale.get("state"), Some(&1));
+        assert_eq!(report.stale.get("state"), Some(&1));
         drop(tx);
     }
 }

@@ -1,10 +1,10 @@
 //! The Zenoh shell: runs one [`Node`] in its own OS process.
 //!
-//! Zenoh callbacks decode and hand over to an unbounded channel, see [`declare`]. In
-//! `lockstep` tick k is stepped as soon as every input stamped k-1 is in, on the thread
-//! that brought the last one ([`driven`]); in `realtime` the tick loop ([`ticks`]) runs on
-//! the calling thread with Zenoh's synchronous `.wait()` API and steps at absolute
-//! releases ([`pace`]: an overrun
+//! Zenoh callbacks only decode and hand over to an unbounded channel (so a callback never
+//! blocks the session's receive thread, which would stall every other input), see
+//! [`declare`]; the tick loop ([`ticks`]) runs on the calling thread with Zenoh's
+//! synchronous `.wait()` API. In `lockstep` the loop steps tick k as soon as it holds every
+//! input stamped k-1; in `realtime` it steps at absolute releases ([`pace`]: an overrun
 //! sheds the ticks whose release passed), waits for the inputs stamped k-1 on their arrival
 //! until a budget inside the tick and then holds the late ones ([`gather`]); [`monitor`]
 //! keeps the jitter statistics. Bad payloads are rejected, counted, logged once per kind
@@ -13,7 +13,6 @@
 pub mod admit;
 mod barrier;
 mod declare;
-mod driven;
 mod gather;
 pub mod monitor;
 pub mod pace;
@@ -29,7 +28,6 @@ use crate::schedule::{ClockMode, RunClock};
 use railcosim_msgs::{keys, MsgKind, SenderId};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
@@ -222,18 +220,17 @@ pub fn run_node(session: &Session, node: Box<dyn Node>, cfg: &ShellConfig) -> Do
 /// [`run_node`] with a choice of [`Entry`].
 pub fn run_node_with(
     session: &Session,
-    node: Box<dyn Node>,
+    mut node: Box<dyn Node>,
     cfg: &ShellConfig,
     entry: Entry,
 ) -> DoneReport {
     let started = Instant::now();
-    let report = DoneReport {
+    let mut report = DoneReport {
         node: cfg.node_name.clone(),
         ..Default::default()
     };
     let mut token = None;
-    let cfg = Arc::new(cfg.clone());
-    let (result, mut node, mut report) = run_inner(session, node, &cfg, report, entry, &mut token);
+    let result = run_inner(session, node.as_mut(), cfg, &mut report, entry, &mut token);
     report.wall_s = started.elapsed().as_secs_f64();
     match result {
         Ok(summary) => {
@@ -259,14 +256,14 @@ pub fn run_node_with(
     let json = serde_json::to_vec(&report).unwrap_or_default();
     // Declared before the final summary goes out, so a query prompted by it is answered.
     let lingering = (cfg.serves_summary && !cfg.linger.is_zero())
-        .then(|| final_summary_queryable(session, &cfg, &report.summary));
+        .then(|| final_summary_queryable(session, cfg, &report.summary));
     if cfg.serves_summary {
         let _ = session
             .put(keys::summary(&cfg.run_id), report.summary.to_string())
             .encoding(Encoding::APPLICATION_JSON)
             .wait();
     }
-    publish_done(session, &cfg, json);
+    publish_done(session, cfg, json);
     if let Some(q) = lingering {
         std::thread::sleep(cfg.linger);
         drop(q);
@@ -349,115 +346,71 @@ fn final_summary_queryable(
         .ok()
 }
 
-/// What a run gives back: its result, the node (to flush and finish after a failure) and
-/// its report.
-type Outcome = (
-    Result<serde_json::Value, ShellError>,
-    Box<dyn Node>,
-    DoneReport,
-);
-
 fn run_inner(
     session: &Session,
-    node: Box<dyn Node>,
-    cfg: &Arc<ShellConfig>,
-    report: DoneReport,
+    node: &mut dyn Node,
+    cfg: &ShellConfig,
+    report: &mut DoneReport,
     entry: Entry,
     token: &mut Option<zenoh::liveliness::LivelinessToken>,
-) -> Outcome {
-    let st = state::LoopState::new(cfg.clone(), report);
-    let kick = driven::Kick::new();
-    let (decl, rx) = match declare::declare(session, cfg, node.as_ref(), &st.gate, &kick) {
-        Ok(d) => d,
-        Err(e) => return (Err(e), node, st.report),
-    };
-    let t = ticks::Ticker {
-        session: session.clone(),
+) -> Result<serde_json::Value, ShellError> {
+    let st = state::LoopState::new(cfg, report);
+    let (decl, rx) = declare::declare(session, cfg, node, &st.gate)?;
+    let mut t = ticks::Ticker {
+        session,
         node,
-        cfg: cfg.clone(),
+        cfg,
         st,
         decl,
         rx,
         out: Outbox::default(),
         shed_episodes: 0,
     };
-    let (mut t, result) = run_ticker(t, entry, token, &kick);
+    let result = run_ticker(&mut t, entry, token);
     t.st.total_refusals();
-    (result, t.node, t.st.report)
+    result
 }
 
 /// Enters the run (from the start barrier, or joining it), runs its ticks and finishes.
 fn run_ticker(
-    mut t: ticks::Ticker,
+    t: &mut ticks::Ticker<'_>,
     entry: Entry,
     token: &mut Option<zenoh::liveliness::LivelinessToken>,
-    kick: &Arc<driven::Kick>,
-) -> (ticks::Ticker, Result<serde_json::Value, ShellError>) {
-    let (start, first) = match enter(&mut t, entry, token) {
-        Ok(e) => e,
-        Err(e) => return (t, Err(e)),
-    };
-    let ran = match t.cfg.mode {
-        ClockMode::Lockstep => {
-            let (back, r) = driven::run_lockstep(t, first, kick);
-            t = back;
-            r
-        }
-        ClockMode::Realtime => run_realtime(&mut t, entry, start, first),
-    };
-    if let Err(e) = ran {
-        return (t, Err(e));
-    }
-    let end = t.cfg.clock.end_tick;
-    if let Err(e) = t.node.flush() {
-        let e = t.node_err(end, e);
-        return (t, Err(e));
-    }
-    let r = t.node.finish().map_err(|e| t.node_err(end, e));
-    (t, r)
-}
-
-/// The start of the run and the first tick to step: after the start barrier, or for a
-/// join, the running run's start and the tick the node joins at (its initial outputs
-/// computed for the tick before).
-fn enter(
-    t: &mut ticks::Ticker,
-    entry: Entry,
-    token: &mut Option<zenoh::liveliness::LivelinessToken>,
-) -> Result<(StartSignal, u64), ShellError> {
-    match entry {
-        Entry::FromStart => Ok((t.start_barrier(token)?, 1)),
+) -> Result<serde_json::Value, ShellError> {
+    let (session, cfg) = (t.session, t.cfg);
+    let (start, first) = match entry {
+        Entry::FromStart => (t.start_barrier(token)?, 1),
         Entry::Join => {
-            *token = Some(declare_token(&t.session, &t.cfg)?);
-            let (s, k0) = join_entry(&t.session, &t.cfg, &mut t.st)?;
+            *token = Some(declare_token(session, cfg)?);
+            let (s, k0) = join_entry(session, cfg, &mut t.st)?;
             let ctx = TickCtx {
                 tick: k0 - 1,
-                dt: t.cfg.clock.dt,
+                dt: cfg.clock.dt,
             };
             if let Err(e) = t.node.init(&ctx, &mut t.out) {
                 return Err(t.node_err(k0 - 1, e));
             }
-            Ok((s, k0))
+            (s, k0)
+        }
+    };
+    match cfg.mode {
+        ClockMode::Lockstep => t.run_lockstep(first)?,
+        ClockMode::Realtime => {
+            realtime_thread_setup(cfg);
+            let t0 = instant_of_unix_ns(start.t0_unix_ns);
+            let pacer = realtime_pacer(t.node, cfg, t0, first);
+            if entry == Entry::Join {
+                pace::Clock::sleep_until(&pace::WallClock, pacer.release(first - 1));
+                publish_init(t, first)?;
+            }
+            t.run_realtime(pacer)?;
         }
     }
-}
-
-/// Realtime: the pacer from the start signal, a joining node's initial outputs at the
-/// release before its first tick, then the ticks.
-fn run_realtime(
-    t: &mut ticks::Ticker,
-    entry: Entry,
-    start: StartSignal,
-    first: u64,
-) -> Result<(), ShellError> {
-    realtime_thread_setup(&t.cfg);
-    let t0 = instant_of_unix_ns(start.t0_unix_ns);
-    let pacer = realtime_pacer(t.node.as_ref(), &t.cfg, t0, first);
-    if entry == Entry::Join {
-        pace::Clock::sleep_until(&pace::WallClock, pacer.release(first - 1));
-        publish_init(t, first)?;
+    let end = cfg.clock.end_tick;
+    if let Err(e) = t.node.flush() {
+        return Err(t.node_err(end, e));
     }
-    t.run_realtime(pacer)
+    t.node.finish().map_err(|e| t.node_err(end, e))
 }
 
 /// Declares the node's liveliness token `alive/<node>`: the launcher's start barrier waits
@@ -474,7 +427,7 @@ fn declare_token(
 }
 
 /// Publishes the node's initial outputs (stamped `first - 1`) and events.
-fn publish_init(t: &mut ticks::Ticker, first: u64) -> Result<(), ShellError> {
+fn publish_init(t: &mut ticks::Ticker<'_>, first: u64) -> Result<(), ShellError> {
     t.decl.outputs.publish(&t.out, first - 1, t.cfg.sender)?;
     t.st.publish_events(&t.decl.events, &t.out, first - 1, t.cfg.clock.dt);
     Ok(())
@@ -510,7 +463,7 @@ fn realtime_thread_setup(cfg: &ShellConfig) {
 fn join_entry(
     session: &Session,
     cfg: &ShellConfig,
-    st: &mut state::LoopState,
+    st: &mut state::LoopState<'_>,
 ) -> Result<(StartSignal, u64), ShellError> {
     let s = query_start(session, cfg)?;
     let k0 = join_tick(s.t0_unix_ns, crate::clock::unix_ns(), cfg.clock.dt);

@@ -23,10 +23,9 @@ use zenoh::Wait;
 pub const SUMMARY_REUSE_TICKS: u64 = 100;
 
 /// Everything the tick loop keeps between ticks.
-pub(crate) struct LoopState {
-    pub cfg: Arc<ShellConfig>,
-    /// The report the node ends with (returned by the shell).
-    pub report: DoneReport,
+pub(crate) struct LoopState<'a> {
+    pub cfg: &'a ShellConfig,
+    pub report: &'a mut DoneReport,
     /// Refusal counts and waiting queries, shared with the callbacks ([`super::admit`]).
     pub gate: Arc<Gate>,
     pub queues: BTreeMap<MsgKind, InputQueue>,
@@ -50,9 +49,11 @@ pub(crate) struct LoopState {
     finished: HashSet<String>,
 }
 
-impl LoopState {
-    pub fn new(cfg: Arc<ShellConfig>, report: DoneReport) -> Self {
+impl<'a> LoopState<'a> {
+    pub fn new(cfg: &'a ShellConfig, report: &'a mut DoneReport) -> Self {
         Self {
+            cfg,
+            report,
             gate: Gate::new(cfg.clock.end_tick),
             queues: cfg
                 .inputs
@@ -74,15 +75,12 @@ impl LoopState {
             stopped: false,
             logged: Default::default(),
             finished: Default::default(),
-            cfg,
-            report,
         }
     }
 
     /// The sender an input is taken from: the one the node asks for, else the wired one.
     pub fn sender_of(&self, node: &dyn Node, kind: MsgKind) -> Option<SenderId> {
-        node.expected_sender(kind)
-            .or(self.wired.get(&kind).copied())
+        sender_in(&self.wired, node, kind)
     }
 
     pub fn emit(&self, p: &Publisher<'_>, tick: u64, dt: f64, kind: EventKind) {
@@ -277,4 +275,14 @@ impl LoopState {
         }
         self.pending_admin = keep;
     }
+}
+
+/// The sender an input of `kind` is taken from: the one `node` asks for, else the one
+/// `wired` to it.
+pub(crate) fn sender_in(
+    wired: &BTreeMap<MsgKind, SenderId>,
+    node: &dyn Node,
+    kind: MsgKind,
+) -> Option<SenderId> {
+    node.expected_sender(kind).or(wired.get(&kind).copied())
 }

@@ -8,18 +8,17 @@ use super::{ShellConfig, ShellError};
 use crate::inbox::{Inbox, Outbox};
 use crate::node::{Node, NodeError, TickCtx};
 use railcosim_msgs::events::EventKind;
-use railcosim_msgs::{keys, MsgKind};
-use std::sync::Arc;
+use railcosim_msgs::keys;
 use std::time::Instant;
 use zenoh::bytes::Encoding;
 use zenoh::{Session, Wait};
 
 /// One node's running loop.
-pub(crate) struct Ticker {
-    pub session: Session,
-    pub node: Box<dyn Node>,
-    pub cfg: Arc<ShellConfig>,
-    pub st: LoopState,
+pub(crate) struct Ticker<'a> {
+    pub session: &'a Session,
+    pub node: &'a mut dyn Node,
+    pub cfg: &'a ShellConfig,
+    pub st: LoopState<'a>,
     pub decl: Declared,
     pub rx: flume::Receiver<Incoming>,
     pub out: Outbox,
@@ -27,7 +26,7 @@ pub(crate) struct Ticker {
     pub shed_episodes: u64,
 }
 
-impl Ticker {
+impl Ticker<'_> {
     pub fn node_err(&self, tick: u64, error: NodeError) -> ShellError {
         ShellError::Node {
             node: self.cfg.node_name.clone(),
@@ -48,17 +47,17 @@ impl Ticker {
     /// inputs of k are gathered (as in the in-process runner), so that a swap of the
     /// damper's active controller at k takes that controller's command stamped k-1: no
     /// tick is missed.
-    pub(super) fn before_gather(&mut self, k: u64) {
-        self.st.drain(&self.rx, self.node.as_mut());
+    fn before_gather(&mut self, k: u64) {
+        self.st.drain(&self.rx, self.node);
         let ctx = TickCtx {
             tick: k,
             dt: self.cfg.clock.dt,
         };
-        self.st.apply_admin(self.node.as_mut(), &ctx);
+        self.st.apply_admin(self.node, &ctx);
     }
 
     /// Steps tick `k` on `inbox` and publishes its outputs and events.
-    pub(super) fn step(&mut self, k: u64, inbox: &Inbox) -> Result<(), ShellError> {
+    fn step(&mut self, k: u64, inbox: &Inbox) -> Result<(), ShellError> {
         let dt = self.cfg.clock.dt;
         self.out.clear();
         let ctx = TickCtx { tick: k, dt };
@@ -72,7 +71,7 @@ impl Ticker {
 
     /// After the step of `k`: every [`crate::inproc::FLUSH_EVERY`] ticks the node's flush,
     /// publications and the run's progress; summary queries; the launcher's stop.
-    pub(super) fn end_of_tick(&mut self, k: u64) -> Result<(), ShellError> {
+    fn end_of_tick(&mut self, k: u64) -> Result<(), ShellError> {
         let run = self.cfg.run_id.as_str();
         if k.is_multiple_of(crate::inproc::FLUSH_EVERY) {
             if let Err(e) = self.node.flush() {
@@ -98,7 +97,7 @@ impl Ticker {
                     .wait();
             }
         }
-        self.st.answer_summary_queries(self.node.as_ref(), k);
+        self.st.answer_summary_queries(self.node, k);
         self.st.report.ticks = k;
         if self.st.stopped {
             return Err(self.stopped_at(k));
@@ -106,11 +105,15 @@ impl Ticker {
         Ok(())
     }
 
-    /// Lockstep: drains what arrived and moves the inputs of tick `k` (stamped k-1) into
-    /// `inbox`; the kind still missing, if any ([`super::driven`] steps when none is).
-    pub(super) fn poll_lockstep(&mut self, k: u64, inbox: &mut Inbox) -> Option<MsgKind> {
-        self.st
-            .poll_lockstep(&self.rx, self.node.as_mut(), k, inbox)
+    /// Lockstep: ticks `first..=end`, each as soon as its inputs stamped k-1 are there.
+    pub fn run_lockstep(&mut self, first: u64) -> Result<(), ShellError> {
+        for k in first..=self.cfg.clock.end_tick {
+            self.before_gather(k);
+            let inbox = self.st.gather_lockstep(&self.rx, self.node, k)?;
+            self.step(k, &inbox)?;
+            self.end_of_tick(k)?;
+        }
+        Ok(())
     }
 
     /// Realtime: each tick at its release (catching up a short stall, shedding the ticks
@@ -133,9 +136,7 @@ impl Ticker {
             self.before_gather(k);
             let budget = pacer.budget_end(k, Instant::now());
             let until = budget.checked_sub(cost.margin(dt_d)).unwrap_or(budget);
-            let inbox = self
-                .st
-                .gather_realtime(&self.rx, self.node.as_mut(), k, until)?;
+            let inbox = self.st.gather_realtime(&self.rx, self.node, k, until)?;
             let began = Instant::now();
             self.step(k, &inbox)?;
             let ended = Instant::now();
@@ -146,7 +147,7 @@ impl Ticker {
             }
             self.end_of_tick(k)?;
         }
-        jitter.write(&mut self.st.report);
+        jitter.write(self.st.report);
         Ok(())
     }
 
