@@ -244,20 +244,25 @@ fn connect_args(r: &LocalRouter, role: &str, cfg: Option<&Path>, count: u64) -> 
 }
 
 fn zenoh_one_way(r: &LocalRouter, cfg: Option<&Path>, count: u64) -> anyhow::Result<Latency> {
-    let sub = Peer::spawn(
-        "zenoh-sub",
-        &connect_args(r, "sub", cfg, count),
-        ClockMode::Realtime,
-    )?
-    .ready()?;
-    let publ = Peer::spawn(
-        "zenoh-pub",
-        &connect_args(r, "pub", cfg, count),
-        ClockMode::Realtime,
-    )?;
+    let stream = |role, short| zenoh_peer(role, r, short, cfg, count, ClockMode::Realtime);
+    let sub = stream("zenoh-sub", "sub")?.ready()?;
+    let publ = stream("zenoh-pub", "pub")?;
     let lat = sub.result::<Latency>()?;
     drop(publ);
     Ok(lat)
+}
+
+/// A Zenoh `bench-peer` in `role` (peer name `short`) for `n` messages, with the Zenoh
+/// runtime of the nodes of `mode`.
+fn zenoh_peer(
+    role: &str,
+    r: &LocalRouter,
+    short: &str,
+    cfg: Option<&Path>,
+    n: u64,
+    mode: ClockMode,
+) -> anyhow::Result<Peer> {
+    Peer::spawn(role, &connect_args(r, short, cfg, n), mode)
 }
 
 fn uds_one_way(count: u64) -> anyhow::Result<Latency> {
@@ -281,18 +286,9 @@ fn uds_one_way(count: u64) -> anyhow::Result<Latency> {
 }
 
 fn hop_rate(r: &LocalRouter, cfg: Option<&Path>, pings: u64) -> anyhow::Result<HopRate> {
-    let echo = Peer::spawn(
-        "zenoh-echo",
-        &connect_args(r, "echo", cfg, pings),
-        ClockMode::Lockstep,
-    )?
-    .ready()?;
-    let hop = Peer::spawn(
-        "zenoh-ping",
-        &connect_args(r, "ping", cfg, pings),
-        ClockMode::Lockstep,
-    )?
-    .result::<HopRate>()?;
+    let ping_pong = |role, short| zenoh_peer(role, r, short, cfg, pings, ClockMode::Lockstep);
+    let echo = ping_pong("zenoh-echo", "echo")?.ready()?;
+    let hop = ping_pong("zenoh-ping", "ping")?.result::<HopRate>()?;
     drop(echo);
     Ok(hop)
 }
