@@ -45,7 +45,8 @@ pub const NODE_RUNTIME: &str = "(rx: (worker_threads: 1))";
 /// the reactor of the runtime that opened it (`acc` for an accepted link, `net` for a
 /// connected one) while its read task runs on `rx`, so with separate pools every arrival
 /// woke two threads, the reactor's and then the reader's (perf `sched_wakeup` of a
-/// five-process lockstep run: `acc` and `net` woke `rx` about 8 times per tick). On one
+/// five-process lockstep run: `acc` and `net` woke `rx` 12 263 times a second at about
+/// 2 800 ticks/s, 4.4 per tick). On one
 /// pool the thread that sees a socket ready reads it. Measured on the 2-core development
 /// host, five-process lockstep `vehicle-mr.toml`, 20 s runs alternated: 3 487 and 3 842
 /// ticks/s against 3 088 and 2 971 with [`NODE_RUNTIME`]; handing `tx` over as well gave
