@@ -143,7 +143,13 @@ fn killed_controller_is_respawned_and_resumes() {
         .any(|e| e["kind"] == "fail-safe-exit" && e["node"] == "damper" && tick(e) >= joined);
     assert!(
         exit_after_join,
-        "the damper never left fail-safe for the new controller"
+        "the damper never left fail-safe for the new controller: joined {joined}, lost at \
+         {lost_at}, commands back at {g1}; fail-safe {fs:?}; events dropped {}; damper events {:?}",
+        s["events_dropped"],
+        events
+            .iter()
+            .filter(|e| e["node"] == "damper" && tick(e) >= lost_at - 50)
+            .collect::<Vec<_>>()
     );
     // The recorder's record of the active controller (the damper's done report can trail
     // the process exit under load, so the launcher's copy of it is not relied on here).

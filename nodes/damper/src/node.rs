@@ -408,7 +408,12 @@ impl Node for DamperNode {
         self.lost.set(sender, alive);
         if sender == self.active {
             self.failsafe.set_token_lost(!alive);
-            self.lost_at = (!alive).then_some(self.last_tick);
+            // A token that comes back (a restarted process) does not clear `lost_at`: the
+            // dead process's last command, still held by the shell, stays stale; the first
+            // command stamped after the loss clears it.
+            if !alive {
+                self.lost_at = Some(self.last_tick);
+            }
         }
     }
     fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {

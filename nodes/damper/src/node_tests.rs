@@ -213,6 +213,34 @@ fn token_loss_engages_failsafe_and_a_restarted_controller_resumes() {
     assert!(r.node.must_wait_for(MsgKind::Command));
 }
 
+/// Seen in CI: the restarted controller's token appeared before its first command, and the
+/// dead process's last command (still the shell's newest) ended the fail-safe a few ticks
+/// before the new process joined; the watchdog then never saw a gap.
+#[test]
+fn a_returning_token_does_not_revive_the_dead_process_command() {
+    let mut r = Rig::mr();
+    for _ in 0..5 {
+        r.step(0.6);
+    }
+    r.node.on_liveliness(id("ctl-a"), false);
+    let stale = |r: &mut Rig, age| r.step_with(Some((id("ctl-a"), age, [0.9; 4])));
+    let safe = stale(&mut r, 1);
+    assert!(safe.status & STATUS_FAILSAFE != 0);
+    assert_ne!(safe.command, [0.9; 4]);
+    r.node.on_liveliness(id("ctl-a"), true);
+    for age in 2..5 {
+        let f = stale(&mut r, age);
+        assert_eq!(
+            (f.status, f.command),
+            (safe.status, safe.command),
+            "age {age}"
+        );
+    }
+    let f = r.step(0.3);
+    assert_eq!((f.status, f.command), (0, [0.3; 4]));
+    assert_eq!(r.events(), vec![NodeEvent::FailSafeExit]);
+}
+
 #[test]
 fn clamping_is_counted_and_flagged() {
     let mut r = Rig::mr();
