@@ -64,8 +64,11 @@ pub trait Node: Send {
     }
     /// An event published by any node of the run (the recorder keeps them for its summary).
     fn on_event(&mut self, _event: &railcosim_msgs::events::Event) {}
-    /// Called when the liveliness token of `sender` disappears (or reappears).
-    fn on_liveliness(&mut self, _sender: SenderId, _alive: bool) {}
+    /// Called when the liveliness token of `sender` disappears (or reappears). `seen_at`
+    /// is, in realtime, the tick of the wall clock when the shell saw the change (every
+    /// message a process sent before it died is stamped at or before it, whatever this
+    /// node's own lag); `None` in lockstep, where the node's last tick is the reference.
+    fn on_liveliness(&mut self, _sender: SenderId, _alive: bool, _seen_at: Option<u64>) {}
     /// Outputs stamped 0, from the initial state.
     fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError>;
     /// Advances from t_{k-1} to t_k with the inputs stamped k-1, writing outputs stamped k.

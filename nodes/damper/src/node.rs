@@ -23,7 +23,9 @@
 //! off, one older than the fail-safe limit does not; a repeated one counts as missing),
 //! all four values are finite
 //! (non-finite values cannot pass the codec; here they make the message count as missing)
-//! and, after a liveliness loss, it was stamped after the loss was seen. Values outside
+//! and, after a liveliness loss, it was stamped after the loss was seen (in realtime after
+//! the wall clock's tick then, in lockstep after this node's last tick; a token that comes
+//! back does not lift this: only a command stamped later does). Values outside
 //! [0, 1] are clamped, counted, flagged with [`STATUS_CLAMPED`] in that tick's force and
 //! reported by one [`NodeEvent::CommandClamped`] (running total) at the start of each run
 //! of clamped ticks. Missing commands hold the last fresh command; before the first one the
@@ -404,15 +406,17 @@ impl Node for DamperNode {
     fn must_wait_for(&self, kind: MsgKind) -> bool {
         kind != MsgKind::Command || !(self.failsafe.engaged() || self.failsafe.token_lost())
     }
-    fn on_liveliness(&mut self, sender: SenderId, alive: bool) {
+    fn on_liveliness(&mut self, sender: SenderId, alive: bool, seen_at: Option<u64>) {
         self.lost.set(sender, alive);
         if sender == self.active {
             self.failsafe.set_token_lost(!alive);
             // A token that comes back (a restarted process) does not clear `lost_at`: the
             // dead process's last command, still held by the shell, stays stale; the first
-            // command stamped after the loss clears it.
+            // command stamped after the loss clears it. In realtime the loss counts from the
+            // wall clock's tick: a damper lagging behind when the controller died may still
+            // be handed that controller's commands stamped past its own last tick.
             if !alive {
-                self.lost_at = Some(self.last_tick);
+                self.lost_at = Some(self.last_tick.max(seen_at.unwrap_or(0)));
             }
         }
     }

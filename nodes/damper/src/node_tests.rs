@@ -188,9 +188,9 @@ fn token_loss_engages_failsafe_and_a_restarted_controller_resumes() {
     for _ in 0..5 {
         r.step(0.6);
     }
-    r.node.on_liveliness(id("someone-else"), false);
+    r.node.on_liveliness(id("someone-else"), false, None);
     assert!(r.node.must_wait_for(MsgKind::Command));
-    r.node.on_liveliness(id("ctl-a"), false);
+    r.node.on_liveliness(id("ctl-a"), false, None);
     assert!(
         !r.node.must_wait_for(MsgKind::Command),
         "stop waiting as soon as the token is gone"
@@ -222,12 +222,12 @@ fn a_returning_token_does_not_revive_the_dead_process_command() {
     for _ in 0..5 {
         r.step(0.6);
     }
-    r.node.on_liveliness(id("ctl-a"), false);
+    r.node.on_liveliness(id("ctl-a"), false, None);
     let stale = |r: &mut Rig, age| r.step_with(Some((id("ctl-a"), age, [0.9; 4])));
     let safe = stale(&mut r, 1);
     assert!(safe.status & STATUS_FAILSAFE != 0);
     assert_ne!(safe.command, [0.9; 4]);
-    r.node.on_liveliness(id("ctl-a"), true);
+    r.node.on_liveliness(id("ctl-a"), true, None);
     for age in 2..5 {
         let f = stale(&mut r, age);
         assert_eq!(
@@ -237,6 +237,34 @@ fn a_returning_token_does_not_revive_the_dead_process_command() {
         );
     }
     let f = r.step(0.3);
+    assert_eq!((f.status, f.command), (0, [0.3; 4]));
+    assert_eq!(r.events(), vec![NodeEvent::FailSafeExit]);
+}
+
+/// Realtime: a damper that lags behind when its controller dies can still be handed that
+/// controller's commands stamped past its own last tick; the wall clock's tick at the loss
+/// bounds every stamp the dead process can have sent.
+#[test]
+fn a_lagging_damper_takes_no_command_stamped_before_the_wall_clock_loss() {
+    let mut r = Rig::mr();
+    for _ in 0..5 {
+        r.step(0.6);
+    }
+    // Seen when the damper's last tick is 5 and the wall clock is at tick 8.
+    r.node.on_liveliness(id("ctl-a"), false, Some(8));
+    let dead = |r: &mut Rig, age| r.step_with(Some((id("ctl-a"), age, [0.9; 4])));
+    assert!(
+        dead(&mut r, 1).status & STATUS_FAILSAFE != 0,
+        "tick 6, stamp 5"
+    );
+    // The new process's token; ticks 7 and 8 are handed the dead one's stamps 6 and 7.
+    r.node.on_liveliness(id("ctl-a"), true, Some(9));
+    for k in [7, 8] {
+        assert!(dead(&mut r, 1).status & STATUS_FAILSAFE != 0, "tick {k}");
+    }
+    // Tick 10, handed the new process's first command, stamped 9: back.
+    r.step_with(None);
+    let f = r.step_with(Some((id("ctl-a"), 1, [0.3; 4])));
     assert_eq!((f.status, f.command), (0, [0.3; 4]));
     assert_eq!(r.events(), vec![NodeEvent::FailSafeExit]);
 }
@@ -346,7 +374,7 @@ fn swap_at_a_tick() {
 fn swap_to_a_controller_whose_token_is_gone() {
     let mut r = Rig::mr();
     r.step(0.2);
-    r.node.on_liveliness(id("ctl-b"), false);
+    r.node.on_liveliness(id("ctl-b"), false, None);
     let ctx = TickCtx { tick: 2, dt: 1e-3 };
     r.node
         .admin(
@@ -430,7 +458,7 @@ fn step_allocates_nothing() {
             _ => r.step(0.5),
         };
     }
-    r.node.on_liveliness(id("ctl-a"), false);
+    r.node.on_liveliness(id("ctl-a"), false, None);
     r.step(0.5);
     r.step(0.5);
     assert_eq!(allocations() - before, 0);

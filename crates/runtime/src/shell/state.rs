@@ -43,6 +43,9 @@ pub(crate) struct LoopState<'a> {
     /// them [`super::LOST_GRACE`] later).
     pub lost: BTreeMap<SenderId, Instant>,
     pub paced_to: u64,
+    /// Realtime: the run's tick 0 on this host's clock and the tick length [s], for the
+    /// wall-clock tick of a liveliness change ([`Node::on_liveliness`]).
+    pub wall_clock: Option<(Instant, f64)>,
     pub stopped: bool,
     logged: HashSet<String>,
     /// Nodes whose completion report arrived.
@@ -72,6 +75,7 @@ impl<'a> LoopState<'a> {
             summary_text: None,
             lost: Default::default(),
             paced_to: 0,
+            wall_clock: None,
             stopped: false,
             logged: Default::default(),
             finished: Default::default(),
@@ -165,7 +169,10 @@ impl<'a> LoopState<'a> {
 
     fn liveliness(&mut self, name: String, alive: bool, node: &mut dyn Node) -> Option<EventKind> {
         if let Ok(id) = SenderId::new(&name) {
-            node.on_liveliness(id, alive);
+            let seen_at = self
+                .wall_clock
+                .map(|(t0, dt)| wall_tick(t0, Instant::now(), dt));
+            node.on_liveliness(id, alive, seen_at);
             if alive {
                 self.lost.remove(&id);
             } else {
@@ -277,6 +284,12 @@ impl<'a> LoopState<'a> {
     }
 }
 
+/// The tick of a run whose tick 0 was at `t0`, at `now`, with ticks of `dt` [s]: the
+/// newest stamp a node of that run can have published by then (before tick 0: 0).
+pub(crate) fn wall_tick(t0: Instant, now: Instant, dt: f64) -> u64 {
+    (now.saturating_duration_since(t0).as_secs_f64() / dt).floor() as u64
+}
+
 /// The sender an input of `kind` is taken from: the one `node` asks for, else the one
 /// `wired` to it.
 pub(crate) fn sender_in(
@@ -285,4 +298,20 @@ pub(crate) fn sender_in(
     kind: MsgKind,
 ) -> Option<SenderId> {
     node.expected_sender(kind).or(wired.get(&kind).copied())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wall_tick;
+    use std::time::{Duration, Instant};
+
+    #[test]
+    fn the_wall_tick_is_the_newest_stamp_published_by_then() {
+        let t0 = Instant::now();
+        let at = |us| t0 + Duration::from_micros(us);
+        assert_eq!(wall_tick(at(5_000), t0, 1e-3), 0, "before tick 0");
+        assert_eq!(wall_tick(t0, at(999), 1e-3), 0);
+        assert_eq!(wall_tick(t0, at(1_000), 1e-3), 1, "released at t0 + dt");
+        assert_eq!(wall_tick(t0, at(7_200_500), 1e-3), 7_200);
+    }
 }
