@@ -44,6 +44,14 @@ impl Rig {
     fn mr() -> Self {
         Self::new(DamperModelConfig::Mr(MrConfig::default()))
     }
+    /// An MR rig after `ticks` ticks of fresh commands `c` from `ctl-a`.
+    fn mr_commanded(ticks: u64, c: f64) -> Self {
+        let mut r = Self::mr();
+        for _ in 0..ticks {
+            r.step(c);
+        }
+        r
+    }
     /// Steps tick k+1 with an optional command (sender, stamp offset from k, values).
     fn step_with(&mut self, cmd: Option<(SenderId, u64, [f64; 4])>) -> DamperForce {
         self.k += 1;
@@ -184,10 +192,7 @@ fn late_commands_hold_the_failsafe_off_and_a_repeated_one_does_not() {
 
 #[test]
 fn token_loss_engages_failsafe_and_a_restarted_controller_resumes() {
-    let mut r = Rig::mr();
-    for _ in 0..5 {
-        r.step(0.6);
-    }
+    let mut r = Rig::mr_commanded(5, 0.6);
     r.node.on_liveliness(id("someone-else"), false, None);
     assert!(r.node.must_wait_for(MsgKind::Command));
     r.node.on_liveliness(id("ctl-a"), false, None);
@@ -218,10 +223,7 @@ fn token_loss_engages_failsafe_and_a_restarted_controller_resumes() {
 /// before the new process joined; the watchdog then never saw a gap.
 #[test]
 fn a_returning_token_does_not_revive_the_dead_process_command() {
-    let mut r = Rig::mr();
-    for _ in 0..5 {
-        r.step(0.6);
-    }
+    let mut r = Rig::mr_commanded(5, 0.6);
     r.node.on_liveliness(id("ctl-a"), false, None);
     let stale = |r: &mut Rig, age| r.step_with(Some((id("ctl-a"), age, [0.9; 4])));
     let safe = stale(&mut r, 1);
@@ -246,10 +248,7 @@ fn a_returning_token_does_not_revive_the_dead_process_command() {
 /// bounds every stamp the dead process can have sent.
 #[test]
 fn a_lagging_damper_takes_no_command_stamped_before_the_wall_clock_loss() {
-    let mut r = Rig::mr();
-    for _ in 0..5 {
-        r.step(0.6);
-    }
+    let mut r = Rig::mr_commanded(5, 0.6);
     // Seen when the damper's last tick is 5 and the wall clock is at tick 8.
     r.node.on_liveliness(id("ctl-a"), false, Some(8));
     let dead = |r: &mut Rig, age| r.step_with(Some((id("ctl-a"), age, [0.9; 4])));

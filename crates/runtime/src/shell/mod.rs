@@ -398,7 +398,7 @@ fn run_ticker(
         ClockMode::Realtime => {
             realtime_thread_setup(cfg);
             let t0 = instant_of_unix_ns(start.t0_unix_ns);
-            t.st.wall_clock = Some((t0, cfg.clock.dt));
+            t.st.t0 = Some(t0);
             let pacer = realtime_pacer(t.node, cfg, t0, first);
             if entry == Entry::Join {
                 pace::Clock::sleep_until(&pace::WallClock, pacer.release(first - 1));

@@ -43,9 +43,9 @@ pub(crate) struct LoopState<'a> {
     /// them [`super::LOST_GRACE`] later).
     pub lost: BTreeMap<SenderId, Instant>,
     pub paced_to: u64,
-    /// Realtime: the run's tick 0 on this host's clock and the tick length [s], for the
-    /// wall-clock tick of a liveliness change ([`Node::on_liveliness`]).
-    pub wall_clock: Option<(Instant, f64)>,
+    /// Realtime: the run's tick 0 on this host's clock, for the wall-clock tick of a
+    /// liveliness change ([`Node::on_liveliness`]).
+    pub t0: Option<Instant>,
     pub stopped: bool,
     logged: HashSet<String>,
     /// Nodes whose completion report arrived.
@@ -75,7 +75,7 @@ impl<'a> LoopState<'a> {
             summary_text: None,
             lost: Default::default(),
             paced_to: 0,
-            wall_clock: None,
+            t0: None,
             stopped: false,
             logged: Default::default(),
             finished: Default::default(),
@@ -169,9 +169,8 @@ impl<'a> LoopState<'a> {
 
     fn liveliness(&mut self, name: String, alive: bool, node: &mut dyn Node) -> Option<EventKind> {
         if let Ok(id) = SenderId::new(&name) {
-            let seen_at = self
-                .wall_clock
-                .map(|(t0, dt)| wall_tick(t0, Instant::now(), dt));
+            let dt = self.cfg.clock.dt;
+            let seen_at = self.t0.map(|t0| wall_tick(t0, Instant::now(), dt));
             node.on_liveliness(id, alive, seen_at);
             if alive {
                 self.lost.remove(&id);
