@@ -24,7 +24,7 @@
 //! lost node ends the run with an error naming it.
 
 use crate::agreement;
-use crate::local_link::{self, LinkKind, SocketDir};
+use crate::local_link::{self, LinkKind, PlaneDir, SocketDir};
 use crate::progress::Progress;
 use crate::secure::{self, RunSecrets};
 use anyhow::{anyhow, bail, Context};
@@ -149,6 +149,8 @@ struct Spawner<'a> {
     secrets: Option<&'a RunSecrets>,
     /// The embedded router's socket folder (Unix link): peers listen on sockets in it.
     socket_dir: Option<&'a SocketDir>,
+    /// The shared-memory data plane's folder, if the run has one.
+    plane_dir: Option<&'a PlaneDir>,
 }
 
 impl Spawner<'_> {
@@ -184,6 +186,9 @@ impl Spawner<'_> {
         if let Some(c) = &self.transport.zenoh_config {
             cmd.arg("--zenoh-config").arg(c);
         }
+        if let Some(d) = self.plane_dir {
+            cmd.arg("--plane-dir").arg(d.path());
+        }
         let creds = self.secrets.and_then(|s| s.credentials(name));
         match (&creds, &self.transport.credentials) {
             (Some(_), _) => secure::pipe_credentials(&mut cmd),
@@ -217,6 +222,27 @@ impl Spawner<'_> {
             lost: false,
         })
     }
+}
+
+/// The shared-memory data plane of the run, if it has one ([`LaunchPlan::on_plane`]),
+/// created before any node starts: every node of a run on it must be on this host.
+fn data_plane(
+    plan: &LaunchPlan,
+    transport: &Transport,
+    mine: &[&str],
+) -> anyhow::Result<Option<PlaneDir>> {
+    let local = transport.connect.is_empty() && mine.len() == plan.nodes.len();
+    if !plan.on_plane(local) {
+        return Ok(None);
+    }
+    if !local {
+        bail!(
+            "run.data_plane = \"shared-memory\" needs every node of {} on this host, started by \
+             this launcher: a run over several hosts (--connect, --only) uses \"zenoh\"",
+            plan.file
+        );
+    }
+    local_link::create_plane(plan).map(Some)
 }
 
 /// What the launcher learns from the other launchers of the run.
@@ -462,6 +488,7 @@ pub fn run(
         None
     };
 
+    let plane_dir = data_plane(plan, transport, &mine)?;
     // Spawn.
     let spawner = Spawner {
         exe: std::env::current_exe().context("locating the railcosim executable")?,
@@ -474,6 +501,7 @@ pub fn run(
         transport,
         secrets: secrets.as_ref(),
         socket_dir: socket_dir.as_ref(),
+        plane_dir: plane_dir.as_ref(),
     };
     let mut procs: Vec<Proc> = Vec::new();
     for name in &mine {

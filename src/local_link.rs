@@ -123,6 +123,60 @@ impl SocketDir {
     }
 }
 
+/// The folder of a run's shared-memory data plane (`run.data_plane = "shared-memory"`):
+/// its ring and doorbell files, created before any node starts and removed on drop.
+#[derive(Debug)]
+pub struct PlaneDir(PathBuf);
+
+impl Drop for PlaneDir {
+    fn drop(&mut self) {
+        if let Err(e) = std::fs::remove_dir_all(&self.0) {
+            tracing::warn!("removing the data plane folder {}: {e}", self.0.display());
+        }
+    }
+}
+
+impl PlaneDir {
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+/// A fresh folder (mode 0700) for a shared-memory plane under `/dev/shm` (memory, never
+/// written back to a disk), or the temporary directory where there is none.
+pub fn plane_folder() -> anyhow::Result<PlaneDir> {
+    use std::os::unix::fs::DirBuilderExt;
+    let shm = Path::new("/dev/shm");
+    let base = if shm.is_dir() {
+        shm.to_path_buf()
+    } else {
+        std::env::temp_dir()
+    };
+    // Unique among the runs of one process too (a study runs cases in parallel).
+    static RUNS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let n = RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let x = railcosim_runtime::clock::unix_ns() as u32;
+    let dir = base.join(format!("rcs-plane-{}-{n}-{x:08x}", std::process::id()));
+    std::fs::DirBuilder::new()
+        .mode(0o700)
+        .create(&dir)
+        .map_err(|e| anyhow!("creating the data plane folder {}: {e}", dir.display()))?;
+    Ok(PlaneDir(dir))
+}
+
+/// Creates the shared-memory plane of `plan`'s nodes in a [`plane_folder`].
+pub fn create_plane(plan: &railcosim_launch::LaunchPlan) -> anyhow::Result<PlaneDir> {
+    let guard = plane_folder()?;
+    let spec = railcosim_runtime::plane::PlaneSpec {
+        dir: guard.0.clone(),
+        rings: plan.plane_rings(),
+    };
+    let names: Vec<&str> = plan.nodes.iter().map(|n| n.name.as_str()).collect();
+    spec.create(&names)?;
+    Ok(guard)
+}
+
 /// The embedded router of a local run.
 pub struct LocalRouter {
     /// The router's session.

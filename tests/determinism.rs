@@ -1,5 +1,6 @@
 //! The headline contract: the same launch file run in-process and as five OS processes over
-//! Zenoh in lockstep gives byte-identical recorder time series.
+//! Zenoh in lockstep gives byte-identical recorder time series, with the hot path on Zenoh
+//! or on the shared-memory plane (the default of a local lockstep run).
 
 mod common;
 use common::*;
@@ -35,7 +36,12 @@ fn identical(file: &str, sets: &[&str]) {
     }
     let oa = railcosim(&args_a);
     assert!(oa.status.success(), "in-process run failed: {}", text(&oa));
-    let ob = railcosim(&args_b);
+    // The shell's info lines (which data plane a node uses) into the node logs.
+    let ob = std::process::Command::new(bin())
+        .args(&args_b)
+        .env("RAILCOSIM_LOG", "warn,railcosim_runtime::shell=info")
+        .output()
+        .unwrap();
     assert!(ob.status.success(), "process run failed: {}", text(&ob));
     let ca = std::fs::read(a.join("timeseries.csv")).unwrap();
     let cb = std::fs::read(b.join("timeseries.csv")).unwrap();
@@ -55,28 +61,43 @@ fn identical(file: &str, sets: &[&str]) {
     // Five processes really ran: one log per node.
     let logs = std::fs::read_dir(b.join("logs")).unwrap().count();
     assert_eq!(logs, 5);
+    // They moved their inputs over the shared-memory plane unless told to use Zenoh (the
+    // default, "auto", takes the plane for a local lockstep run).
+    let plant_log = std::fs::read_to_string(b.join("logs/plant.log")).unwrap();
+    let on_plane = !sets.contains(&"run.data_plane=zenoh");
+    assert_eq!(
+        plant_log.contains("shared-memory data plane:"),
+        on_plane,
+        "{plant_log}"
+    );
 }
 
 #[test]
 fn quarter_bump_in_process_equals_processes() {
-    identical("quarter-bump.toml", &["run.duration=12"]);
+    identical(
+        "quarter-bump.toml",
+        &["run.duration=12", "run.data_plane=zenoh"],
+    );
 }
 
 #[test]
 fn harmonic_in_process_equals_processes() {
-    identical("harmonic.toml", &["run.duration=3"]);
+    identical("harmonic.toml", &["run.duration=3", "run.data_plane=zenoh"]);
 }
 
 #[test]
 fn full_vehicle_eq19_in_process_equals_processes() {
-    identical("vehicle-eq19.toml", &["run.duration=2", "speed_kmh=300"]);
+    identical(
+        "vehicle-eq19.toml",
+        &["run.duration=2", "speed_kmh=300", "run.data_plane=zenoh"],
+    );
 }
 
 #[test]
 fn full_vehicle_german_high_in_process_equals_processes() {
     identical(
         "vehicle-german-high.toml",
-        &["run.duration=3", "speed_kmh=120"],
+        &["run.duration=3", "speed_kmh=120", "run.data_plane=zenoh"],
     );
 }
 
@@ -89,6 +110,22 @@ fn full_vehicle_with_mr_dampers_in_process_equals_processes() {
             "speed_kmh=180",
             "damper.model=mr",
             "controller.command=0.3",
+            "run.data_plane=zenoh",
         ],
     );
+}
+
+#[test]
+fn quarter_bump_on_the_shared_memory_plane_equals_in_process() {
+    identical(
+        "quarter-bump.toml",
+        &["run.duration=12", "run.data_plane=shared-memory"],
+    );
+}
+
+#[test]
+fn full_vehicle_mr_sa_c_on_the_default_plane_equals_in_process() {
+    // The paper's system, four MR dampers under Sa-C through the inverse ANFIS, with the
+    // file's own data plane: "auto", the shared-memory plane for a local lockstep run.
+    identical("vehicle-mr.toml", &["run.duration=2", "run.baseline=none"]);
 }

@@ -8,10 +8,10 @@ mod common;
 use common::*;
 use std::process::{Command, Stdio};
 
-/// Runs quarter-bump with the MR damper in `mode`, kills the controller once the run is
-/// stepping, and returns (summary, csv text).
-fn run_and_kill_controller(mode: &str, duration: f64) -> (serde_json::Value, String) {
-    let dir = scratch(&format!("failsafe-{mode}"));
+/// Runs quarter-bump with the MR damper in `mode` on `plane` (`run.data_plane`), kills
+/// the controller once the run is stepping, and returns (summary, csv text).
+fn run_and_kill_controller(mode: &str, plane: &str, duration: f64) -> (serde_json::Value, String) {
+    let dir = scratch(&format!("failsafe-{mode}-{plane}"));
     let out = dir.join("run");
     let child = Command::new(bin())
         .args([
@@ -33,6 +33,8 @@ fn run_and_kill_controller(mode: &str, duration: f64) -> (serde_json::Value, Str
             &format!("run.mode={mode}"),
             "--set",
             &format!("run.duration={duration}"),
+            "--set",
+            &format!("run.data_plane={plane}"),
         ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -167,12 +169,20 @@ fn check(summary: &serde_json::Value, csv: &str, timing: Timing) {
 
 #[test]
 fn lockstep_fails_safe_within_n_ticks() {
-    let (summary, csv) = run_and_kill_controller("lockstep", 12.0);
+    let (summary, csv) = run_and_kill_controller("lockstep", "zenoh", 12.0);
+    check(&summary, &csv, Timing::TicksAfterLastCommand(5));
+}
+
+#[test]
+fn lockstep_on_the_shared_memory_plane_fails_safe_within_n_ticks() {
+    // The plant's state ring, which the dead controller no longer reads, must not hold
+    // the run: its writer stops waiting for a reader whose token is gone.
+    let (summary, csv) = run_and_kill_controller("lockstep", "shared-memory", 12.0);
     check(&summary, &csv, Timing::TicksAfterLastCommand(5));
 }
 
 #[test]
 fn realtime_fails_safe_by_its_mechanism() {
-    let (summary, csv) = run_and_kill_controller("realtime", 8.0);
+    let (summary, csv) = run_and_kill_controller("realtime", "zenoh", 8.0);
     check(&summary, &csv, Timing::ByMechanism);
 }

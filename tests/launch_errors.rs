@@ -174,3 +174,39 @@ fn a_crafted_run_id_is_refused_before_anything_starts() {
         assert!(t.contains("only [A-Za-z0-9_.-]"), "{t}");
     }
 }
+
+#[test]
+fn the_shared_memory_plane_is_refused_where_it_cannot_carry_the_run() {
+    let plane = "run.data_plane=shared-memory".to_string();
+    let ok = LaunchPlan::from_text("f.toml", GOOD, std::slice::from_ref(&plane)).unwrap();
+    // One ring per port read, its readers in the plan's node order (by name); the track
+    // reads the plant's state as its pacing source.
+    let rings: Vec<(String, Vec<String>)> = ok
+        .plane_rings()
+        .into_iter()
+        .map(|r| (r.file_name(), r.readers))
+        .collect();
+    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    assert_eq!(
+        rings,
+        [
+            (
+                "plant.state.ring".to_string(),
+                names(&["damper", "recorder", "track"])
+            ),
+            ("damper.force.ring".to_string(), names(&["plant"])),
+            ("track.irregularity.ring".to_string(), names(&["plant"])),
+        ]
+    );
+    let rt = ["run.mode=realtime".to_string(), plane.clone()];
+    let e = LaunchPlan::from_text("f.toml", GOOD, &rt).unwrap_err();
+    assert_eq!(e.key.as_deref(), Some("run.data_plane"), "{e}");
+    assert!(e.message.contains("lockstep runs only"), "{e}");
+    let shadow = shipped("quarter-bump-mr-shadow.toml");
+    let e = LaunchPlan::load(&shadow, std::slice::from_ref(&plane)).unwrap_err();
+    assert_eq!(e.key.as_deref(), Some("run.data_plane"), "{e}");
+    assert!(
+        e.message.contains("controller, shadow publish commands"),
+        "{e}"
+    );
+}

@@ -67,7 +67,7 @@ fn killed_plant_is_named() {
     kill_and_check(
         "plant",
         "-9",
-        &[],
+        &["run.data_plane=zenoh"],
         STOP_BOUND,
         &["node 'plant'", "signal 9"],
     );
@@ -78,7 +78,7 @@ fn killed_track_is_named() {
     kill_and_check(
         "track",
         "-9",
-        &[],
+        &["run.data_plane=zenoh"],
         STOP_BOUND,
         &["node 'track'", "signal 9"],
     );
@@ -89,7 +89,7 @@ fn killed_damper_is_named() {
     kill_and_check(
         "damper",
         "-9",
-        &[],
+        &["run.data_plane=zenoh"],
         STOP_BOUND,
         &["node 'damper'", "signal 9"],
     );
@@ -101,9 +101,45 @@ fn hung_track_trips_the_watchdog() {
     kill_and_check(
         "track",
         "-STOP",
-        &["run.watchdog_s=1"],
+        &["run.watchdog_s=1", "run.data_plane=zenoh"],
         // Watchdog 1 s + the launcher's wait for the blamed node's report 2.5 s + the stop
         // grace 2 s (the stopped track is killed): 5.5 s, times 3.
+        Duration::from_secs(17),
+        &["node 'track' stopped answering", "lockstep watchdog"],
+    );
+}
+
+#[test]
+fn killed_damper_on_the_shared_memory_plane_is_named() {
+    kill_and_check(
+        "damper",
+        "-9",
+        &["run.data_plane=shared-memory"],
+        STOP_BOUND,
+        &["node 'damper'", "signal 9"],
+    );
+}
+
+#[test]
+fn killed_recorder_on_the_shared_memory_plane_is_named_and_no_writer_hangs() {
+    // Nothing waits for the recorder's inputs but its rings: the writers fill them and
+    // wait, and the launcher's stop request must end that wait (no node killed).
+    kill_and_check(
+        "recorder",
+        "-9",
+        &["run.data_plane=shared-memory"],
+        STOP_BOUND,
+        &["node 'recorder'", "signal 9"],
+    );
+}
+
+#[test]
+fn hung_track_on_the_shared_memory_plane_trips_the_watchdog() {
+    kill_and_check(
+        "track",
+        "-STOP",
+        &["run.watchdog_s=1", "run.data_plane=shared-memory"],
+        // As hung_track_trips_the_watchdog.
         Duration::from_secs(17),
         &["node 'track' stopped answering", "lockstep watchdog"],
     );

@@ -1,10 +1,11 @@
 //! `railcosim bench`: figures measured side by side in one run on this machine.
 //!
-//! - ticks per second of one launch file in-process and as five processes in lockstep
-//!   (median of `--runs` runs each, interleaved);
+//! - ticks per second of one launch file in-process and as five processes in lockstep,
+//!   over Zenoh and on the shared-memory plane (median of `--runs` runs each, interleaved);
 //! - the transport's limit between two processes (`bench/transport.rs`): one-way latency
 //!   of a 1 kHz stream over Zenoh with the nodes' session configuration and over a plain
-//!   Unix datagram socket, and the lockstep hop-bound rate;
+//!   Unix datagram socket, and the lockstep hop-bound rate over Zenoh and over the
+//!   shared-memory plane (`bench/plane.rs`);
 //! - realtime at 1 kHz, passive (`vehicle-eq19.toml`) and MR + Sa-C (`vehicle-mr.toml`):
 //!   every node's stale ticks per port, deadline misses, jitter, fail-safe and gap ticks
 //!   (`bench/nodes.rs`);
@@ -15,6 +16,7 @@
 mod components;
 
 mod nodes;
+mod plane;
 pub mod transport;
 
 use crate::local_link::LinkKind;
@@ -115,14 +117,33 @@ fn transport_of(a: &BenchArgs) -> launcher::Transport {
     }
 }
 
-/// In-process and process lockstep ticks/s of `p`, `runs` runs each, interleaved.
+/// Lockstep ticks/s of one file, `runs` runs of each way interleaved [ticks/s].
+#[derive(Default)]
+struct Rates {
+    in_process: Vec<f64>,
+    processes: Vec<f64>,
+    /// As processes on the shared-memory plane (empty when the file cannot use it).
+    plane: Vec<f64>,
+}
+
+/// Ticks/s of a process run of `p` in the folder `d`: the slowest node's tick loop.
+fn process_rate(a: &BenchArgs, p: &LaunchPlan, d: &std::path::Path) -> anyhow::Result<f64> {
+    let d = run_dir::choose(Some(d), "bench")?;
+    let o = launcher::run(p, &d, &transport_of(a), false)?;
+    let wall = o.reports.values().map(|r| r.wall_s).fold(0.0, f64::max);
+    Ok(p.clock().end_tick as f64 / wall)
+}
+
+/// In-process, process and (with `plane`, the same file on the shared-memory plane)
+/// plane lockstep ticks/s of `p`, `runs` runs each, interleaved.
 fn lockstep(
     a: &BenchArgs,
     p: &LaunchPlan,
+    plane: Option<&LaunchPlan>,
     tmp: &std::path::Path,
-) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
+) -> anyhow::Result<Rates> {
     let ticks = p.clock().end_tick as f64;
-    let (mut inproc, mut procs) = (Vec::new(), Vec::new());
+    let mut r = Rates::default();
     for i in 0..a.runs.max(1) {
         eprintln!(
             "  bench: {} run {}/{} (in-process, then processes)",
@@ -133,16 +154,31 @@ fn lockstep(
         let d = run_dir::choose(Some(&tmp.join(format!("inproc-{i}"))), "bench")?;
         let t = Instant::now();
         inprocess::run(p, &d, &[], false)?;
-        inproc.push(ticks / t.elapsed().as_secs_f64());
+        r.in_process.push(ticks / t.elapsed().as_secs_f64());
         if a.in_process_only {
             continue;
         }
-        let d = run_dir::choose(Some(&tmp.join(format!("procs-{i}"))), "bench")?;
-        let o = launcher::run(p, &d, &transport_of(a), false)?;
-        let wall = o.reports.values().map(|r| r.wall_s).fold(0.0, f64::max);
-        procs.push(ticks / wall);
+        r.processes
+            .push(process_rate(a, p, &tmp.join(format!("procs-{i}")))?);
+        if let Some(pp) = plane {
+            r.plane
+                .push(process_rate(a, pp, &tmp.join(format!("plane-{i}")))?);
+        }
     }
-    Ok((inproc, procs))
+    Ok(r)
+}
+
+/// The files of `plans` again on the shared-memory plane, where they can use it.
+fn plane_plans(a: &BenchArgs, sets: &[String], n: usize) -> Vec<Option<LaunchPlan>> {
+    let mut sets = sets.to_vec();
+    sets.push("run.data_plane=shared-memory".into());
+    match plans(a, &sets) {
+        Ok(v) => v.into_iter().map(Some).collect(),
+        Err(e) => {
+            eprintln!("  bench: no shared-memory plane runs: {e}");
+            vec![None; n]
+        }
+    }
 }
 
 /// Runs the benchmark and prints its figures.
@@ -155,15 +191,20 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         format!("run.duration={}", a.duration),
         "run.mode=lockstep".to_string(),
     ];
+    let zenoh_sets = [sets.clone(), vec!["run.data_plane=zenoh".to_string()]].concat();
     let mut files = Vec::new();
-    for (i, p) in plans(&a, &sets)?.iter().enumerate() {
-        let (inproc, procs) = lockstep(&a, p, &tmp.join(format!("f{i}")))?;
+    let zenoh_plans = plans(&a, &zenoh_sets)?;
+    let on_plane = plane_plans(&a, &sets, zenoh_plans.len());
+    for (i, (p, pp)) in zenoh_plans.iter().zip(&on_plane).enumerate() {
+        let r = lockstep(&a, p, pp.as_ref(), &tmp.join(format!("f{i}")))?;
         files.push(json!({
             "file": p.file,
-            "in_process_ticks_per_s_median": median(inproc.clone()),
-            "processes_ticks_per_s_median": median(procs.clone()),
-            "in_process_ticks_per_s": inproc,
-            "processes_ticks_per_s": procs,
+            "in_process_ticks_per_s_median": median(r.in_process.clone()),
+            "processes_ticks_per_s_median": median(r.processes.clone()),
+            "plane_processes_ticks_per_s_median": (!r.plane.is_empty()).then(|| median(r.plane.clone())),
+            "in_process_ticks_per_s": r.in_process,
+            "processes_ticks_per_s": r.processes,
+            "plane_processes_ticks_per_s": r.plane,
         }));
     }
     let tr = if a.in_process_only {
@@ -181,9 +222,13 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         )?)
     };
     let hops = tr.as_ref().map_or(f64::NAN, |t| t.hop.hops_per_s);
+    let plane_hops = tr.as_ref().map_or(f64::NAN, |t| t.plane_hop.hops_per_s);
     for f in &mut files {
         f["processes_over_hop_bound"] =
             json!(f["processes_ticks_per_s_median"].as_f64().unwrap_or(0.0) / hops);
+        if let Some(pr) = f["plane_processes_ticks_per_s_median"].as_f64() {
+            f["plane_processes_over_plane_hop_bound"] = json!(pr / plane_hops);
+        }
     }
     if a.realtime > 0.0 && !a.in_process_only {
         let rt_sets = vec![
@@ -239,9 +284,16 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         );
         if !a.in_process_only {
             println!(
-                "    five processes, lockstep   {pr:>12.0} ticks/s  ({:.2}x real time, {:.2} of the hop-bound rate)",
+                "    five processes, lockstep   {pr:>12.0} ticks/s  ({:.2}x real time, {:.2} of zenoh's hop-bound rate)",
                 pr / 1000.0,
                 pr / hops
+            );
+        }
+        if let Some(pp) = f["plane_processes_ticks_per_s_median"].as_f64() {
+            println!(
+                "      on the shared-memory plane {pp:>10.0} ticks/s  ({:.2}x real time, {:.2} of the plane's hop-bound rate)",
+                pp / 1000.0,
+                pp / plane_hops
             );
         }
         if !f["realtime_1khz"].is_null() {

@@ -4,6 +4,7 @@ use crate::run_dir;
 use anyhow::{bail, Context};
 use clap::Args;
 use railcosim_launch::{build_node, BuildContext, LaunchPlan, NodeKind};
+use railcosim_runtime::plane::PlaneSpec;
 use railcosim_runtime::session::{Credentials, SessionOptions};
 use railcosim_runtime::zenoh_shell::{run_node_with, Entry, ShellConfig};
 use std::path::PathBuf;
@@ -57,6 +58,10 @@ pub struct NodeArgs {
     /// current tick, instead of waiting for the start signal.
     #[arg(long)]
     pub join: bool,
+    /// Lockstep on one host: the folder of the run's shared-memory data plane (the
+    /// launcher creates it for `run.data_plane = "shared-memory"`).
+    #[arg(long)]
+    pub plane_dir: Option<PathBuf>,
 }
 
 /// Runs the node to the end of the run.
@@ -103,6 +108,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         rt_priority: run.rt_priority,
         linger: node.config.linger(),
         catch_up: railcosim_runtime::shell::pace::control_catch_up_ticks(run.catch_up_s, run.dt),
+        plane: a.plane_dir.clone().map(|dir| PlaneSpec {
+            dir,
+            rings: plan.plane_rings(),
+        }),
     };
     let (auth, peer_users) = match &a.credentials {
         Some(f) => {

@@ -63,10 +63,31 @@ pub struct RunSection {
     /// the recorder before it takes their row.
     #[serde(default = "default_catch_up")]
     pub catch_up_s: f64,
+    /// Lockstep on one host: where the hot-path messages travel (`"auto"`, the default:
+    /// `"shared-memory"` where it can carry the run, rings in shared files beside Zenoh,
+    /// docs/cosim-protocol.md §5; else `"zenoh"`).
+    #[serde(default)]
+    pub data_plane: DataPlane,
     /// Reference suspension run in-process after the run, on the same track and seed, for
     /// the PRI table (`baseline = "passive"`; see [`crate::baseline`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub baseline: Option<Baseline>,
+}
+
+/// `[run] data_plane`: how a lockstep run on one host moves its hot-path messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DataPlane {
+    /// Shared memory where it can carry the run (lockstep, every node started by this
+    /// launcher, one command publisher), Zenoh otherwise.
+    #[default]
+    Auto,
+    /// Zenoh publications only.
+    Zenoh,
+    /// Also a ring per output port in shared memory, which the nodes of the run read
+    /// instead of subscribing ([`railcosim_runtime::plane`]); Zenoh still carries the
+    /// outputs for monitors and everything else. A run it cannot carry is refused.
+    SharedMemory,
 }
 
 /// The reference suspension of `[run] baseline`.

@@ -1,11 +1,13 @@
 //! A validated launch file: every check happens here, before anything is spawned.
 
 use crate::error::{locate_bad_key, LaunchError};
-use crate::file::{LaunchFile, RunSection};
+use crate::file::{DataPlane, LaunchFile, RunSection};
 use crate::kinds::NodeKind;
 use crate::overrides;
 use railcosim_msgs::{MsgKind, SenderId};
 use railcosim_runtime::kind::ConfigError;
+use railcosim_runtime::plane::RingSpec;
+use railcosim_runtime::ClockMode;
 use railcosim_track::node::ProfileConfig;
 use std::path::Path;
 
@@ -212,6 +214,7 @@ impl LaunchPlan {
         }
         crate::command_maps::check_command_maps(file, &nodes)?;
         check_settle(file, &launch.run, &nodes)?;
+        check_plane(file, &launch.run, &nodes)?;
         Ok(Self {
             file: file.to_owned(),
             resolved_toml,
@@ -257,6 +260,45 @@ impl LaunchPlan {
                 _ => 0.0,
             }
         })
+    }
+
+    /// Whether this launcher runs the plan on the shared-memory plane when it starts every
+    /// node itself (`local`): `data_plane = "shared-memory"`, or `"auto"` where the plane
+    /// can carry the run.
+    pub fn on_plane(&self, local: bool) -> bool {
+        let r = &self.launch.run;
+        match r.data_plane {
+            DataPlane::Zenoh => false,
+            DataPlane::SharedMemory => true,
+            DataPlane::Auto => local && plane_obstacle(r, &self.nodes).is_none(),
+        }
+    }
+
+    /// The rings of the shared-memory plane ([`railcosim_runtime::plane`]): one per output
+    /// port some node reads (as a wired input, or as the pacing source of a node without
+    /// inputs), its readers in the launch file's node order.
+    pub fn plane_rings(&self) -> Vec<RingSpec> {
+        let mut rings: Vec<RingSpec> = Vec::new();
+        let mut read = |source: &str, kind: MsgKind, reader: &str| match rings
+            .iter_mut()
+            .find(|r| r.source == source && r.kind == kind)
+        {
+            Some(r) => r.readers.push(reader.to_owned()),
+            None => rings.push(RingSpec {
+                source: source.to_owned(),
+                kind,
+                readers: vec![reader.to_owned()],
+            }),
+        };
+        for n in &self.nodes {
+            for (kind, source) in &n.inputs {
+                read(source, *kind, &n.name);
+            }
+            if let Some((source, kind)) = self.pace_source(&n.name) {
+                read(&source, kind, &n.name);
+            }
+        }
+        rings
     }
 
     /// For a node without inputs (the track), the first consumer's output it is paced on
@@ -362,6 +404,44 @@ fn check_settle(file: &str, r: &RunSection, nodes: &[PlannedNode]) -> Result<(),
         });
     }
     Ok(())
+}
+
+/// Why the shared-memory plane cannot carry a run, if it cannot: it needs lockstep
+/// (realtime reads the newest input at a deadline, which Zenoh's per-sender queues serve)
+/// and one writer per consumed port kind (the damper reads the wired controller's ring, so
+/// a second command publisher, a shadow controller for a live swap, would not be heard).
+fn plane_obstacle(r: &RunSection, nodes: &[PlannedNode]) -> Option<String> {
+    if r.mode != ClockMode::Lockstep {
+        return Some("the shared-memory plane carries lockstep runs only".into());
+    }
+    let commands: Vec<&str> = nodes
+        .iter()
+        .filter(|n| n.kind.outputs().contains(&MsgKind::Command))
+        .map(|n| n.name.as_str())
+        .collect();
+    (commands.len() > 1).then(|| {
+        format!(
+            "the shared-memory plane takes one command publisher, and {} publish commands (a \
+             live swap between controllers needs \"zenoh\")",
+            commands.join(", ")
+        )
+    })
+}
+
+/// `data_plane = "shared-memory"` is refused where the plane cannot carry the run.
+fn check_plane(file: &str, r: &RunSection, nodes: &[PlannedNode]) -> Result<(), LaunchError> {
+    if r.data_plane != DataPlane::SharedMemory {
+        return Ok(());
+    }
+    match plane_obstacle(r, nodes) {
+        None => Ok(()),
+        Some(message) => Err(LaunchError {
+            file: file.to_owned(),
+            node: None,
+            key: Some("run.data_plane".into()),
+            message: format!("\"shared-memory\": {message}"),
+        }),
+    }
 }
 
 fn check_run(file: &str, r: &RunSection) -> Result<(), LaunchError> {

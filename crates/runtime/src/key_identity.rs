@@ -37,7 +37,12 @@ pub fn key_node(key: &str) -> &str {
 
 /// `Ok` when the header's `sender` is the node whose key `key` the message arrived on.
 pub fn check_sender(key: &str, kind: MsgKind, sender: SenderId) -> Result<(), DecodeError> {
-    let node = key_node(key);
+    check_source(key_node(key), kind, sender)
+}
+
+/// `Ok` when the header's `sender` is `node`, the node whose port (key or shared-memory
+/// ring) the message came from.
+pub fn check_source(node: &str, kind: MsgKind, sender: SenderId) -> Result<(), DecodeError> {
     if sender.as_string() == node {
         Ok(())
     } else {

@@ -14,6 +14,7 @@ pub mod inproc;
 pub mod key_identity;
 pub mod kind;
 pub mod node;
+pub mod plane;
 pub mod priority;
 pub mod rng;
 pub mod schedule;

@@ -33,15 +33,15 @@ use zenoh::qos::CongestionControl;
 use zenoh::Wait;
 
 /// Message size [bytes]: about a plant state message.
-const MSG_BYTES: usize = 308;
+pub(super) const MSG_BYTES: usize = 308;
 /// Warm-up messages before the measured ones (routes settle, caches warm).
 const WARMUP: u64 = 500;
 const KEY_ONE_WAY: &str = "railcosim/bench/oneway";
 const KEY_PING: &str = "railcosim/bench/ping";
 const KEY_PONG: &str = "railcosim/bench/pong";
 const PHASE_WARMUP: u8 = 0;
-const PHASE_MEASURE: u8 = 1;
-const PHASE_END: u8 = 2;
+pub(super) const PHASE_MEASURE: u8 = 1;
+pub(super) const PHASE_END: u8 = 2;
 
 /// What a `bench-peer` process does.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -56,6 +56,10 @@ pub enum Role {
     ZenohPing,
     /// Receive the 1 kHz stream on a Unix datagram socket at `--path`.
     UdsSub,
+    /// Echo pings over the shared-memory plane in the folder `--path`.
+    PlaneEcho,
+    /// Ping `--count` times over the shared-memory plane in `--path`.
+    PlanePing,
 }
 
 /// Arguments of the hidden `bench-peer` subcommand.
@@ -140,6 +144,8 @@ pub struct TransportFigures {
     pub unix_datagram: Latency,
     /// Lockstep hop-bound rate over Zenoh.
     pub hop: HopRate,
+    /// Lockstep hop-bound rate over the shared-memory plane.
+    pub plane_hop: HopRate,
 }
 
 /// Measures the transport: `seconds` of the 1 kHz stream on each path, `pings` round trips.
@@ -161,23 +167,25 @@ pub fn measure(
     let unix_datagram = uds_one_way(count)?;
     let hop = hop_rate(&router, cfg, pings)?;
     drop(router);
+    let plane_hop = super::plane::hop_rate(pings)?;
     Ok(TransportFigures {
         link: format!("{link:?}").to_lowercase(),
         zenoh,
         unix_datagram,
         hop,
+        plane_hop,
     })
 }
 
 /// A `bench-peer` child; killed on drop if still running.
-struct Peer {
+pub(super) struct Peer {
     child: Child,
     out: BufReader<ChildStdout>,
 }
 
 impl Peer {
     /// Starts role `role` with the Zenoh runtime of the nodes of `mode`.
-    fn spawn(role: &str, args: &[String], mode: ClockMode) -> anyhow::Result<Self> {
+    pub(super) fn spawn(role: &str, args: &[String], mode: ClockMode) -> anyhow::Result<Self> {
         let mut cmd = Command::new(std::env::current_exe()?);
         cmd.arg("bench-peer")
             .arg(role)
@@ -199,13 +207,13 @@ impl Peer {
         Ok(s.trim().to_owned())
     }
 
-    fn ready(mut self) -> anyhow::Result<Self> {
+    pub(super) fn ready(mut self) -> anyhow::Result<Self> {
         let l = self.line()?;
         anyhow::ensure!(l == "ready", "bench-peer: expected ready, got {l:?}");
         Ok(self)
     }
 
-    fn result<T: for<'de> Deserialize<'de>>(mut self) -> anyhow::Result<T> {
+    pub(super) fn result<T: for<'de> Deserialize<'de>>(mut self) -> anyhow::Result<T> {
         let l = self.line()?;
         let _ = self.child.wait();
         serde_json::from_str(&l).with_context(|| format!("bench-peer answered {l:?}"))
@@ -321,7 +329,7 @@ fn stream_1khz(
     Ok(())
 }
 
-fn stamp(buf: &mut [u8], phase: u8, seq: u64) {
+pub(super) fn stamp(buf: &mut [u8], phase: u8, seq: u64) {
     buf[0] = phase;
     buf[1..9].copy_from_slice(&seq.to_le_bytes());
     buf[9..17].copy_from_slice(&unix_ns().to_le_bytes());
@@ -347,7 +355,7 @@ fn collect(mut rx: impl FnMut(Duration) -> Option<Vec<u8>>, count: u64) -> Laten
     Latency::of(us, count)
 }
 
-fn say(line: &str) -> anyhow::Result<()> {
+pub(super) fn say(line: &str) -> anyhow::Result<()> {
     let mut o = std::io::stdout();
     writeln!(o, "{line}")?;
     o.flush()?;
@@ -378,6 +386,8 @@ pub fn peer(a: PeerArgs) -> anyhow::Result<ExitCode> {
         Role::ZenohPub => zenoh_pub(&a)?,
         Role::ZenohEcho => zenoh_echo(&a)?,
         Role::ZenohPing => zenoh_ping(&a)?,
+        Role::PlaneEcho => super::plane::echo(&a)?,
+        Role::PlanePing => super::plane::ping(&a)?,
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -520,8 +530,10 @@ pub fn print(t: &TransportFigures) {
             name, l.p50_us, l.p99_us, l.p999_us, l.max_us, l.late_1ms_pct, l.lost
         );
     }
-    println!(
-        "    hop-bound rate (ping-pong)   {:>9.0} hops/s  ({:.0} round trips/s, median RTT {} us)",
-        t.hop.hops_per_s, t.hop.round_trips_per_s, t.hop.rtt_p50_us
-    );
+    for (name, h) in [("zenoh", &t.hop), ("shared-memory plane", &t.plane_hop)] {
+        println!(
+            "    hop-bound rate, {name:<20} {:>9.0} hops/s  ({:.0} round trips/s, median RTT {} us)",
+            h.hops_per_s, h.round_trips_per_s, h.rtt_p50_us
+        );
+    }
 }

@@ -7,7 +7,9 @@
 //! run, every publisher has seen every subscriber of its outputs (a Zenoh publisher drops
 //! a sample it knows no subscriber for, and declarations can trail the liveliness token on
 //! another path, for instance when peers connect to each other directly) and every node
-//! already holds its inputs of tick 1: tick 0 is never lost, in any topology.
+//! already holds its inputs of tick 1: tick 0 is never lost, in any topology. On the
+//! shared-memory plane the rings exist before any node starts, so a ring takes the initial
+//! output once ([`super::declare::Outputs::publish`] never writes a stamp twice into one).
 
 use super::declare::Incoming;
 use super::ticks::Ticker;
@@ -38,10 +40,11 @@ impl Ticker<'_> {
             let next = (Instant::now() + PROBE_EVERY).min(deadline);
             loop {
                 self.declare_when_ready(token)?;
-                match self.rx.recv_deadline(next) {
-                    Ok(Incoming::Start(s)) => return Ok(s),
-                    Ok(Incoming::Stop) => return Err(self.stopped_at(0)),
-                    Ok(m) => self.st.handle(m, self.node),
+                match self.recv_until(next) {
+                    Ok(Some(Incoming::Start(s))) => return Ok(s),
+                    Ok(Some(Incoming::Stop)) => return Err(self.stopped_at(0)),
+                    Ok(Some(m)) => self.st.handle(m, self.node),
+                    Ok(None) => {}
                     Err(flume::RecvTimeoutError::Timeout) => break,
                     Err(flume::RecvTimeoutError::Disconnected) => {
                         return Err(ShellError::Zenoh("input channel closed".into()))
@@ -52,6 +55,31 @@ impl Ticker<'_> {
                 return Err(ShellError::NoStart(self.cfg.node_name.clone()));
             }
         }
+    }
+
+    /// The next item of the channel by `until`. On the shared-memory plane the wait is on
+    /// the doorbell, and messages from the rings are handled meanwhile (`Ok(None)`).
+    fn recv_until(&mut self, until: Instant) -> Result<Option<Incoming>, flume::RecvTimeoutError> {
+        let Some(bell) = self.st.plane.as_ref().map(|p| p.bell.clone()) else {
+            return self.rx.recv_deadline(until).map(Some);
+        };
+        let seen = bell.seen();
+        match self.rx.try_recv() {
+            Ok(m) => return Ok(Some(m)),
+            Err(flume::TryRecvError::Disconnected) => {
+                return Err(flume::RecvTimeoutError::Disconnected)
+            }
+            Err(flume::TryRecvError::Empty) => {}
+        }
+        if self.st.poll_plane(self.node) {
+            return Ok(None);
+        }
+        let now = Instant::now();
+        if now >= until {
+            return Err(flume::RecvTimeoutError::Timeout);
+        }
+        bell.wait(seen, until - now);
+        Ok(None)
     }
 
     /// Declares the liveliness token once the initial output of every awaited input is in.

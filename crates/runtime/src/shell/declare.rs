@@ -8,10 +8,14 @@ use super::admit::{Admit, Gate, InputGate, Refusal};
 use super::{zerr, ShellConfig, ShellError, StartSignal};
 use crate::inbox::{Outbox, Payload};
 use crate::node::Node;
+use crate::plane::{Bell, PlaneOutput};
 use crate::schedule::ClockMode;
 use railcosim_msgs::codec;
 use railcosim_msgs::events::Event;
 use railcosim_msgs::{keys, Envelope, MsgKind, SenderId};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 use zenoh::bytes::Encoding;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
@@ -51,10 +55,46 @@ pub(crate) struct Declared {
 pub(crate) struct Outputs {
     pubs: Vec<(MsgKind, Publisher<'static>)>,
     buf: Vec<u8>,
+    /// The outputs' rings on the shared-memory plane, and the stamp each took last (the
+    /// start barrier's repeats of tick 0 go to Zenoh only).
+    rings: Vec<(PlaneOutput, Option<u64>)>,
+    node: String,
+    /// How long a full ring may keep the writer waiting (the lockstep watchdog).
+    watchdog: Duration,
+    /// Set by the launcher's stop request: a writer waiting for a full ring gives up.
+    stopped: Arc<AtomicBool>,
+    /// Nodes whose liveliness token is gone: a full ring stops waiting for them.
+    lost: Arc<LostNodes>,
+}
+
+/// The nodes whose liveliness token is gone, as the liveliness callback sees them (the
+/// writer of a full ring reads it while the tick loop cannot).
+#[derive(Default)]
+struct LostNodes(std::sync::Mutex<Vec<String>>);
+
+impl LostNodes {
+    fn note(&self, name: &str, alive: bool) {
+        let mut v = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        v.retain(|n| n != name);
+        if !alive {
+            v.push(name.to_owned());
+        }
+    }
+
+    /// Detaches every lost reader of `r`.
+    fn detach_from(&self, r: &mut PlaneOutput) {
+        let v = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        for (i, reader) in r.readers.iter().enumerate() {
+            if v.contains(reader) {
+                r.ring.detach(i);
+            }
+        }
+    }
 }
 
 impl Outputs {
-    /// Publishes every output `out` holds, stamped `tick`.
+    /// Publishes every output `out` holds, stamped `tick`: on Zenoh, and into its ring on
+    /// the shared-memory plane.
     pub(crate) fn publish(
         &mut self,
         out: &Outbox,
@@ -65,10 +105,65 @@ impl Outputs {
             if let Some(body) = out.payload(*kind) {
                 let n = body.encode(tick, sender, &mut self.buf).map_err(zerr)?;
                 p.put(&self.buf[..n]).wait().map_err(zerr)?;
+                let ring = self.rings.iter_mut().find(|(r, _)| r.kind == *kind);
+                if let Some((r, last)) = ring.filter(|(_, last)| *last != Some(tick)) {
+                    let wait = Waiting {
+                        node: &self.node,
+                        tick,
+                        watchdog: self.watchdog,
+                        stopped: &self.stopped,
+                        lost: &self.lost,
+                    };
+                    push(r, &self.buf[..n], wait)?;
+                    *last = Some(tick);
+                }
             }
         }
         Ok(())
     }
+}
+
+/// How a writer waits for a full ring: at most the watchdog, not past a stop request, and
+/// not for a lost reader.
+struct Waiting<'a> {
+    node: &'a str,
+    tick: u64,
+    watchdog: Duration,
+    stopped: &'a AtomicBool,
+    lost: &'a LostNodes,
+}
+
+/// Writes `msg` into the ring of `r` and rings its readers, waiting while the slowest
+/// reader is a full ring behind (lockstep drops nothing, as Zenoh's `Block`; a lost reader
+/// is no longer waited for, as Zenoh closes a dead peer's link): past the watchdog the
+/// run ends naming that reader, and a stop request ends the wait.
+fn push(r: &mut PlaneOutput, msg: &[u8], w: Waiting<'_>) -> Result<(), ShellError> {
+    let since = Instant::now();
+    while !r.ring.try_push(msg).map_err(zerr)? {
+        w.lost.detach_from(r);
+        if r.ring.try_push(msg).map_err(zerr)? {
+            break;
+        }
+        if w.stopped.load(Ordering::SeqCst) {
+            return Err(ShellError::Stopped {
+                node: w.node.to_owned(),
+                tick: w.tick.saturating_sub(1),
+            });
+        }
+        let slowest = r.ring.wait_space(Duration::from_millis(50));
+        let waited = since.elapsed();
+        if waited >= w.watchdog {
+            return Err(ShellError::RingFull {
+                node: w.node.to_owned(),
+                tick: w.tick,
+                port: r.kind.port(),
+                reader: r.readers.get(slowest).cloned().unwrap_or_default(),
+                waited,
+            });
+        }
+    }
+    r.ring_bells();
+    Ok(())
 }
 
 /// Decodes an input of `kind` and passes it through `gate`. The header must name the node
@@ -98,13 +193,28 @@ fn decode_input(kind: MsgKind, gate: InputGate) -> impl Fn(Sample) -> Option<Inc
 }
 
 /// Counts refusal `r` on `port`; the item for the loop when its count is a power of two.
-fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
+pub(crate) fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
     let n = gate.count(port, &r);
     n.is_power_of_two()
         .then_some(Incoming::Rejected(port, r, n))
 }
 
-type Tx = flume::Sender<Incoming>;
+/// The loop's channel, and its doorbell on the shared-memory plane (the tick thread then
+/// sleeps on the doorbell, so every item handed over rings it).
+#[derive(Clone)]
+struct Tx {
+    tx: flume::Sender<Incoming>,
+    bell: Option<Arc<Bell>>,
+}
+
+impl Tx {
+    fn send(&self, m: Incoming) {
+        let _ = self.tx.send(m);
+        if let Some(b) = &self.bell {
+            b.ring();
+        }
+    }
+}
 
 /// Subscribes `key`, mapping each sample to at most one item on `tx`.
 fn sub(
@@ -118,7 +228,7 @@ fn sub(
         .declare_subscriber(key)
         .callback(move |s| {
             if let Some(m) = f(s) {
-                let _ = tx.send(m);
+                tx.send(m);
             }
         })
         .wait()
@@ -140,13 +250,13 @@ fn queryable(
         .declare_queryable(key)
         .callback(move |q| {
             if gate.query_in() {
-                let _ = tx.send(wrap(q));
+                tx.send(wrap(q));
                 return;
             }
             let r = Refusal::QueriesBusy;
             let _ = q.reply_err(r.to_string()).wait();
             if let Some(m) = refused(&gate, port, r) {
-                let _ = tx.send(m);
+                tx.send(m);
             }
         })
         .wait()
@@ -154,16 +264,18 @@ fn queryable(
 }
 
 /// The input subscriptions: one per wired input (commands from any node: a shadow
-/// controller's too, the node picks by sender).
+/// controller's too, the node picks by sender), except those the shared-memory plane
+/// brings (`on_plane`).
 fn input_subs(
     session: &Session,
     cfg: &ShellConfig,
     tx: &Tx,
     gate: &std::sync::Arc<Gate>,
+    on_plane: &[MsgKind],
 ) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
-    for (kind, source) in &cfg.inputs {
+    for (kind, source) in cfg.inputs.iter().filter(|(k, _)| !on_plane.contains(k)) {
         let key = match kind {
             MsgKind::Command => keys::any_node_port(run, kind.port()),
             _ => keys::port(run, source, kind.port()),
@@ -190,16 +302,19 @@ fn pace_of(gate: &Gate, kind: MsgKind, s: &Sample) -> Option<Incoming> {
     }
 }
 
-/// Control, pacing, events and completion subscriptions.
+/// Control, pacing (unless the shared-memory plane brings it: `on_plane`), events and
+/// completion subscriptions.
 fn control_subs(
     session: &Session,
     cfg: &ShellConfig,
     tx: &Tx,
     gate: &std::sync::Arc<Gate>,
+    (on_plane, stopped, lost): (&[MsgKind], &Arc<AtomicBool>, &Arc<LostNodes>),
 ) -> Result<Vec<Subscriber<()>>, ShellError> {
     let run = cfg.run_id.as_str();
     let mut subs = Vec::new();
-    if let (Some((src, kind, _)), ClockMode::Lockstep) = (&cfg.pace, cfg.mode) {
+    let paced = cfg.pace.as_ref().filter(|(_, k, _)| !on_plane.contains(k));
+    if let (Some((src, kind, _)), ClockMode::Lockstep) = (paced, cfg.mode) {
         let (gate, kind) = (gate.clone(), *kind);
         subs.push(sub(
             session,
@@ -213,8 +328,13 @@ fn control_subs(
             .ok()
             .map(Incoming::Start)
     })?);
-    subs.push(sub(session, keys::stop(run), tx, |_| Some(Incoming::Stop))?);
+    let stop = stopped.clone();
+    subs.push(sub(session, keys::stop(run), tx, move |_| {
+        stop.store(true, Ordering::SeqCst);
+        Some(Incoming::Stop)
+    })?);
     let tx_live = tx.clone();
+    let lost = lost.clone();
     subs.push(
         session
             .liveliness()
@@ -222,7 +342,9 @@ fn control_subs(
             .history(true)
             .callback(move |s| {
                 let name = keys::last_segment(s.key_expr().as_str()).to_owned();
-                let _ = tx_live.send(Incoming::Live(name, s.kind() == SampleKind::Put));
+                let alive = s.kind() == SampleKind::Put;
+                lost.note(&name, alive);
+                tx_live.send(Incoming::Live(name, alive));
             })
             .wait()
             .map_err(zerr)?,
@@ -243,17 +365,33 @@ fn control_subs(
 }
 
 /// Declares the node's subscriptions, queryables and publishers; items that pass `gate`
-/// arrive on the returned channel.
+/// arrive on the returned channel. With the shared-memory plane (`plane`) the inputs it
+/// brings are not subscribed to, every item handed over rings the node's doorbell, and
+/// the outputs also go to their rings.
 pub(crate) fn declare(
     session: &Session,
     cfg: &ShellConfig,
     node: &dyn Node,
     gate: &std::sync::Arc<Gate>,
+    plane: Option<(&Arc<Bell>, &[MsgKind], Vec<PlaneOutput>)>,
 ) -> Result<(Declared, flume::Receiver<Incoming>), ShellError> {
     let run = cfg.run_id.as_str();
     let (tx, rx) = flume::unbounded::<Incoming>();
-    let mut subs = input_subs(session, cfg, &tx, gate)?;
-    subs.extend(control_subs(session, cfg, &tx, gate)?);
+    let (bell, on_plane, rings) = match plane {
+        Some((b, k, r)) => (Some(b.clone()), k, r),
+        None => (None, &[][..], Vec::new()),
+    };
+    let tx = Tx { tx, bell };
+    let mut subs = input_subs(session, cfg, &tx, gate, on_plane)?;
+    let stopped = Arc::new(AtomicBool::new(false));
+    let lost = Arc::new(LostNodes::default());
+    subs.extend(control_subs(
+        session,
+        cfg,
+        &tx,
+        gate,
+        (on_plane, &stopped, &lost),
+    )?);
     // Summary queries are answered at tick boundaries with the node's snapshot; admin
     // requests `<node>/admin/<what>` are applied at a tick boundary by the loop.
     let queryables = vec![
@@ -281,6 +419,11 @@ pub(crate) fn declare(
     let mut outputs = Outputs {
         pubs: Vec::new(),
         buf: vec![0u8; 4096],
+        rings: rings.into_iter().map(|r| (r, None)).collect(),
+        node: cfg.node_name.clone(),
+        watchdog: cfg.watchdog,
+        stopped,
+        lost,
     };
     for kind in node.outputs() {
         let p = session

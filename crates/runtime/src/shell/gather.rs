@@ -29,6 +29,8 @@ impl LoopState<'_> {
         let mut inbox = Inbox::default();
         let waiting_since = Instant::now();
         loop {
+            // Read before looking, so that a ring in between ends the wait at once.
+            let seen = self.plane.as_ref().map(|p| p.bell.seen());
             self.drain(rx, node);
             if self.stopped {
                 return Ok(inbox);
@@ -36,12 +38,16 @@ impl LoopState<'_> {
             let Some(kind) = self.take_lockstep(node, want, &mut inbox) else {
                 return Ok(inbox);
             };
-            match rx.recv_timeout(Duration::from_millis(50)) {
-                Ok(m) => self.handle(m, node),
-                Err(flume::RecvTimeoutError::Timeout) => {}
-                Err(flume::RecvTimeoutError::Disconnected) => {
-                    return Err(ShellError::Zenoh("input channel closed".into()))
-                }
+            match (&self.plane, seen) {
+                // On the plane every arrival, Zenoh's too, rings the doorbell.
+                (Some(p), Some(seen)) => p.bell.wait(seen, Duration::from_millis(50)),
+                _ => match rx.recv_timeout(Duration::from_millis(50)) {
+                    Ok(m) => self.handle(m, node),
+                    Err(flume::RecvTimeoutError::Timeout) => {}
+                    Err(flume::RecvTimeoutError::Disconnected) => {
+                        return Err(ShellError::Zenoh("input channel closed".into()))
+                    }
+                },
             }
             let waited = waiting_since.elapsed();
             if waited >= self.cfg.watchdog {
@@ -222,6 +228,7 @@ mod tests {
             rt_priority: None,
             linger: Duration::ZERO,
             catch_up: 0,
+            plane: None,
         }
     }
 

@@ -16,6 +16,7 @@ mod declare;
 mod gather;
 pub mod monitor;
 pub mod pace;
+mod plane_in;
 mod queue;
 mod state;
 mod ticks;
@@ -70,6 +71,9 @@ pub struct ShellConfig {
     /// from a stall and still step the late ticks instead of shedding them
     /// ([`pace`], "Catch-up"; `run.catch_up_s`).
     pub catch_up: u64,
+    /// Lockstep on one host: the shared-memory data plane the hot-path inputs and outputs
+    /// also travel on ([`crate::plane`]; `run.data_plane`).
+    pub plane: Option<crate::plane::PlaneSpec>,
 }
 
 /// The start signal the launcher publishes (JSON).
@@ -157,9 +161,31 @@ pub enum ShellError {
         /// How long it waited.
         waited: Duration,
     },
+    /// Lockstep on the shared-memory plane: a reader fell a whole ring behind and stayed.
+    #[error("node {node:?} waited {waited:?} at tick {tick} to write {port}: node {reader:?}, which reads it, stopped reading (its shared-memory ring is full)")]
+    RingFull {
+        /// Writing node.
+        node: String,
+        /// Tick being published.
+        tick: u64,
+        /// Output port.
+        port: &'static str,
+        /// The slowest reader.
+        reader: String,
+        /// How long it waited.
+        waited: Duration,
+    },
     /// No start signal.
     #[error("node {0:?}: no start signal from the launcher within the start timeout")]
     NoStart(String),
+    /// The shared-memory plane could not be opened or used.
+    #[error("node {node:?}: shared-memory data plane: {reason}")]
+    Plane {
+        /// Node name.
+        node: String,
+        /// Why.
+        reason: String,
+    },
     /// A mid-run join was impossible.
     #[error("node {node:?} cannot join the running run: {reason}")]
     Join {
@@ -241,8 +267,10 @@ pub fn run_node_with(
             tracing::error!(node = %cfg.node_name, "{e}");
             report.ok = false;
             report.error = Some(e.to_string());
-            if let ShellError::Watchdog { source_node, .. } = &e {
-                report.blamed = Some(source_node.clone());
+            match &e {
+                ShellError::Watchdog { source_node: n, .. }
+                | ShellError::RingFull { reader: n, .. } => report.blamed = Some(n.clone()),
+                _ => {}
             }
             // Keep whatever the node has recorded so far.
             if let Err(fe) = node.flush() {
@@ -354,8 +382,28 @@ fn run_inner(
     entry: Entry,
     token: &mut Option<zenoh::liveliness::LivelinessToken>,
 ) -> Result<serde_json::Value, ShellError> {
-    let st = state::LoopState::new(cfg, report);
-    let (decl, rx) = declare::declare(session, cfg, node, &st.gate)?;
+    let mut st = state::LoopState::new(cfg, report);
+    let plane = open_plane(cfg)?;
+    let (decl, rx) = match plane {
+        Some(p) => {
+            let kinds: Vec<MsgKind> = p.inputs.iter().map(|i| i.kind).collect();
+            let d = declare::declare(
+                session,
+                cfg,
+                node,
+                &st.gate,
+                Some((&p.bell, &kinds, p.outputs)),
+            )?;
+            st.plane = Some(plane_in::PlaneIn::new(
+                p.bell,
+                p.inputs,
+                &st.gate,
+                &cfg.inputs,
+            ));
+            d
+        }
+        None => declare::declare(session, cfg, node, &st.gate, None)?,
+    };
     let mut t = ticks::Ticker {
         session,
         node,
@@ -369,6 +417,29 @@ fn run_inner(
     let result = run_ticker(&mut t, entry, token);
     t.st.total_refusals();
     result
+}
+
+/// The node's view of the shared-memory plane, if the run has one (lockstep only).
+fn open_plane(cfg: &ShellConfig) -> Result<Option<crate::plane::NodePlane>, ShellError> {
+    let Some(spec) = &cfg.plane else {
+        return Ok(None);
+    };
+    let err = |reason: String| ShellError::Plane {
+        node: cfg.node_name.clone(),
+        reason,
+    };
+    if cfg.mode != ClockMode::Lockstep {
+        return Err(err("it carries lockstep runs only".into()));
+    }
+    let plane = spec.open(&cfg.node_name).map_err(|e| err(e.to_string()))?;
+    tracing::info!(
+        node = %cfg.node_name,
+        "shared-memory data plane: {} rings read, {} written, in {}",
+        plane.inputs.len(),
+        plane.outputs.len(),
+        spec.dir.display()
+    );
+    Ok(Some(plane))
 }
 
 /// Enters the run (from the start barrier, or joining it), runs its ticks and finishes.

@@ -4,6 +4,7 @@
 
 use super::admit::{Gate, Refusal, QUERIES_PER_TICK};
 use super::declare::Incoming;
+use super::plane_in::PlaneIn;
 use super::queue::{stamped, InputQueue};
 use super::{DoneReport, ShellConfig};
 use crate::event::NodeEvent;
@@ -47,6 +48,8 @@ pub(crate) struct LoopState<'a> {
     /// liveliness change ([`Node::on_liveliness`]).
     pub t0: Option<Instant>,
     pub stopped: bool,
+    /// The rings this node reads on the shared-memory plane, and its doorbell.
+    pub plane: Option<PlaneIn>,
     logged: HashSet<String>,
     /// Nodes whose completion report arrived.
     finished: HashSet<String>,
@@ -77,6 +80,7 @@ impl<'a> LoopState<'a> {
             paced_to: 0,
             t0: None,
             stopped: false,
+            plane: None,
             logged: Default::default(),
             finished: Default::default(),
         }
@@ -109,11 +113,27 @@ impl<'a> LoopState<'a> {
         }
     }
 
-    /// Handles every item already waiting on the channel.
+    /// Handles every item already waiting on the channel and in the plane's rings.
     pub fn drain(&mut self, rx: &flume::Receiver<Incoming>, node: &mut dyn Node) {
         while let Ok(m) = rx.try_recv() {
             self.handle(m, node);
         }
+        self.poll_plane(node);
+    }
+
+    /// Handles every message waiting in the plane's rings; whether there was any.
+    pub fn poll_plane(&mut self, node: &mut dyn Node) -> bool {
+        let Some(mut p) = self.plane.take() else {
+            return false;
+        };
+        let gate = self.gate.clone();
+        let mut any = false;
+        p.poll(&gate, |m| {
+            any = true;
+            self.handle(m, node);
+        });
+        self.plane = Some(p);
+        any
     }
 
     /// Handles one incoming item; events it raises wait in `pending_events`.

@@ -1,0 +1,115 @@
+//! The shared-memory plane's own limit (`run.data_plane = "shared-memory"`): a ping-pong
+//! between two processes over two rings and their doorbells, used as the nodes use them
+//! (`railcosim_runtime::plane`), beside Zenoh's in `transport.rs`.
+
+use super::transport::{say, stamp, HopRate, Peer, PeerArgs, MSG_BYTES, PHASE_END, PHASE_MEASURE};
+use crate::local_link;
+use anyhow::{anyhow, bail, Context};
+use railcosim_msgs::MsgKind;
+use railcosim_runtime::clock::percentile;
+use railcosim_runtime::plane::{NodePlane, PlaneSpec, RingSpec};
+use railcosim_runtime::schedule::ClockMode;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// The two rings: `ping` writes to `echo` and back.
+fn spec(dir: &Path) -> PlaneSpec {
+    let ring = |source: &str, kind, reader: &str| RingSpec {
+        source: source.into(),
+        kind,
+        readers: vec![reader.into()],
+    };
+    PlaneSpec {
+        dir: dir.to_path_buf(),
+        rings: vec![
+            ring("ping", MsgKind::State, "echo"),
+            ring("echo", MsgKind::Force, "ping"),
+        ],
+    }
+}
+
+/// Round trips of `pings` messages between two processes over the plane.
+pub fn hop_rate(pings: u64) -> anyhow::Result<HopRate> {
+    let dir = local_link::plane_folder()?;
+    spec(dir.path()).create(&["ping", "echo"])?;
+    let args = vec![
+        "--path".to_owned(),
+        dir.path().display().to_string(),
+        "--count".to_owned(),
+        pings.to_string(),
+    ];
+    let echo = Peer::spawn("plane-echo", &args, ClockMode::Lockstep)?.ready()?;
+    let hop = Peer::spawn("plane-ping", &args, ClockMode::Lockstep)?.result::<HopRate>()?;
+    drop(echo);
+    Ok(hop)
+}
+
+fn open(a: &PeerArgs, name: &str) -> anyhow::Result<NodePlane> {
+    let dir = a.path.as_ref().context("a plane peer needs --path")?;
+    Ok(spec(dir).open(name)?)
+}
+
+/// Sends `msg` on the node's one output and rings its reader.
+fn send(p: &mut NodePlane, msg: &[u8]) -> anyhow::Result<()> {
+    let out = p.outputs.first_mut().context("no output ring")?;
+    while !out.ring.try_push(msg)? {
+        out.ring.wait_space(Duration::from_millis(50));
+    }
+    out.ring_bells();
+    Ok(())
+}
+
+/// Waits for the next message on the node's one input, at most `timeout`.
+fn receive(p: &mut NodePlane, buf: &mut [u8], timeout: Duration) -> anyhow::Result<usize> {
+    let until = Instant::now() + timeout;
+    loop {
+        let seen = p.bell.seen();
+        let input = p.inputs.first_mut().context("no input ring")?;
+        if let Some(n) = input.ring.pop(input.reader, buf) {
+            return Ok(n);
+        }
+        let now = Instant::now();
+        if now >= until {
+            bail!("nothing on the plane within {timeout:?}");
+        }
+        p.bell.wait(seen, until - now);
+    }
+}
+
+/// The echo end: sends every message back until the end marker.
+pub fn echo(a: &PeerArgs) -> anyhow::Result<()> {
+    let mut p = open(a, "echo")?;
+    say("ready")?;
+    let mut buf = vec![0u8; MSG_BYTES];
+    loop {
+        let n = receive(&mut p, &mut buf, Duration::from_secs(600))?;
+        if buf.first() == Some(&PHASE_END) {
+            return Ok(());
+        }
+        send(&mut p, &buf[..n])?;
+    }
+}
+
+/// The ping end: `--count` round trips, then the end marker; prints the [`HopRate`].
+pub fn ping(a: &PeerArgs) -> anyhow::Result<()> {
+    let mut p = open(a, "ping")?;
+    let mut buf = vec![0u8; MSG_BYTES];
+    let mut rtt = Vec::with_capacity(a.count as usize);
+    let t0 = Instant::now();
+    for k in 0..a.count {
+        let t = Instant::now();
+        stamp(&mut buf, PHASE_MEASURE, k);
+        send(&mut p, &buf)?;
+        receive(&mut p, &mut buf, Duration::from_secs(5)).map_err(|e| anyhow!("ping {k}: {e}"))?;
+        rtt.push(t.elapsed().as_micros().min(u32::MAX as u128) as u32);
+    }
+    let rate = a.count as f64 / t0.elapsed().as_secs_f64();
+    stamp(&mut buf, PHASE_END, 0);
+    send(&mut p, &buf)?;
+    let hop = HopRate {
+        round_trips_per_s: rate,
+        rtt_p50_us: percentile(&mut rtt, 50.0),
+        hops_per_s: 2.0 * rate,
+    };
+    say(&serde_json::to_string(&hop)?)
+}
