@@ -209,4 +209,20 @@ fn the_shared_memory_plane_is_refused_where_it_cannot_carry_the_run() {
         e.message.contains("controller, shadow publish commands"),
         "{e}"
     );
+    // A foreign controller named for a live swap must be heard on Zenoh.
+    let foreign = format!("{GOOD}\n[access]\ncontrollers = [\"pyctl\"]\n");
+    let e = LaunchPlan::from_text("f.toml", &foreign, std::slice::from_ref(&plane)).unwrap_err();
+    assert!(e.message.contains("[access] controllers (pyctl)"), "{e}");
+    // "auto" (the default) takes the plane for a local lockstep run only.
+    let auto = LaunchPlan::from_text("f.toml", GOOD, &[]).unwrap();
+    assert!(auto.on_plane(true), "a local lockstep run");
+    assert!(!auto.on_plane(false), "nodes on other hosts");
+    let with_foreign = LaunchPlan::from_text("f.toml", &foreign, &[]).unwrap();
+    assert!(!with_foreign.on_plane(true), "a foreign controller");
+    let shadow_auto = LaunchPlan::load(&shadow, &[]).unwrap();
+    assert!(!shadow_auto.on_plane(true), "a shadow controller");
+    let rt_auto = LaunchPlan::from_text("f.toml", GOOD, &["run.mode=realtime".into()]).unwrap();
+    assert!(!rt_auto.on_plane(true), "realtime");
+    // Asked for explicitly, the plane is the launcher's to refuse off this host.
+    assert!(ok.on_plane(false));
 }

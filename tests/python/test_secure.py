@@ -239,7 +239,9 @@ def test_insecure_reproduces_todays_result():
         tmp = Path(tmp)
         run_id = f"insec-{os.getpid()}"
         out = tmp / "attack"
-        run = launch(out, run_id, "--insecure")
+        # Zenoh carries the inputs here: on the shared-memory plane (the default of a local
+        # lockstep run) the nodes do not subscribe to their inputs, so no spoof would land.
+        run = launch(out, run_id, "--insecure", "--set", "run.data_plane=zenoh")
         attacker = listener = watch = None
         try:
             endpoint = wait_file(out / "endpoint", run).read_text().split()[0]

@@ -214,7 +214,7 @@ impl LaunchPlan {
         }
         crate::command_maps::check_command_maps(file, &nodes)?;
         check_settle(file, &launch.run, &nodes)?;
-        check_plane(file, &launch.run, &nodes)?;
+        check_plane(file, &launch, &nodes)?;
         Ok(Self {
             file: file.to_owned(),
             resolved_toml,
@@ -270,7 +270,7 @@ impl LaunchPlan {
         match r.data_plane {
             DataPlane::Zenoh => false,
             DataPlane::SharedMemory => true,
-            DataPlane::Auto => local && plane_obstacle(r, &self.nodes).is_none(),
+            DataPlane::Auto => local && plane_obstacle(&self.launch, &self.nodes).is_none(),
         }
     }
 
@@ -409,10 +409,18 @@ fn check_settle(file: &str, r: &RunSection, nodes: &[PlannedNode]) -> Result<(),
 /// Why the shared-memory plane cannot carry a run, if it cannot: it needs lockstep
 /// (realtime reads the newest input at a deadline, which Zenoh's per-sender queues serve)
 /// and one writer per consumed port kind (the damper reads the wired controller's ring, so
-/// a second command publisher, a shadow controller for a live swap, would not be heard).
-fn plane_obstacle(r: &RunSection, nodes: &[PlannedNode]) -> Option<String> {
+/// a second command publisher, a shadow controller or a foreign one named in `[access]
+/// controllers` for a live swap, would not be heard).
+fn plane_obstacle(launch: &LaunchFile, nodes: &[PlannedNode]) -> Option<String> {
+    let r = &launch.run;
     if r.mode != ClockMode::Lockstep {
         return Some("the shared-memory plane carries lockstep runs only".into());
+    }
+    if !launch.access.controllers.is_empty() {
+        return Some(format!(
+            "the damper must hear the foreign controllers of [access] controllers ({}) on Zenoh",
+            launch.access.controllers.join(", ")
+        ));
     }
     let commands: Vec<&str> = nodes
         .iter()
@@ -429,11 +437,11 @@ fn plane_obstacle(r: &RunSection, nodes: &[PlannedNode]) -> Option<String> {
 }
 
 /// `data_plane = "shared-memory"` is refused where the plane cannot carry the run.
-fn check_plane(file: &str, r: &RunSection, nodes: &[PlannedNode]) -> Result<(), LaunchError> {
-    if r.data_plane != DataPlane::SharedMemory {
+fn check_plane(file: &str, launch: &LaunchFile, nodes: &[PlannedNode]) -> Result<(), LaunchError> {
+    if launch.run.data_plane != DataPlane::SharedMemory {
         return Ok(());
     }
-    match plane_obstacle(r, nodes) {
+    match plane_obstacle(launch, nodes) {
         None => Ok(()),
         Some(message) => Err(LaunchError {
             file: file.to_owned(),

@@ -53,7 +53,9 @@ pub(crate) struct Declared {
 
 /// Encodes and publishes the outputs of one tick.
 pub(crate) struct Outputs {
-    pubs: Vec<(MsgKind, Publisher<'static>)>,
+    /// Each output's publisher and, on the shared-memory plane, whether some Zenoh
+    /// subscriber (a monitor) matches it: without one the put is skipped.
+    pubs: Vec<(MsgKind, Publisher<'static>, Option<Heard>)>,
     buf: Vec<u8>,
     /// The outputs' rings on the shared-memory plane, and the stamp each took last (the
     /// start barrier's repeats of tick 0 go to Zenoh only).
@@ -101,10 +103,12 @@ impl Outputs {
         tick: u64,
         sender: SenderId,
     ) -> Result<(), ShellError> {
-        for (kind, p) in &self.pubs {
+        for (kind, p, heard) in &self.pubs {
             if let Some(body) = out.payload(*kind) {
                 let n = body.encode(tick, sender, &mut self.buf).map_err(zerr)?;
-                p.put(&self.buf[..n]).wait().map_err(zerr)?;
+                if heard.as_ref().is_none_or(Heard::now) {
+                    p.put(&self.buf[..n]).wait().map_err(zerr)?;
+                }
                 let ring = self.rings.iter_mut().find(|(r, _)| r.kind == *kind);
                 if let Some((r, last)) = ring.filter(|(_, last)| *last != Some(tick)) {
                     let wait = Waiting {
@@ -121,6 +125,35 @@ impl Outputs {
         }
         Ok(())
     }
+}
+
+/// Whether a publisher has a matching subscriber, kept up to date by Zenoh's matching
+/// listener (which it owns).
+pub(crate) struct Heard {
+    matching: Arc<AtomicBool>,
+    _listener: zenoh::matching::MatchingListener<()>,
+}
+
+impl Heard {
+    fn now(&self) -> bool {
+        self.matching.load(Ordering::Relaxed)
+    }
+}
+
+/// The matching state of `p` (Zenoh 1.10.2 calls a new listener at once when the
+/// publisher already matches, and on every change after).
+fn matching(p: &Publisher<'static>) -> Result<Heard, ShellError> {
+    let matching = Arc::new(AtomicBool::new(false));
+    let m = matching.clone();
+    let listener = p
+        .matching_listener()
+        .callback(move |s| m.store(s.matching(), Ordering::Relaxed))
+        .wait()
+        .map_err(zerr)?;
+    Ok(Heard {
+        matching,
+        _listener: listener,
+    })
 }
 
 /// How a writer waits for a full ring: at most the watchdog, not past a stop request, and
@@ -432,7 +465,12 @@ pub(crate) fn declare(
             .express(true)
             .wait()
             .map_err(zerr)?;
-        outputs.pubs.push((*kind, p));
+        let heard = if outputs.rings.is_empty() {
+            None
+        } else {
+            Some(matching(&p)?)
+        };
+        outputs.pubs.push((*kind, p, heard));
     }
     // Events travel in their own priority queue: when a slow subscriber's link is
     // congested, Zenoh drops the hot-path samples queued there (`Drop` in realtime), not
