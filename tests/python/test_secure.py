@@ -13,10 +13,14 @@ only read, admin queries come from ``[access] admins`` only.
   admin request are all refused by the router: a second monitor session receives none of them,
   no node counts a rejection, no swap, and the time series is byte-identical to the same run
   without the attacker.
-- ``test_insecure_reproduces_todays_result``: with ``--insecure`` the same attacker joins without
-  credentials and its spoofed commands are applied (the trace differs, commands are clamped);
-  the damper still refuses commands whose header names a sender other than the node of their key
+- ``test_insecure_reproduces_todays_result``: with ``--insecure`` and the inputs on Zenoh
+  (``run.data_plane=zenoh``) the same attacker joins without credentials and its spoofed
+  commands are applied (the trace differs, commands are clamped); the damper still refuses
+  commands whose header names a sender other than the node of their key
   (``command:sender-key-mismatch``).
+- ``test_insecure_on_the_plane_hears_no_attacker``: the same ``--insecure`` run on the
+  shared-memory plane (the default of a local lockstep run): the router passes the spoofs on,
+  no node hears them, the trace is the in-process one.
 - ``test_python_controller_and_operator_with_credentials``: the skyhook controller example joins a
   default run as the foreign controller ``pyctl`` and an ``operator`` (admin) swaps it in live;
   the ``monitor`` identity's admin request gets no answer.
@@ -271,6 +275,39 @@ def test_insecure_reproduces_todays_result():
         assert (out / "timeseries.csv").read_bytes() != in_process(tmp / "ref"), "spoofs not applied"
         print(f"insecure: {attacker.sent} attack messages sent, {listener.spoofs} delivered, "
               f"{len(clamped)} clamp events, damper rejected {damper}")
+
+
+def test_insecure_on_the_plane_hears_no_attacker():
+    """The same attacker against an --insecure run on the shared-memory plane (the default
+    of a local lockstep run): the router passes the spoofs on, but no node subscribes to its
+    inputs on Zenoh, so none is counted or applied and the trace is the in-process one."""
+    with tempfile.TemporaryDirectory(prefix="railcosim-insecure-plane-") as tmp:
+        tmp = Path(tmp)
+        run_id = f"insecpl-{os.getpid()}"
+        out = tmp / "attack"
+        run = launch(out, run_id, "--insecure")
+        attacker = listener = watch = None
+        try:
+            endpoint = wait_file(out / "endpoint", run).read_text().split()[0]
+            attacker = Attacker(client(endpoint), run_id, admin=False)
+            watch = client(endpoint)
+            listener = Listener(watch, run_id)
+            doc, _ = finish(run)
+        finally:
+            if attacker:
+                attacker.close()
+                attacker.s.close()
+            if watch:
+                watch.close()
+            if run.poll() is None:
+                run.kill()
+        assert listener.spoofs > 0, "the attack never passed the router"
+        for node in ("damper", "controller", "recorder"):
+            assert rejected(doc, node) == {}, (node, rejected(doc, node))
+        same = (out / "timeseries.csv").read_bytes() == in_process(tmp / "ref")
+        assert same, "the attacker changed a run on the plane"
+        print(f"insecure on the plane: {attacker.sent} attack messages sent, {listener.spoofs} "
+              "delivered to a listener, none to a node")
 
 
 SWAP_TICK = 5500
