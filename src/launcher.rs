@@ -124,6 +124,8 @@ pub struct Outcome {
     pub run_id: String,
     /// Nodes that were lost and started again.
     pub respawns: Vec<Respawn>,
+    /// Where the hot-path messages went: `"shared-memory"` or `"zenoh"` (`run.data_plane`).
+    pub data_plane: &'static str,
 }
 
 struct Proc {
@@ -489,6 +491,7 @@ pub fn run(
     };
 
     let plane_dir = data_plane(plan, transport, &mine)?;
+    let on_plane = plane_dir.is_some();
     // Spawn.
     let spawner = Spawner {
         exe: std::env::current_exe().context("locating the railcosim executable")?,
@@ -544,6 +547,7 @@ pub fn run(
         reports,
         run_id,
         respawns,
+        data_plane: if on_plane { "shared-memory" } else { "zenoh" },
     })
 }
 

@@ -123,7 +123,7 @@ impl SocketDir {
     }
 }
 
-/// The folder of a run's shared-memory data plane (`run.data_plane = "shared-memory"`):
+/// The folder of a run's shared-memory data plane (`run.data_plane`):
 /// its ring and doorbell files, created before any node starts and removed on drop.
 #[derive(Debug)]
 pub struct PlaneDir(PathBuf);

@@ -27,6 +27,7 @@ fn identical(file: &str, sets: &[&str]) {
         "launch",
         launch.to_str().unwrap(),
         "--quiet",
+        "--json",
         "--out",
         b.to_str().unwrap(),
     ];
@@ -42,6 +43,7 @@ fn identical(file: &str, sets: &[&str]) {
         .env("RAILCOSIM_LOG", "warn,railcosim_runtime::shell=info")
         .output()
         .unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&ob.stdout).unwrap_or_default();
     assert!(ob.status.success(), "process run failed: {}", text(&ob));
     let ca = std::fs::read(a.join("timeseries.csv")).unwrap();
     let cb = std::fs::read(b.join("timeseries.csv")).unwrap();
@@ -70,6 +72,8 @@ fn identical(file: &str, sets: &[&str]) {
         on_plane,
         "{plant_log}"
     );
+    let plane = if on_plane { "shared-memory" } else { "zenoh" };
+    assert_eq!(doc["distributed"]["data_plane"], plane, "the run's report");
 }
 
 #[test]

@@ -124,7 +124,12 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
         (
             "processes",
             s,
-            serde_json::json!({ "run_id": o.run_id, "nodes": nodes, "respawns": respawns }),
+            serde_json::json!({
+                "run_id": o.run_id,
+                "data_plane": o.data_plane,
+                "nodes": nodes,
+                "respawns": respawns,
+            }),
         )
     };
     let wall = started.elapsed().as_secs_f64();

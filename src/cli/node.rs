@@ -59,7 +59,7 @@ pub struct NodeArgs {
     #[arg(long)]
     pub join: bool,
     /// Lockstep on one host: the folder of the run's shared-memory data plane (the
-    /// launcher creates it for `run.data_plane = "shared-memory"`).
+    /// launcher creates it and passes it when the run is on the plane, `run.data_plane`).
     #[arg(long)]
     pub plane_dir: Option<PathBuf>,
 }

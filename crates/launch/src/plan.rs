@@ -276,7 +276,7 @@ impl LaunchPlan {
 
     /// The rings of the shared-memory plane ([`railcosim_runtime::plane`]): one per output
     /// port some node reads (as a wired input, or as the pacing source of a node without
-    /// inputs), its readers in the launch file's node order.
+    /// inputs), its readers in the plan's node order (by name).
     pub fn plane_rings(&self) -> Vec<RingSpec> {
         let mut rings: Vec<RingSpec> = Vec::new();
         let mut read = |source: &str, kind: MsgKind, reader: &str| match rings
