@@ -217,13 +217,7 @@ def test_default_run_refuses_the_attacks():
             listener = Listener(watch, run_id)
             doc, _ = finish(run)
         finally:
-            if attacker:
-                attacker.close()
-                attacker.s.close()
-            if watch:
-                watch.close()
-            if run.poll() is None:
-                run.kill()
+            close_attack(attacker, watch, run)
         assert attacker.sent > 1000 and attacker.tick > 0, (attacker.sent, attacker.tick)
         assert listener.spoofs == 0, f"{listener.spoofs} forbidden commands were delivered"
         assert attacker.admin_replies == 0
@@ -238,30 +232,42 @@ def test_default_run_refuses_the_attacks():
               f"0 accepted, 0 rejections counted by the nodes, trace byte-identical")
 
 
+def close_attack(attacker, watch, run):
+    """Stops the attacker, closes the watching session and kills the run if it still goes."""
+    if attacker:
+        attacker.close()
+        attacker.s.close()
+    if watch:
+        watch.close()
+    if run.poll() is None:
+        run.kill()
+
+
+def attack_insecure(out, run_id, *extra):
+    """An --insecure run (no credentials, no access folder) with the attacker and a listener
+    joined to its router; returns (report, stderr, attacker, listener) once it has ended."""
+    run = launch(out, run_id, "--insecure", *extra)
+    attacker = listener = watch = None
+    try:
+        endpoint = wait_file(out / "endpoint", run).read_text().split()[0]
+        assert not (out / "access").exists()
+        attacker = Attacker(client(endpoint), run_id, admin=False)
+        watch = client(endpoint)
+        listener = Listener(watch, run_id)
+        doc, stderr = finish(run)
+    finally:
+        close_attack(attacker, watch, run)
+    return doc, stderr, attacker, listener
+
+
 def test_insecure_reproduces_todays_result():
     with tempfile.TemporaryDirectory(prefix="railcosim-insecure-") as tmp:
         tmp = Path(tmp)
-        run_id = f"insec-{os.getpid()}"
         out = tmp / "attack"
         # Zenoh carries the inputs here: on the shared-memory plane (the default of a local
         # lockstep run) the nodes do not subscribe to their inputs, so no spoof would land.
-        run = launch(out, run_id, "--insecure", "--set", "run.data_plane=zenoh")
-        attacker = listener = watch = None
-        try:
-            endpoint = wait_file(out / "endpoint", run).read_text().split()[0]
-            assert not (out / "access").exists()
-            attacker = Attacker(client(endpoint), run_id, admin=False)
-            watch = client(endpoint)
-            listener = Listener(watch, run_id)
-            doc, stderr = finish(run)
-        finally:
-            if attacker:
-                attacker.close()
-                attacker.s.close()
-            if watch:
-                watch.close()
-            if run.poll() is None:
-                run.kill()
+        doc, stderr, attacker, listener = attack_insecure(
+            out, f"insec-{os.getpid()}", "--set", "run.data_plane=zenoh")
         assert "--insecure" in stderr and "warning" in stderr, stderr
         assert listener.spoofs > 0
         damper = rejected(doc, "damper")
@@ -283,24 +289,8 @@ def test_insecure_on_the_plane_hears_no_attacker():
     inputs on Zenoh, so none is counted or applied and the trace is the in-process one."""
     with tempfile.TemporaryDirectory(prefix="railcosim-insecure-plane-") as tmp:
         tmp = Path(tmp)
-        run_id = f"insecpl-{os.getpid()}"
         out = tmp / "attack"
-        run = launch(out, run_id, "--insecure")
-        attacker = listener = watch = None
-        try:
-            endpoint = wait_file(out / "endpoint", run).read_text().split()[0]
-            attacker = Attacker(client(endpoint), run_id, admin=False)
-            watch = client(endpoint)
-            listener = Listener(watch, run_id)
-            doc, _ = finish(run)
-        finally:
-            if attacker:
-                attacker.close()
-                attacker.s.close()
-            if watch:
-                watch.close()
-            if run.poll() is None:
-                run.kill()
+        doc, _, attacker, listener = attack_insecure(out, f"insecpl-{os.getpid()}")
         assert listener.spoofs > 0, "the attack never passed the router"
         for node in ("damper", "controller", "recorder"):
             assert rejected(doc, node) == {}, (node, rejected(doc, node))

@@ -35,13 +35,8 @@ pub fn key_node(key: &str) -> &str {
     key.rsplit('/').nth(1).unwrap_or("")
 }
 
-/// `Ok` when the header's `sender` is the node whose key `key` the message arrived on.
-pub fn check_sender(key: &str, kind: MsgKind, sender: SenderId) -> Result<(), DecodeError> {
-    check_source(key_node(key), kind, sender)
-}
-
-/// `Ok` when the header's `sender` is `node`, the node whose port (key or shared-memory
-/// ring) the message came from.
+/// `Ok` when the header's `sender` is `node`, the node whose port the message came from:
+/// the [`key_node`] of its key, or the writer of its shared-memory ring.
 pub fn check_source(node: &str, kind: MsgKind, sender: SenderId) -> Result<(), DecodeError> {
     if sender.as_string() == node {
         Ok(())
@@ -62,10 +57,20 @@ mod tests {
     fn the_key_names_the_sender() {
         let ctl = SenderId::new("controller").unwrap();
         assert_eq!(key_node("railcosim/r1/controller/command"), "controller");
-        assert!(check_sender("railcosim/r1/controller/command", MsgKind::Command, ctl).is_ok());
-        let e = check_sender("railcosim/r1/plant/command", MsgKind::Command, ctl).unwrap_err();
+        assert!(check_source(
+            key_node("railcosim/r1/controller/command"),
+            MsgKind::Command,
+            ctl
+        )
+        .is_ok());
+        let e = check_source(
+            key_node("railcosim/r1/plant/command"),
+            MsgKind::Command,
+            ctl,
+        )
+        .unwrap_err();
         assert_eq!(e.reason_code(), "sender-key-mismatch");
         assert!(e.to_string().contains("\"plant\""), "{e}");
-        assert!(check_sender("command", MsgKind::Command, ctl).is_err());
+        assert!(check_source(key_node("command"), MsgKind::Command, ctl).is_err());
     }
 }

@@ -2,11 +2,12 @@
 //! between two processes over two rings and their doorbells, used as the nodes use them
 //! (`railcosim_runtime::plane`), beside Zenoh's in `transport.rs`.
 
-use super::transport::{say, stamp, HopRate, Peer, PeerArgs, MSG_BYTES, PHASE_END, PHASE_MEASURE};
+use super::transport::{
+    say, stamp, time_round_trips, HopRate, Peer, PeerArgs, MSG_BYTES, PHASE_END,
+};
 use crate::local_link;
 use anyhow::{anyhow, bail, Context};
 use railcosim_msgs::MsgKind;
-use railcosim_runtime::clock::percentile;
 use railcosim_runtime::plane::{NodePlane, PlaneSpec, RingSpec};
 use railcosim_runtime::schedule::ClockMode;
 use std::path::Path;
@@ -94,22 +95,12 @@ pub fn echo(a: &PeerArgs) -> anyhow::Result<()> {
 pub fn ping(a: &PeerArgs) -> anyhow::Result<()> {
     let mut p = open(a, "ping")?;
     let mut buf = vec![0u8; MSG_BYTES];
-    let mut rtt = Vec::with_capacity(a.count as usize);
-    let t0 = Instant::now();
-    for k in 0..a.count {
-        let t = Instant::now();
-        stamp(&mut buf, PHASE_MEASURE, k);
-        send(&mut p, &buf)?;
-        receive(&mut p, &mut buf, Duration::from_secs(5)).map_err(|e| anyhow!("ping {k}: {e}"))?;
-        rtt.push(t.elapsed().as_micros().min(u32::MAX as u128) as u32);
-    }
-    let rate = a.count as f64 / t0.elapsed().as_secs_f64();
+    let hop = time_round_trips(a.count, &mut buf, |b, k| {
+        send(&mut p, b)?;
+        receive(&mut p, b, Duration::from_secs(5)).map_err(|e| anyhow!("ping {k}: {e}"))?;
+        Ok(())
+    })?;
     stamp(&mut buf, PHASE_END, 0);
     send(&mut p, &buf)?;
-    let hop = HopRate {
-        round_trips_per_s: rate,
-        rtt_p50_us: percentile(&mut rtt, 50.0),
-        hops_per_s: 2.0 * rate,
-    };
     say(&serde_json::to_string(&hop)?)
 }

@@ -40,7 +40,7 @@ const KEY_ONE_WAY: &str = "railcosim/bench/oneway";
 const KEY_PING: &str = "railcosim/bench/ping";
 const KEY_PONG: &str = "railcosim/bench/pong";
 const PHASE_WARMUP: u8 = 0;
-pub(super) const PHASE_MEASURE: u8 = 1;
+const PHASE_MEASURE: u8 = 1;
 pub(super) const PHASE_END: u8 = 2;
 
 /// What a `bench-peer` process does.
@@ -490,25 +490,38 @@ fn zenoh_ping(a: &PeerArgs) -> anyhow::Result<()> {
     }
     std::thread::sleep(Duration::from_millis(100));
     while rx.try_recv().is_ok() {}
-    let mut rtt = Vec::with_capacity(a.count as usize);
-    let t0 = Instant::now();
-    for k in 0..a.count {
-        let t = Instant::now();
-        stamp(&mut buf, PHASE_MEASURE, k);
-        ping.put(buf.clone()).wait().map_err(zerr)?;
+    let hop = time_round_trips(a.count, &mut buf, |b, k| {
+        ping.put(b.to_vec()).wait().map_err(zerr)?;
         rx.recv_timeout(Duration::from_secs(5))
             .map_err(|_| anyhow!("ping {k} lost"))?;
-        rtt.push(t.elapsed().as_micros().min(u32::MAX as u128) as u32);
-    }
-    let rate = a.count as f64 / t0.elapsed().as_secs_f64();
+        Ok(())
+    })?;
     stamp(&mut buf, PHASE_END, 0);
     ping.put(buf).wait().map_err(zerr)?;
-    let hop = HopRate {
+    say(&serde_json::to_string(&hop)?)
+}
+
+/// Times `count` round trips, each `round_trip(buf, k)` sending `buf` stamped `k` and
+/// waiting for its echo, as a [`HopRate`] (Zenoh's ping-pong and the plane's).
+pub(super) fn time_round_trips(
+    count: u64,
+    buf: &mut [u8],
+    mut round_trip: impl FnMut(&mut [u8], u64) -> anyhow::Result<()>,
+) -> anyhow::Result<HopRate> {
+    let mut rtt = Vec::with_capacity(count as usize);
+    let t0 = Instant::now();
+    for k in 0..count {
+        let t = Instant::now();
+        stamp(buf, PHASE_MEASURE, k);
+        round_trip(buf, k)?;
+        rtt.push(t.elapsed().as_micros().min(u32::MAX as u128) as u32);
+    }
+    let rate = count as f64 / t0.elapsed().as_secs_f64();
+    Ok(HopRate {
         round_trips_per_s: rate,
         rtt_p50_us: percentile(&mut rtt, 50.0),
         hops_per_s: 2.0 * rate,
-    };
-    say(&serde_json::to_string(&hop)?)
+    })
 }
 
 /// Prints the transport section.

@@ -199,34 +199,44 @@ fn push(r: &mut PlaneOutput, msg: &[u8], w: Waiting<'_>) -> Result<(), ShellErro
     Ok(())
 }
 
-/// Decodes an input of `kind` and passes it through `gate`. The header must name the node
-/// of the key as sender ([`crate::key_identity`]): the damper listens to every node's
-/// command port, and on the other ports a foreign sender is a spoof. A refusal is counted
-/// and reaches the loop only at powers of two ([`super::admit`]).
+/// Decodes an input of `kind` and passes it through `gate` ([`input_item`]), with the node
+/// of the sample's key as its source.
 fn decode_input(kind: MsgKind, gate: InputGate) -> impl Fn(Sample) -> Option<Incoming> {
-    let port = kind.port();
     move |sample: Sample| {
-        let bytes = sample.payload().to_bytes();
-        let key = sample.key_expr().as_str();
-        let checked = Payload::decode(kind, &bytes)
-            .and_then(|env| {
-                crate::key_identity::check_sender(key, kind, env.header.sender).map(|()| env)
-            })
-            .map_err(Refusal::from)
-            .and_then(|env| {
-                gate.admit(kind, env.header.sender, env.header.tick)
-                    .map(|a| (a, env))
-            });
-        match checked {
-            Ok((Admit::Take, env)) => Some(Incoming::Msg(env)),
-            Ok((Admit::Resent | Admit::AfterLast, _)) => None,
-            Err(r) => refused(gate.gate(), port, r),
-        }
+        let source = crate::key_identity::key_node(sample.key_expr().as_str());
+        input_item(kind, &gate, source, &sample.payload().to_bytes())
+    }
+}
+
+/// The item for the loop from an input message of `kind` from the port of node `source`
+/// (its key's node, or its shared-memory ring's writer), if any. The header must name
+/// `source` as sender ([`crate::key_identity`]): the damper listens to every node's command
+/// port, and on the other ports a foreign sender is a spoof. A refusal is counted and
+/// reaches the loop only at powers of two ([`super::admit`]).
+pub(crate) fn input_item(
+    kind: MsgKind,
+    gate: &InputGate,
+    source: &str,
+    bytes: &[u8],
+) -> Option<Incoming> {
+    let checked = Payload::decode(kind, bytes)
+        .and_then(|env| {
+            crate::key_identity::check_source(source, kind, env.header.sender).map(|()| env)
+        })
+        .map_err(Refusal::from)
+        .and_then(|env| {
+            gate.admit(kind, env.header.sender, env.header.tick)
+                .map(|a| (a, env))
+        });
+    match checked {
+        Ok((Admit::Take, env)) => Some(Incoming::Msg(env)),
+        Ok((Admit::Resent | Admit::AfterLast, _)) => None,
+        Err(r) => refused(gate.gate(), kind.port(), r),
     }
 }
 
 /// Counts refusal `r` on `port`; the item for the loop when its count is a power of two.
-pub(crate) fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
+fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
     let n = gate.count(port, &r);
     n.is_power_of_two()
         .then_some(Incoming::Rejected(port, r, n))
@@ -319,14 +329,18 @@ fn input_subs(
     Ok(subs)
 }
 
-/// The pacing source's stamp in `s`, if its header names the node of its key and the stamp
-/// is inside the run: a spoofed stamp past the end would let this node run unpaced to the
-/// end (tests/flood.rs found it). Refusals are counted on port `pace`.
-fn pace_of(gate: &Gate, kind: MsgKind, s: &Sample) -> Option<Incoming> {
-    let checked = codec::decode_header(&s.payload().to_bytes())
-        .and_then(|h| {
-            crate::key_identity::check_sender(s.key_expr().as_str(), kind, h.sender).map(|()| h)
-        })
+/// The pacing source's stamp in a message from the port of node `source` (its key's node,
+/// or its ring's writer), if its header names `source` and the stamp is inside the run: a
+/// spoofed stamp past the end would let this node run unpaced to the end (tests/flood.rs
+/// found it). Refusals are counted on port `pace`.
+pub(crate) fn pace_item(
+    gate: &Gate,
+    kind: MsgKind,
+    source: &str,
+    bytes: &[u8],
+) -> Option<Incoming> {
+    let checked = codec::decode_header(bytes)
+        .and_then(|h| crate::key_identity::check_source(source, kind, h.sender).map(|()| h))
         .map_err(Refusal::from)
         .and_then(|h| gate.within_run(kind, h.sender, h.tick).map(|()| h));
     match checked {
@@ -353,7 +367,10 @@ fn control_subs(
             session,
             keys::port(run, src, kind.port()),
             tx,
-            move |s| pace_of(&gate, kind, &s),
+            move |s| {
+                let source = crate::key_identity::key_node(s.key_expr().as_str());
+                pace_item(&gate, kind, source, &s.payload().to_bytes())
+            },
         )?);
     }
     subs.push(sub(session, keys::start(run), tx, |s| {

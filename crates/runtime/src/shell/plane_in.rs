@@ -1,13 +1,11 @@
 //! The inputs a node reads from the shared-memory plane ([`crate::plane`]): each message
-//! is checked as a Zenoh sample is ([`super::declare`]): decoded, its header's sender
-//! checked against the ring's writer, and passed through the admission gate.
+//! is checked by the functions that check a Zenoh sample ([`super::declare`]), with the
+//! ring's writer as the source its header must name.
 
-use super::admit::{Admit, Gate, InputGate, Refusal};
-use super::declare::{refused, Incoming};
-use crate::inbox::Payload;
-use crate::key_identity::check_source;
+use super::admit::{Gate, InputGate};
+use super::declare::{input_item, pace_item, Incoming};
 use crate::plane::{ring::SLOT_BYTES, Bell, PlaneInput};
-use railcosim_msgs::{codec, SenderId};
+use railcosim_msgs::SenderId;
 use std::sync::Arc;
 
 /// What a ring brings: an input's messages, or the pacing source's stamps.
@@ -64,31 +62,8 @@ impl PlaneIn {
 
 /// The item for the loop from one ring message, if any.
 fn check(input: &PlaneInput, u: &Use, gate: &Gate, bytes: &[u8]) -> Option<Incoming> {
-    let kind = input.kind;
     match u {
-        Use::Input(g) => {
-            let checked = Payload::decode(kind, bytes)
-                .and_then(|env| check_source(&input.source, kind, env.header.sender).map(|()| env))
-                .map_err(Refusal::from)
-                .and_then(|env| {
-                    g.admit(kind, env.header.sender, env.header.tick)
-                        .map(|a| (a, env))
-                });
-            match checked {
-                Ok((Admit::Take, env)) => Some(Incoming::Msg(env)),
-                Ok((Admit::Resent | Admit::AfterLast, _)) => None,
-                Err(r) => refused(gate, kind.port(), r),
-            }
-        }
-        Use::Pace => {
-            let checked = codec::decode_header(bytes)
-                .and_then(|h| check_source(&input.source, kind, h.sender).map(|()| h))
-                .map_err(Refusal::from)
-                .and_then(|h| gate.within_run(kind, h.sender, h.tick).map(|()| h));
-            match checked {
-                Ok(h) => Some(Incoming::Pace(h.tick)),
-                Err(r) => refused(gate, "pace", r),
-            }
-        }
+        Use::Input(g) => input_item(input.kind, g, &input.source, bytes),
+        Use::Pace => pace_item(gate, input.kind, &input.source, bytes),
     }
 }
