@@ -10,6 +10,7 @@
 use crate::envelope::{Envelope, Header, SCHEMA_VERSION};
 use crate::kind::{Message, MsgKind};
 use crate::SenderId;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
 /// Header size on the wire [bytes]: u16 schema, u16 kind, u64 tick, 16-byte sender.
 pub const HEADER_LEN: usize = 28;
@@ -129,8 +130,27 @@ pub fn encode_to_vec<T: Message>(env: &Envelope<T>) -> Vec<u8> {
     buf
 }
 
-/// Size of an encoded `Envelope<T>` [bytes]; constant for every hot-path kind.
+/// Size of an encoded `Envelope<T>` [bytes]; constant for every hot-path kind (fixed-width
+/// integers, fixed arrays), so it is measured once per kind (each kind is one message type,
+/// `for_each_message`) and kept: [`decode`] checks it on every message, and measuring
+/// encodes a message into a new `Vec`.
 pub fn encoded_len<T: Message>() -> usize {
+    static LENS: [AtomicUsize; MsgKind::ALL.len()] =
+        [const { AtomicUsize::new(0) }; MsgKind::ALL.len()];
+    let Some(slot) = MsgKind::ALL.iter().position(|k| *k == T::KIND) else {
+        return measured_len::<T>();
+    };
+    match LENS[slot].load(Relaxed) {
+        0 => {
+            let n = measured_len::<T>();
+            LENS[slot].store(n, Relaxed);
+            n
+        }
+        n => n,
+    }
+}
+
+fn measured_len<T: Message>() -> usize {
     let env = Envelope::new(0, SenderId::default(), T::default());
     bincode::serde::encode_to_vec(env, config())
         .map(|v| v.len())

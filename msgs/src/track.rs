@@ -55,9 +55,31 @@ impl Message for TrackIrregularity {
                 let v = [
                     r.z_left, r.z_right, r.y_align, r.dz_left, r.dz_right, r.dy_align,
                 ];
-                check_finite(&format!("wheelset[{j}].stage[{s}]"), &v)?;
+                // The field's name is formatted only for an error (this runs per message).
+                if v.iter().any(|x| !x.is_finite()) {
+                    check_finite(&format!("wheelset[{j}].stage[{s}]"), &v)?;
+                }
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nan_under_a_wheelset_is_named_by_its_wheelset_and_stage() {
+        let mut m = TrackIrregularity {
+            dt: 0.001,
+            ..Default::default()
+        };
+        assert_eq!(m.validate(), Ok(()));
+        m.wheelset[2][1].dy_align = f64::NAN;
+        assert_eq!(
+            m.validate(),
+            Err("wheelset[2].stage[1][5] is NaN (not finite)".to_owned())
+        );
     }
 }

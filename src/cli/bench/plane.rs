@@ -56,7 +56,7 @@ fn send(p: &mut NodePlane, msg: &[u8]) -> anyhow::Result<()> {
     while !out.ring.try_push(msg)? {
         out.ring.wait_space(Duration::from_millis(50));
     }
-    out.ring_bells();
+    out.ring_bells(false);
     Ok(())
 }
 
@@ -73,7 +73,7 @@ fn receive(p: &mut NodePlane, buf: &mut [u8], timeout: Duration) -> anyhow::Resu
         if now >= until {
             bail!("nothing on the plane within {timeout:?}");
         }
-        p.bell.wait(seen, until - now);
+        p.bell.wait(seen, 1, until - now);
     }
 }
 

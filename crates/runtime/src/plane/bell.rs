@@ -1,6 +1,12 @@
 //! A node's doorbell: one futex word that every producer of its inputs (and its own Zenoh
 //! callbacks) rings after handing it something, so the tick thread sleeps on one word
 //! whatever it waits for.
+//!
+//! The sleeper says how many rings it waits for (the inputs it still misses, or a batch),
+//! and an ordinary ring wakes it only once that many came: a node that misses two inputs
+//! is woken once, not twice, and a sink that reads a batch of ticks at a time is woken
+//! once per batch. An urgent ring (the node's Zenoh callbacks, a writer facing a full
+//! ring, a run's last message) wakes it whatever it waits for.
 
 use super::futex;
 use super::map::Mapped;
@@ -9,10 +15,12 @@ use std::path::Path;
 use std::sync::atomic::Ordering::SeqCst;
 use std::time::Duration;
 
-/// Bytes of a doorbell file: the ring count and the sleepers count, one cache line.
+/// Bytes of a doorbell file: the ring count, the sleepers count and the ring count the
+/// sleeper waits for, one cache line.
 const LEN: usize = 64;
 const SEQ: usize = 0;
 const SLEEPERS: usize = 4;
+const NEED: usize = 8;
 
 /// A doorbell shared by the processes that map its file.
 ///
@@ -25,7 +33,7 @@ const SLEEPERS: usize = 4;
 /// let seen = mine.seen();
 /// theirs.ring();
 /// // Rung since `seen`: the wait returns at once.
-/// mine.wait(seen, std::time::Duration::from_secs(5));
+/// mine.wait(seen, 1, std::time::Duration::from_secs(5));
 /// assert_ne!(mine.seen(), seen);
 /// ```
 pub struct Bell {
@@ -52,22 +60,99 @@ impl Bell {
         self.map.u32_at(SEQ).load(SeqCst)
     }
 
-    /// Rings: wakes the owner if it sleeps (a system call only then).
+    /// Rings: wakes the owner if it sleeps and this is the last ring it waits for (a
+    /// system call only then).
     pub fn ring(&self) {
+        let rung = self.map.u32_at(SEQ).fetch_add(1, SeqCst).wrapping_add(1);
+        if self.map.u32_at(SLEEPERS).load(SeqCst) != 0 {
+            let need = self.map.u32_at(NEED).load(SeqCst);
+            // Wrapping comparison: `rung` is at or past `need`.
+            if rung.wrapping_sub(need) as i32 >= 0 {
+                futex::wake_all(self.map.u32_at(SEQ));
+            }
+        }
+    }
+
+    /// Rings and wakes the owner if it sleeps, whatever it waits for.
+    pub fn ring_urgent(&self) {
         self.map.u32_at(SEQ).fetch_add(1, SeqCst);
         if self.map.u32_at(SLEEPERS).load(SeqCst) != 0 {
             futex::wake_all(self.map.u32_at(SEQ));
         }
     }
 
-    /// Sleeps until the bell is rung after `seen` was read, at most `timeout` (at once if
-    /// it already was).
-    pub fn wait(&self, seen: u32, timeout: Duration) {
+    /// Sleeps until `rings` (at least one) ordinary rings or one urgent ring came after
+    /// `seen` was read, at most `timeout`; returns at once if any ring came already (the
+    /// caller looks again and says what it still waits for). `rings` must not count
+    /// more rings than what the caller waits for can bring, or it sleeps to `timeout`.
+    pub fn wait(&self, seen: u32, rings: u32, timeout: Duration) {
         let sleepers = self.map.u32_at(SLEEPERS);
+        // Before the sleepers count: a ringer that sees the sleeper sees what it needs.
+        self.map
+            .u32_at(NEED)
+            .store(seen.wrapping_add(rings.max(1)), SeqCst);
         sleepers.fetch_add(1, SeqCst);
         if self.map.u32_at(SEQ).load(SeqCst) == seen {
             futex::wait(self.map.u32_at(SEQ), seen, timeout);
         }
         sleepers.fetch_sub(1, SeqCst);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Instant;
+
+    /// Waits for `rings` (at most `timeout`) while another thread, once the sleeper
+    /// sleeps, rings `n` times 30 ms apart, the last one urgent if asked. Returns the rings
+    /// there when the sleeper woke and how long it slept.
+    fn sleep_while_rung(rings: u32, n: usize, urgent: bool, timeout: Duration) -> (u32, Duration) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("b");
+        let mine = Bell::create(&path).unwrap();
+        let theirs = Bell::open(&path).unwrap();
+        let ringer = std::thread::spawn(move || {
+            while theirs.map.u32_at(SLEEPERS).load(SeqCst) == 0 {
+                std::thread::yield_now();
+            }
+            for i in 0..n {
+                std::thread::sleep(Duration::from_millis(30));
+                if urgent && i + 1 == n {
+                    theirs.ring_urgent();
+                } else {
+                    theirs.ring();
+                }
+            }
+        });
+        let (seen, t) = (mine.seen(), Instant::now());
+        mine.wait(seen, rings, timeout);
+        let (woke_at, slept) = (mine.seen().wrapping_sub(seen), t.elapsed());
+        ringer.join().unwrap();
+        (woke_at, slept)
+    }
+
+    #[test]
+    fn a_sleeper_waiting_for_three_rings_sleeps_through_two() {
+        let (rung, slept) = sleep_while_rung(3, 3, false, Duration::from_secs(10));
+        assert_eq!(rung, 3, "woken before the third ring");
+        assert!(slept < Duration::from_secs(5), "woken, not timed out");
+    }
+
+    #[test]
+    fn an_urgent_ring_wakes_a_sleeper_that_waits_for_more() {
+        let (rung, slept) = sleep_while_rung(100, 1, true, Duration::from_secs(10));
+        assert_eq!(rung, 1);
+        assert!(slept < Duration::from_secs(5), "woken, not timed out");
+    }
+
+    #[test]
+    fn too_few_rings_leave_the_sleeper_to_its_timeout() {
+        let (rung, slept) = sleep_while_rung(2, 1, false, Duration::from_millis(300));
+        assert_eq!(rung, 1);
+        assert!(
+            slept >= Duration::from_millis(300),
+            "one ring of two woke it"
+        );
     }
 }

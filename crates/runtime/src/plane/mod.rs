@@ -83,10 +83,14 @@ pub struct PlaneOutput {
 }
 
 impl PlaneOutput {
-    /// Rings every reader's doorbell.
-    pub fn ring_bells(&self) {
+    /// Rings every reader's doorbell (urgently: a reader waiting for a batch wakes too).
+    pub fn ring_bells(&self, urgent: bool) {
         for b in &self.bells {
-            b.ring();
+            if urgent {
+                b.ring_urgent();
+            } else {
+                b.ring();
+            }
         }
     }
 }
@@ -207,7 +211,7 @@ mod tests {
         assert_eq!(track.inputs[0].reader, 1);
         let seen = track.bell.seen();
         assert!(plant.outputs[0].ring.try_push(b"state").unwrap());
-        plant.outputs[0].ring_bells();
+        plant.outputs[0].ring_bells(false);
         assert_ne!(track.bell.seen(), seen, "the reader's bell rang");
         let mut buf = [0u8; 16];
         let input = &mut track.inputs[0];

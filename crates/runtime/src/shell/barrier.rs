@@ -78,7 +78,7 @@ impl Ticker<'_> {
         if now >= until {
             return Err(flume::RecvTimeoutError::Timeout);
         }
-        bell.wait(seen, until - now);
+        bell.wait(seen, 1, until - now);
         Ok(None)
     }
 

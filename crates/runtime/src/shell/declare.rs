@@ -63,6 +63,8 @@ pub(crate) struct Outputs {
     node: String,
     /// How long a full ring may keep the writer waiting (the lockstep watchdog).
     watchdog: Duration,
+    /// The run's end tick: its messages wake every reader (one waiting for a batch too).
+    end_tick: u64,
     /// Set by the launcher's stop request: a writer waiting for a full ring gives up.
     stopped: Arc<AtomicBool>,
     /// Nodes whose liveliness token is gone: a full ring stops waiting for them.
@@ -114,6 +116,7 @@ impl Outputs {
                     let wait = Waiting {
                         node: &self.node,
                         tick,
+                        last: tick >= self.end_tick,
                         watchdog: self.watchdog,
                         stopped: &self.stopped,
                         lost: &self.lost,
@@ -161,6 +164,8 @@ fn matching(p: &Publisher<'static>) -> Result<Heard, ShellError> {
 struct Waiting<'a> {
     node: &'a str,
     tick: u64,
+    /// The run's last message on this ring.
+    last: bool,
     watchdog: Duration,
     stopped: &'a AtomicBool,
     lost: &'a LostNodes,
@@ -169,10 +174,16 @@ struct Waiting<'a> {
 /// Writes `msg` into the ring of `r` and rings its readers, waiting while the slowest
 /// reader is a full ring behind (lockstep drops nothing, as Zenoh's `Block`; a lost reader
 /// is no longer waited for, as Zenoh closes a dead peer's link): past the watchdog the
-/// run ends naming that reader, and a stop request ends the wait.
+/// run ends naming that reader, and a stop request ends the wait. A full ring or the
+/// run's last message rings the readers urgently (a sink that reads in batches wakes).
 fn push(r: &mut PlaneOutput, msg: &[u8], w: Waiting<'_>) -> Result<(), ShellError> {
     let since = Instant::now();
+    let mut full = false;
     while !r.ring.try_push(msg).map_err(zerr)? {
+        if !full {
+            full = true;
+            r.ring_bells(true);
+        }
         w.lost.detach_from(r);
         if r.ring.try_push(msg).map_err(zerr)? {
             break;
@@ -195,7 +206,7 @@ fn push(r: &mut PlaneOutput, msg: &[u8], w: Waiting<'_>) -> Result<(), ShellErro
             });
         }
     }
-    r.ring_bells();
+    r.ring_bells(full || w.last);
     Ok(())
 }
 
@@ -243,7 +254,8 @@ fn refused(gate: &Gate, port: &'static str, r: Refusal) -> Option<Incoming> {
 }
 
 /// The loop's channel, and its doorbell on the shared-memory plane (the tick thread then
-/// sleeps on the doorbell, so every item handed over rings it).
+/// sleeps on the doorbell, so every item handed over rings it, urgently: whatever the
+/// loop waits for on the rings, a Zenoh item wakes it).
 #[derive(Clone)]
 struct Tx {
     tx: flume::Sender<Incoming>,
@@ -254,7 +266,7 @@ impl Tx {
     fn send(&self, m: Incoming) {
         let _ = self.tx.send(m);
         if let Some(b) = &self.bell {
-            b.ring();
+            b.ring_urgent();
         }
     }
 }
@@ -472,6 +484,7 @@ pub(crate) fn declare(
         rings: rings.into_iter().map(|r| (r, None)).collect(),
         node: cfg.node_name.clone(),
         watchdog: cfg.watchdog,
+        end_tick: cfg.clock.end_tick,
         stopped,
         lost,
     };

@@ -35,12 +35,16 @@ impl LoopState<'_> {
             if self.stopped {
                 return Ok(inbox);
             }
-            let Some(kind) = self.take_lockstep(node, want, &mut inbox) else {
+            let Some((kind, rings)) = self.take_lockstep(node, want, &mut inbox) else {
                 return Ok(inbox);
             };
             match (&self.plane, seen) {
-                // On the plane every arrival, Zenoh's too, rings the doorbell.
-                (Some(p), Some(seen)) => p.bell.wait(seen, Duration::from_millis(50)),
+                // On the plane every arrival, Zenoh's too, rings the doorbell; the node
+                // sleeps until all it misses can be there (a sink: a batch of it).
+                (Some(p), Some(seen)) => {
+                    p.bell
+                        .wait(seen, rings.max(p.batch), Duration::from_millis(50))
+                }
                 _ => match rx.recv_timeout(Duration::from_millis(50)) {
                     Ok(m) => self.handle(m, node),
                     Err(flume::RecvTimeoutError::Timeout) => {}
@@ -57,9 +61,16 @@ impl LoopState<'_> {
     }
 
     /// Moves the inputs stamped `want` into `inbox`; returns a kind still missing (or the
-    /// pacing source's, when this node is too far ahead of it).
-    fn take_lockstep(&mut self, node: &dyn Node, want: u64, inbox: &mut Inbox) -> Option<MsgKind> {
-        let mut missing: Option<MsgKind> = None;
+    /// pacing source's, when this node is too far ahead of it) and how many messages
+    /// must come before this tick can go on: one per missing kind, and half the pacing
+    /// window when paced (the node then runs on for that many ticks at once).
+    fn take_lockstep(
+        &mut self,
+        node: &dyn Node,
+        want: u64,
+        inbox: &mut Inbox,
+    ) -> Option<(MsgKind, u32)> {
+        let mut missing: Option<(MsgKind, u32)> = None;
         // Called on every arrival while the loop waits: the queues are walked in place,
         // with no allocation per call.
         for (&kind, q) in self.queues.iter_mut() {
@@ -76,12 +87,13 @@ impl LoopState<'_> {
                 // launcher's (or the damper's fail-safe's) business. Not at once: the
                 // token's undeclaration travels at control priority and can overtake the
                 // source's last messages (a node that just finished its run).
-                missing = Some(kind);
+                missing = Some((kind, missing.map_or(1, |(_, n)| n + 1)));
             }
         }
         if let Some((_, _, window)) = self.cfg.pace {
             if want + 1 > self.paced_to + window && missing.is_none() {
-                missing = Some(MsgKind::State);
+                let slack = u32::try_from(window / 2).unwrap_or(u32::MAX);
+                missing = Some((MsgKind::State, slack.max(1)));
             }
         }
         missing

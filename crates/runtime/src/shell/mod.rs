@@ -18,6 +18,7 @@ pub mod monitor;
 pub mod pace;
 mod plane_in;
 mod queue;
+mod replies;
 mod state;
 mod ticks;
 
@@ -387,6 +388,7 @@ fn run_inner(
     let (decl, rx) = match plane {
         Some(p) => {
             let kinds: Vec<MsgKind> = p.inputs.iter().map(|i| i.kind).collect();
+            let sink = p.outputs.is_empty();
             let d = declare::declare(
                 session,
                 cfg,
@@ -399,6 +401,7 @@ fn run_inner(
                 p.inputs,
                 &st.gate,
                 &cfg.inputs,
+                sink,
             ));
             d
         }

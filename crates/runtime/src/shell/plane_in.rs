@@ -14,21 +14,30 @@ enum Use {
     Pace,
 }
 
+/// Rings a sink (a node that writes no ring: the recorder) waits for at least before it
+/// wakes in lockstep: it then reads about `SINK_BATCH / inputs` ticks per wake-up instead
+/// of waking for each message. Well below [`crate::plane::ring::CAPACITY`], so no writer
+/// fills a ring first (and one that does rings urgently, as does a run's last message).
+pub const SINK_BATCH: u32 = 256;
+
 /// The rings a node reads and its doorbell.
 pub(crate) struct PlaneIn {
     pub bell: Arc<Bell>,
+    /// Rings a lockstep wait asks for at least: [`SINK_BATCH`] for a sink, else 1.
+    pub batch: u32,
     inputs: Vec<(PlaneInput, Use)>,
     buf: Box<[u8]>,
 }
 
 impl PlaneIn {
     /// Reads `inputs` with `bell`; a ring whose kind is not among the node's `wired`
-    /// inputs is its pacing source.
+    /// inputs is its pacing source. A `sink` waits for batches ([`SINK_BATCH`]).
     pub fn new(
         bell: Arc<Bell>,
         inputs: Vec<PlaneInput>,
         gate: &Arc<Gate>,
         wired: &[(railcosim_msgs::MsgKind, String)],
+        sink: bool,
     ) -> Self {
         let inputs = inputs
             .into_iter()
@@ -43,6 +52,7 @@ impl PlaneIn {
             .collect();
         Self {
             bell,
+            batch: if sink { SINK_BATCH } else { 1 },
             inputs,
             buf: vec![0u8; SLOT_BYTES].into_boxed_slice(),
         }

@@ -8,25 +8,27 @@ use std::collections::{BTreeMap, HashMap};
 /// Per-input message queue, per sender and ordered by stamp: a stamp is held once (the
 /// first message with it), and every operation costs O(log n) whatever order a publisher
 /// stamps in (the admission gate, [`super::admit`], lets a stamp through once per sender).
+/// The messages are boxed: a map node then shifts pointers, not 640-byte payloads, when
+/// the oldest is taken (perf put those shifts at about 2 us a tick in a plant whose track
+/// runs 64 ticks ahead).
 #[derive(Default)]
 pub(crate) struct InputQueue {
-    by_sender: HashMap<SenderId, BTreeMap<u64, Stamped<Payload>>>,
+    by_sender: HashMap<SenderId, Messages>,
     last_used: Option<Stamped<Payload>>,
 }
 
+/// One sender's messages by stamp.
+type Messages = BTreeMap<u64, Box<Stamped<Payload>>>;
+
 /// Drops the messages of `q` stamped before `tick` (or at `tick`, `inclusive`); returns
 /// the newest dropped.
-fn drop_older(
-    q: &mut BTreeMap<u64, Stamped<Payload>>,
-    tick: u64,
-    inclusive: bool,
-) -> Option<Stamped<Payload>> {
+fn drop_older(q: &mut Messages, tick: u64, inclusive: bool) -> Option<Stamped<Payload>> {
     let mut last = None;
     while let Some(e) = q.first_entry() {
         if *e.key() > tick || (*e.key() == tick && !inclusive) {
             break;
         }
-        last = Some(e.remove());
+        last = Some(*e.remove());
     }
     last
 }
@@ -38,7 +40,7 @@ impl InputQueue {
         if q.len() >= QUEUE_MAX {
             return false;
         }
-        q.entry(s.tick).or_insert(s);
+        q.entry(s.tick).or_insert_with(|| Box::new(s));
         true
     }
 
@@ -63,7 +65,7 @@ impl InputQueue {
             drop_older(q, tick, false);
             if sender.is_none_or(|s| s == *id) {
                 if let Some(m) = q.remove(&tick) {
-                    found = Some(m);
+                    found = Some(*m);
                 }
             }
         }

@@ -2,10 +2,11 @@
 //! messages into their queues, rejections counted, liveliness, control, admin and summary
 //! queries answered at tick boundaries.
 
-use super::admit::{Gate, Refusal, QUERIES_PER_TICK};
+use super::admit::{Gate, Refusal};
 use super::declare::Incoming;
 use super::plane_in::PlaneIn;
 use super::queue::{stamped, InputQueue};
+use super::replies::ReplyBudget;
 use super::{DoneReport, ShellConfig};
 use crate::event::NodeEvent;
 use crate::inbox::{Outbox, Payload, Stamped};
@@ -37,6 +38,9 @@ pub(crate) struct LoopState<'a> {
     pending_admin: Vec<Query>,
     pub pending_events: Vec<EventKind>,
     pending_summary: Vec<Query>,
+    /// Replies each kind may still send ([`super::replies`]).
+    admin_budget: ReplyBudget,
+    summary_budget: ReplyBudget,
     /// The snapshot text summary queries were last answered with (shared by every reply,
     /// not copied), and its tick.
     summary_text: Option<(u64, ZBytes)>,
@@ -75,6 +79,8 @@ impl<'a> LoopState<'a> {
             pending_admin: Vec::new(),
             pending_events: Vec::new(),
             pending_summary: Vec::new(),
+            admin_budget: ReplyBudget::default(),
+            summary_budget: ReplyBudget::default(),
             summary_text: None,
             lost: Default::default(),
             paced_to: 0,
@@ -217,12 +223,17 @@ impl<'a> LoopState<'a> {
             .then(|| self.rejected(kind.port(), &r, n))
     }
 
-    /// Answers pending summary queries (at most [`QUERIES_PER_TICK`]) at tick `tick` with
+    /// Answers pending summary queries (at most [`super::admit::QUERIES_PER_TICK`], no faster than
+    /// [`super::replies::REPLIES_PER_S`]) at tick `tick` with
     /// the node's snapshot. One snapshot text serves the queries of
     /// [`SUMMARY_REUSE_TICKS`] ticks, up to the next flush (whose publications it must
     /// not predate): a flood of summary queries costs one snapshot per 100 ticks.
     pub fn answer_summary_queries(&mut self, node: &dyn Node, tick: u64) {
         if self.pending_summary.is_empty() {
+            return;
+        }
+        let allowed = self.summary_budget.allowed(Instant::now());
+        if allowed == 0 {
             return;
         }
         let flush = crate::inproc::FLUSH_EVERY;
@@ -238,7 +249,8 @@ impl<'a> LoopState<'a> {
             .as_ref()
             .map(|(_, s)| s.clone())
             .unwrap_or_default();
-        let n = self.pending_summary.len().min(QUERIES_PER_TICK);
+        let n = self.pending_summary.len().min(allowed);
+        self.summary_budget.spend(n);
         for q in self.pending_summary.drain(..n) {
             self.gate.query_out();
             let key = q.key_expr().clone();
@@ -253,15 +265,17 @@ impl<'a> LoopState<'a> {
     }
 
     /// Applies the admin requests due at tick `ctx.tick` and answers them, at most
-    /// [`QUERIES_PER_TICK`] (the others wait for the next tick, in order).
+    /// [`super::admit::QUERIES_PER_TICK`] and no faster than [`super::replies::REPLIES_PER_S`] (the
+    /// others wait for the next tick, in order).
     pub fn apply_admin(&mut self, node: &mut dyn Node, ctx: &TickCtx) {
         if self.pending_admin.is_empty() {
             return;
         }
+        let allowed = self.admin_budget.allowed(Instant::now());
         let mut keep = Vec::new();
         let mut answered = 0;
         for q in self.pending_admin.drain(..) {
-            if answered == QUERIES_PER_TICK {
+            if answered == allowed {
                 keep.push(q);
                 continue;
             }
@@ -299,6 +313,7 @@ impl<'a> LoopState<'a> {
                 tracing::warn!("admin reply failed: {e}");
             }
         }
+        self.admin_budget.spend(answered);
         self.pending_admin = keep;
     }
 }
