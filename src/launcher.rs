@@ -227,15 +227,24 @@ impl Spawner<'_> {
 }
 
 /// The shared-memory data plane of the run, if it has one ([`LaunchPlan::on_plane`]),
-/// created before any node starts: every node of a run on it must be on this host.
+/// created before any node starts: every node of a run on it must be on this host, and
+/// none may be respawned (a node joining mid-run takes its inputs from Zenoh).
 fn data_plane(
     plan: &LaunchPlan,
     transport: &Transport,
     mine: &[&str],
 ) -> anyhow::Result<Option<PlaneDir>> {
     let local = transport.connect.is_empty() && mine.len() == plan.nodes.len();
-    if !plan.on_plane(local) {
+    let respawn = !transport.respawn.is_empty();
+    if !plan.on_plane(local && !respawn) {
         return Ok(None);
+    }
+    if respawn {
+        bail!(
+            "run.data_plane = \"shared-memory\" and --respawn: a respawned node joins the \
+             running run over Zenoh; use \"zenoh\" or \"auto\" ({})",
+            plan.file
+        );
     }
     if !local {
         bail!(

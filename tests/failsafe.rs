@@ -186,3 +186,11 @@ fn realtime_fails_safe_by_its_mechanism() {
     let (summary, csv) = run_and_kill_controller("realtime", "zenoh", 8.0);
     check(&summary, &csv, Timing::ByMechanism);
 }
+
+#[test]
+fn realtime_on_the_shared_memory_plane_fails_safe_by_its_mechanism() {
+    // The dead controller's read position no longer holds the plant's state ring: a
+    // realtime writer never waits, and detaches a reader whose token is gone.
+    let (summary, csv) = run_and_kill_controller("realtime", "shared-memory", 8.0);
+    check(&summary, &csv, Timing::ByMechanism);
+}

@@ -286,6 +286,28 @@ fn respawn_needs_realtime_and_a_controller() {
         "{}",
         text(&plant)
     );
+    // A respawned node joins over Zenoh: the shared-memory plane is refused with it.
+    let plane = railcosim(&[
+        "launch",
+        shipped("harmonic.toml").to_str().unwrap(),
+        "--set",
+        "run.mode=realtime",
+        "--set",
+        "run.data_plane=shared-memory",
+        "--respawn",
+        "controller",
+        "--quiet",
+        "--out",
+        out.join("c").to_str().unwrap(),
+    ]);
+    assert!(!plane.status.success());
+    assert!(
+        text(&plane).contains("a respawned node joins the running run over Zenoh"),
+        "{}",
+        text(&plane)
+    );
     // Nothing was started.
-    assert!(!out.join("a/pids.json").exists() && !out.join("b/pids.json").exists());
+    for run in ["a", "b", "c"] {
+        assert!(!out.join(run).join("pids.json").exists(), "{run}");
+    }
 }

@@ -198,10 +198,22 @@ fn the_shared_memory_plane_is_refused_where_it_cannot_carry_the_run() {
             ("track.irregularity.ring".to_string(), names(&["plant"])),
         ]
     );
+    // Realtime runs on the plane too; the track is paced by the wall clock there, so it
+    // reads no ring.
     let rt = ["run.mode=realtime".to_string(), plane.clone()];
-    let e = LaunchPlan::from_text("f.toml", GOOD, &rt).unwrap_err();
-    assert_eq!(e.key.as_deref(), Some("run.data_plane"), "{e}");
-    assert!(e.message.contains("lockstep runs only"), "{e}");
+    let p = LaunchPlan::from_text("f.toml", GOOD, &rt).unwrap();
+    let rings: Vec<(String, Vec<String>)> = p
+        .plane_rings()
+        .into_iter()
+        .map(|r| (r.file_name(), r.readers))
+        .collect();
+    assert_eq!(
+        rings[0],
+        (
+            "plant.state.ring".to_string(),
+            names(&["damper", "recorder"])
+        )
+    );
     let shadow = shipped("quarter-bump-mr-shadow.toml");
     let e = LaunchPlan::load(&shadow, std::slice::from_ref(&plane)).unwrap_err();
     assert_eq!(e.key.as_deref(), Some("run.data_plane"), "{e}");
@@ -213,7 +225,7 @@ fn the_shared_memory_plane_is_refused_where_it_cannot_carry_the_run() {
     let foreign = format!("{GOOD}\n[access]\ncontrollers = [\"pyctl\"]\n");
     let e = LaunchPlan::from_text("f.toml", &foreign, std::slice::from_ref(&plane)).unwrap_err();
     assert!(e.message.contains("[access] controllers (pyctl)"), "{e}");
-    // "auto" (the default) takes the plane for a local lockstep run only.
+    // "auto" (the default) takes the plane for a local run, lockstep or realtime.
     let auto = LaunchPlan::from_text("f.toml", GOOD, &[]).unwrap();
     assert!(auto.on_plane(true), "a local lockstep run");
     assert!(!auto.on_plane(false), "nodes on other hosts");
@@ -222,7 +234,8 @@ fn the_shared_memory_plane_is_refused_where_it_cannot_carry_the_run() {
     let shadow_auto = LaunchPlan::load(&shadow, &[]).unwrap();
     assert!(!shadow_auto.on_plane(true), "a shadow controller");
     let rt_auto = LaunchPlan::from_text("f.toml", GOOD, &["run.mode=realtime".into()]).unwrap();
-    assert!(!rt_auto.on_plane(true), "realtime");
+    assert!(rt_auto.on_plane(true), "a local realtime run");
+    assert!(!rt_auto.on_plane(false), "realtime over several hosts");
     // Asked for explicitly, the plane is the launcher's to refuse off this host.
     assert!(ok.on_plane(false));
 }

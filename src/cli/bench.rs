@@ -7,8 +7,8 @@
 //!   Unix datagram socket, and the lockstep hop-bound rate over Zenoh and over the
 //!   shared-memory plane (`bench/plane.rs`);
 //! - realtime at 1 kHz, passive (`vehicle-eq19.toml`) and MR + Sa-C (`vehicle-mr.toml`):
-//!   every node's stale ticks per port, deadline misses, jitter, fail-safe and gap ticks
-//!   (`bench/nodes.rs`);
+//!   every node's stale ticks per port, deadline misses, jitter, fail-safe and gap ticks,
+//!   over Zenoh and on the shared-memory plane (`bench/nodes.rs`);
 //! - model step costs: the 23-DOF plant, the four MR dampers;
 //! - each node's step and flush inside one in-process run of the last file (the MR vehicle
 //!   by default; [`components`]).
@@ -23,7 +23,7 @@ use crate::local_link::LinkKind;
 use crate::{inprocess, launcher, run_dir};
 use clap::Args;
 use railcosim_launch::LaunchPlan;
-use serde_json::json;
+use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -181,6 +181,34 @@ fn plane_plans(a: &BenchArgs, sets: &[String], n: usize) -> Vec<Option<LaunchPla
     }
 }
 
+/// Realtime at 1 kHz for `--realtime` seconds, each file over Zenoh (`realtime_1khz`)
+/// and then on the shared-memory plane where it can use it (`plane_realtime_1khz`).
+fn realtime(a: &BenchArgs, tmp: &std::path::Path, files: &mut [Value]) -> anyhow::Result<()> {
+    let sets = vec![
+        format!("run.duration={}", a.realtime),
+        "run.mode=realtime".to_string(),
+    ];
+    let zenoh = [sets.clone(), vec!["run.data_plane=zenoh".to_string()]].concat();
+    let on_plane = plane_plans(a, &sets, files.len());
+    for (i, (rp, pp)) in plans(a, &zenoh)?.iter().zip(&on_plane).enumerate() {
+        let ways = [
+            ("realtime_1khz", Some(rp)),
+            ("plane_realtime_1khz", pp.as_ref()),
+        ];
+        for (key, p) in ways {
+            let Some(p) = p else { continue };
+            eprintln!(
+                "  bench: {} realtime at 1 kHz for {} s ({key})",
+                p.file, a.realtime
+            );
+            let d = run_dir::choose(Some(&tmp.join(format!("{key}-{i}"))), "bench")?;
+            let o = launcher::run(p, &d, &transport_of(a), false)?;
+            files[i][key] = nodes::figures(&o);
+        }
+    }
+    Ok(())
+}
+
 /// Runs the benchmark and prints its figures.
 pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let tmp = match &a.out {
@@ -231,19 +259,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if a.realtime > 0.0 && !a.in_process_only {
-        let rt_sets = vec![
-            format!("run.duration={}", a.realtime),
-            "run.mode=realtime".to_string(),
-        ];
-        for (i, rp) in plans(&a, &rt_sets)?.iter().enumerate() {
-            eprintln!(
-                "  bench: {} realtime at 1 kHz for {} s",
-                rp.file, a.realtime
-            );
-            let d = run_dir::choose(Some(&tmp.join(format!("realtime-{i}"))), "bench")?;
-            let o = launcher::run(rp, &d, &transport_of(&a), false)?;
-            files[i]["realtime_1khz"] = nodes::figures(&o);
-        }
+        realtime(&a, &tmp, &mut files)?;
     }
     let (plant_ns, dampers_ns) = step_costs(a.runs)?;
     let comp_plan = plans(&a, &[format!("run.duration={}", a.duration)])?
@@ -298,8 +314,17 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         }
         if !f["realtime_1khz"].is_null() {
             nodes::print(
-                &format!("realtime 1 kHz, {} s", a.realtime),
+                &format!("realtime 1 kHz, {} s, over zenoh", a.realtime),
                 &f["realtime_1khz"],
+            );
+        }
+        if !f["plane_realtime_1khz"].is_null() {
+            nodes::print(
+                &format!(
+                    "realtime 1 kHz, {} s, on the shared-memory plane",
+                    a.realtime
+                ),
+                &f["plane_realtime_1khz"],
             );
         }
     }

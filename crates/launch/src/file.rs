@@ -74,12 +74,12 @@ pub struct RunSection {
     pub baseline: Option<Baseline>,
 }
 
-/// `[run] data_plane`: how a lockstep run on one host moves its hot-path messages.
+/// `[run] data_plane`: how a run on one host moves its hot-path messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DataPlane {
-    /// Shared memory where it can carry the run (lockstep, every node started by this
-    /// launcher, one command publisher), Zenoh otherwise.
+    /// Shared memory where it can carry the run (every node started by this launcher, one
+    /// command publisher, no `--respawn`), Zenoh otherwise.
     #[default]
     Auto,
     /// Zenoh publications only.

@@ -294,7 +294,8 @@ impl LaunchPlan {
             for (kind, source) in &n.inputs {
                 read(source, *kind, &n.name);
             }
-            if let Some((source, kind)) = self.pace_source(&n.name) {
+            let paced = self.launch.run.mode == ClockMode::Lockstep;
+            if let Some((source, kind)) = self.pace_source(&n.name).filter(|_| paced) {
                 read(&source, kind, &n.name);
             }
         }
@@ -406,16 +407,11 @@ fn check_settle(file: &str, r: &RunSection, nodes: &[PlannedNode]) -> Result<(),
     Ok(())
 }
 
-/// Why the shared-memory plane cannot carry a run, if it cannot: it needs lockstep
-/// (realtime reads the newest input at a deadline, which Zenoh's per-sender queues serve)
-/// and one writer per consumed port kind (the damper reads the wired controller's ring, so
-/// a second command publisher, a shadow controller or a foreign one named in `[access]
-/// controllers` for a live swap, would not be heard).
+/// Why the shared-memory plane cannot carry a run, if it cannot: it needs one writer per
+/// consumed port kind (the damper reads the wired controller's ring, so a second command
+/// publisher, a shadow controller or a foreign one named in `[access] controllers` for a
+/// live swap, would not be heard). Lockstep and realtime runs both can use it.
 fn plane_obstacle(launch: &LaunchFile, nodes: &[PlannedNode]) -> Option<String> {
-    let r = &launch.run;
-    if r.mode != ClockMode::Lockstep {
-        return Some("the shared-memory plane carries lockstep runs only".into());
-    }
     if !launch.access.controllers.is_empty() {
         return Some(format!(
             "the damper must hear the foreign controllers of [access] controllers ({}) on Zenoh",

@@ -1,6 +1,8 @@
 //! Node figures of a realtime run, for every node: stale ticks per input port, deadline
-//! misses (of which ticks caught up after a stall), ticks shed, p99 release jitter, and from the recorder's summary the fail-safe ticks and the
-//! recorder's gap ticks (ticks without fresh input, summed over its inputs).
+//! misses (of which ticks caught up after a stall), ticks shed, p99 release jitter,
+//! outputs dropped for a full shared-memory ring, and from the recorder's summary the
+//! fail-safe ticks and the recorder's gap ticks (ticks without fresh input, summed over its
+//! inputs).
 
 use crate::launcher::Outcome;
 use serde_json::{json, Value};
@@ -19,6 +21,7 @@ pub fn figures(o: &Outcome) -> Value {
             "jitter_p50_us": r.jitter_p50_us,
             "jitter_p99_us": r.jitter_p99_us,
             "jitter_max_us": r.jitter_max_us,
+            "ring_drops": r.ring_drops.values().sum::<u64>(),
         });
         if let Some(s) = r.summary.as_object().filter(|s| !s.is_empty()) {
             v["failsafe_ticks"] = s.get("failsafe_ticks").cloned().unwrap_or(Value::Null);
@@ -52,11 +55,12 @@ fn gap_ticks(gaps: &Value) -> u64 {
 pub fn print(title: &str, figs: &Value) {
     println!("  {title}:");
     println!(
-        "    {:<12} {:>8} {:>9} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  stale per port",
+        "    {:<12} {:>8} {:>9} {:>6} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  stale per port",
         "node",
         "misses",
         "caught up",
         "shed",
+        "drops",
         "p50 [us]",
         "p99 [us]",
         "max [us]",
@@ -71,11 +75,12 @@ pub fn print(title: &str, figs: &Value) {
             .map(|s| s.iter().map(|(p, c)| format!("{p} {c}")).collect())
             .unwrap_or_default();
         println!(
-            "    {:<12} {:>8} {:>9} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}",
+            "    {:<12} {:>8} {:>9} {:>6} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}",
             n,
             u("deadline_misses"),
             u("ticks_caught_up"),
             u("ticks_shed"),
+            u("ring_drops"),
             u("jitter_p50_us"),
             u("jitter_p99_us"),
             u("jitter_max_us"),

@@ -1,4 +1,4 @@
-//! The same-host data plane of a lockstep run (`run.data_plane`, by default wherever it can
+//! The same-host data plane of a run (`run.data_plane`, by default wherever it can
 //! carry the run; docs/cosim-protocol.md §5): each output port a [`Ring`] of fixed-size slots in a file
 //! every node of the run maps, each node a [`Bell`] its producers ring. A message then
 //! costs a copy and, when the reader sleeps, one futex wake, instead of a Zenoh delivery

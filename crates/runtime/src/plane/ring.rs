@@ -1,6 +1,7 @@
 //! One output port's ring: a single writer, a fixed set of readers, fixed-size slots in a
-//! shared file. The writer never overtakes the slowest reader (lockstep drops nothing), so
-//! a full ring makes the writer wait, as Zenoh's `Block` congestion control did.
+//! shared file. The writer never overtakes the slowest reader: a full ring makes a
+//! lockstep writer wait (lockstep drops nothing, as Zenoh's `Block` congestion control),
+//! and a realtime writer drop the message (as `Drop`; `shell/declare.rs`).
 //!
 //! Layout (every word on its own cache line): magic, slot size, capacity and readers at 0;
 //! the write sequence (messages written) at 64; the space word (bumped by a reader after

@@ -13,6 +13,7 @@ use crate::schedule::ClockMode;
 use railcosim_msgs::codec;
 use railcosim_msgs::events::Event;
 use railcosim_msgs::{keys, Envelope, MsgKind, SenderId};
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -69,6 +70,10 @@ pub(crate) struct Outputs {
     stopped: Arc<AtomicBool>,
     /// Nodes whose liveliness token is gone: a full ring stops waiting for them.
     lost: Arc<LostNodes>,
+    /// Realtime: a full ring drops the message instead of making the writer wait.
+    drop_when_full: bool,
+    /// Realtime: messages dropped per output port because a reader was a whole ring behind.
+    pub dropped: BTreeMap<String, u64>,
 }
 
 /// The nodes whose liveliness token is gone, as the liveliness callback sees them (the
@@ -98,7 +103,8 @@ impl LostNodes {
 
 impl Outputs {
     /// Publishes every output `out` holds, stamped `tick`: on Zenoh, and into its ring on
-    /// the shared-memory plane.
+    /// the shared-memory plane (waiting while a reader is a ring behind in lockstep,
+    /// dropping the message in realtime).
     pub(crate) fn publish(
         &mut self,
         out: &Outbox,
@@ -112,18 +118,25 @@ impl Outputs {
                     p.put(&self.buf[..n]).wait().map_err(zerr)?;
                 }
                 let ring = self.rings.iter_mut().find(|(r, _)| r.kind == *kind);
-                if let Some((r, last)) = ring.filter(|(_, last)| *last != Some(tick)) {
-                    let wait = Waiting {
-                        node: &self.node,
-                        tick,
-                        last: tick >= self.end_tick,
-                        watchdog: self.watchdog,
-                        stopped: &self.stopped,
-                        lost: &self.lost,
-                    };
-                    push(r, &self.buf[..n], wait)?;
-                    *last = Some(tick);
+                let Some((r, last)) = ring.filter(|(_, last)| *last != Some(tick)) else {
+                    continue;
+                };
+                *last = Some(tick);
+                if self.drop_when_full {
+                    if !push_or_drop(r, &self.buf[..n], &self.lost, tick >= self.end_tick)? {
+                        count_drop(&mut self.dropped, &self.node, r.kind, tick);
+                    }
+                    continue;
                 }
+                let wait = Waiting {
+                    node: &self.node,
+                    tick,
+                    last: tick >= self.end_tick,
+                    watchdog: self.watchdog,
+                    stopped: &self.stopped,
+                    lost: &self.lost,
+                };
+                push(r, &self.buf[..n], wait)?;
             }
         }
         Ok(())
@@ -208,6 +221,42 @@ fn push(r: &mut PlaneOutput, msg: &[u8], w: Waiting<'_>) -> Result<(), ShellErro
     }
     r.ring_bells(full || w.last);
     Ok(())
+}
+
+/// Realtime: writes `msg` into the ring of `r` and rings its readers, unless the slowest
+/// reader is a whole ring behind ([`crate::plane::ring::CAPACITY`] ticks, about a second
+/// at 1 kHz): then the message is dropped (`false`) and the writer goes on, as with Zenoh's
+/// `Drop` congestion control, since a realtime node never waits for a reader. A lost
+/// reader is detached first; a full ring rings the readers urgently, as does the run's
+/// `last` message.
+fn push_or_drop(
+    r: &mut PlaneOutput,
+    msg: &[u8],
+    lost: &LostNodes,
+    last: bool,
+) -> Result<bool, ShellError> {
+    let mut pushed = r.ring.try_push(msg).map_err(zerr)?;
+    if !pushed {
+        lost.detach_from(r);
+        pushed = r.ring.try_push(msg).map_err(zerr)?;
+    }
+    r.ring_bells(!pushed || last);
+    Ok(pushed)
+}
+
+/// Counts a message of `kind` dropped at `tick` for a full ring; a warning at powers of two.
+fn count_drop(dropped: &mut BTreeMap<String, u64>, node: &str, kind: MsgKind, tick: u64) {
+    let c = dropped.entry(kind.port().to_owned()).or_insert(0);
+    *c += 1;
+    if c.is_power_of_two() {
+        tracing::warn!(
+            node,
+            port = kind.port(),
+            tick,
+            dropped = *c,
+            "a reader of the shared-memory ring is a whole ring behind: message dropped"
+        );
+    }
 }
 
 /// Decodes an input of `kind` and passes it through `gate` ([`input_item`]), with the node
@@ -487,6 +536,8 @@ pub(crate) fn declare(
         end_tick: cfg.clock.end_tick,
         stopped,
         lost,
+        drop_when_full: cfg.mode == ClockMode::Realtime,
+        dropped: BTreeMap::new(),
     };
     for kind in node.outputs() {
         let p = session
@@ -520,4 +571,67 @@ pub(crate) fn declare(
         },
         rx,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plane::ring::CAPACITY;
+    use crate::plane::{PlaneSpec, RingSpec};
+
+    /// The plant's state ring read by the damper and the recorder, as the plant writes it.
+    fn plane() -> (tempfile::TempDir, PlaneSpec) {
+        let dir = tempfile::tempdir().unwrap();
+        let spec = PlaneSpec {
+            dir: dir.path().to_path_buf(),
+            rings: vec![RingSpec {
+                source: "plant".into(),
+                kind: MsgKind::State,
+                readers: vec!["damper".into(), "recorder".into()],
+            }],
+        };
+        spec.create(&["plant", "damper", "recorder"]).unwrap();
+        (dir, spec)
+    }
+
+    #[test]
+    fn a_realtime_writer_drops_for_a_full_ring_instead_of_waiting() {
+        let (_d, spec) = plane();
+        let mut plant = spec.open("plant").unwrap();
+        let mut damper = spec.open("damper").unwrap();
+        let mut recorder = spec.open("recorder").unwrap();
+        let (lost, mut buf) = (LostNodes::default(), [0u8; 16]);
+        let out = &mut plant.outputs[0];
+        for _ in 0..CAPACITY {
+            assert!(push_or_drop(out, &[1; 8], &lost, false).unwrap());
+            assert_eq!(damper.inputs[0].ring.pop(0, &mut buf), Some(8));
+        }
+        // The recorder has read nothing: dropped at once, the ring unchanged.
+        let seen = damper.bell.seen();
+        assert!(!push_or_drop(out, &[2; 8], &lost, false).unwrap());
+        assert_ne!(damper.bell.seen(), seen, "a full ring rings its readers");
+        assert_eq!(damper.inputs[0].ring.pop(0, &mut buf), None);
+        // One read by the recorder frees one slot.
+        assert_eq!(recorder.inputs[0].ring.pop(1, &mut buf), Some(8));
+        assert!(push_or_drop(out, &[3; 8], &lost, false).unwrap());
+        assert!(!push_or_drop(out, &[4; 8], &lost, false).unwrap());
+        // A recorder whose token is gone is no longer waited for.
+        lost.note("recorder", false);
+        assert!(push_or_drop(out, &[5; 8], &lost, false).unwrap());
+        assert_eq!(damper.inputs[0].ring.pop(0, &mut buf), Some(8));
+        assert_eq!(&buf[..8], &[3; 8]);
+        assert_eq!(damper.inputs[0].ring.pop(0, &mut buf), Some(8));
+        assert_eq!(&buf[..8], &[5; 8]);
+    }
+
+    #[test]
+    fn drops_are_counted_per_port() {
+        let mut dropped = BTreeMap::new();
+        for tick in 1..=3 {
+            count_drop(&mut dropped, "plant", MsgKind::State, tick);
+        }
+        count_drop(&mut dropped, "plant", MsgKind::Force, 4);
+        assert_eq!(dropped.get("state"), Some(&3));
+        assert_eq!(dropped.get("force"), Some(&1));
+    }
 }

@@ -2,7 +2,8 @@
 //!
 //! - Lockstep blocks until every awaited input stamped k-1 is there (the watchdog ends
 //!   the run when one never comes).
-//! - Realtime waits on message arrival (not sleep-then-poll) for every awaited input
+//! - Realtime waits on message arrival (not sleep-then-poll: on the shared-memory plane
+//!   the node's doorbell, else its Zenoh channel) for every awaited input
 //!   stamped k-1 until a budget inside the tick (`until`: the next release minus the
 //!   node's step-cost margin, [`super::pace::StepCost`]), and only then takes the newest
 //!   input stamped <= k-1 of each kind; an input older than k-1 is held (zero-order hold)
@@ -128,25 +129,49 @@ impl LoopState<'_> {
         until: Instant,
     ) -> Result<Inbox, ShellError> {
         loop {
+            // Read before looking, so that a ring in between ends the wait at once.
+            let seen = self.plane.as_ref().map(|p| p.bell.seen());
             self.drain(rx, node);
-            if self.stopped || self.awaited_realtime(node, k - 1).is_none() {
+            let missing = self.awaited_kinds(node, k - 1).count();
+            if self.stopped || missing == 0 {
                 break;
             }
-            match rx.recv_deadline(until) {
-                Ok(m) => self.handle(m, node),
-                Err(flume::RecvTimeoutError::Timeout) => break,
-                Err(flume::RecvTimeoutError::Disconnected) => {
-                    return Err(ShellError::Zenoh("input channel closed".into()))
+            match (&self.plane, seen) {
+                // On the plane every arrival rings the doorbell: sleep until all that is
+                // missing can be there, or the budget is spent.
+                (Some(p), Some(seen)) => {
+                    let Some(left) = until.checked_duration_since(Instant::now()) else {
+                        break;
+                    };
+                    let rings = u32::try_from(missing).unwrap_or(u32::MAX);
+                    p.bell.wait(seen, rings, left);
                 }
+                _ => match rx.recv_deadline(until) {
+                    Ok(m) => self.handle(m, node),
+                    Err(flume::RecvTimeoutError::Timeout) => break,
+                    Err(flume::RecvTimeoutError::Disconnected) => {
+                        return Err(ShellError::Zenoh("input channel closed".into()))
+                    }
+                },
             }
         }
         Ok(self.take_realtime(node, k))
     }
 
-    /// Realtime: an input stamped `want` that is awaited and not there yet. A source whose
-    /// liveliness token is gone is not waited for (its loss is the fail-safe's business).
+    /// Realtime: an input stamped `want` that is awaited and not there yet.
     pub(crate) fn awaited_realtime(&self, node: &dyn Node, want: u64) -> Option<MsgKind> {
-        self.queues.iter().find_map(|(kind, q)| {
+        self.awaited_kinds(node, want).next()
+    }
+
+    /// Realtime: the kinds of the inputs stamped `want` that are awaited and not there
+    /// yet. A source whose liveliness token is gone is not waited for (its loss is the
+    /// fail-safe's business).
+    fn awaited_kinds<'s>(
+        &'s self,
+        node: &'s dyn Node,
+        want: u64,
+    ) -> impl Iterator<Item = MsgKind> + 's {
+        self.queues.iter().filter_map(move |(kind, q)| {
             let from = self.sender_of(node, *kind);
             let lost = from.is_some_and(|f| self.lost.contains_key(&f));
             (node.must_wait_for(*kind) && !lost && !q.has(want, from)).then_some(*kind)

@@ -72,7 +72,7 @@ pub struct ShellConfig {
     /// from a stall and still step the late ticks instead of shedding them
     /// ([`pace`], "Catch-up"; `run.catch_up_s`).
     pub catch_up: u64,
-    /// Lockstep on one host: the shared-memory data plane the hot-path inputs and outputs
+    /// A run on one host: the shared-memory data plane the hot-path inputs and outputs
     /// also travel on ([`crate::plane`]; `run.data_plane`).
     pub plane: Option<crate::plane::PlaneSpec>,
 }
@@ -101,6 +101,10 @@ pub struct DoneReport {
     pub rejected: BTreeMap<String, u64>,
     /// Realtime: stale (held) inputs per port.
     pub stale: BTreeMap<String, u64>,
+    /// Realtime on the shared-memory plane: outputs dropped per port because a reader of
+    /// its ring was a whole ring behind (a realtime writer never waits).
+    #[serde(default)]
+    pub ring_drops: BTreeMap<String, u64>,
     /// Realtime: deadline misses (a step that ended after the next tick's deadline).
     pub deadline_misses: u64,
     /// Realtime: ticks shed (skipped because their release had passed when the node came
@@ -384,7 +388,7 @@ fn run_inner(
     token: &mut Option<zenoh::liveliness::LivelinessToken>,
 ) -> Result<serde_json::Value, ShellError> {
     let mut st = state::LoopState::new(cfg, report);
-    let plane = open_plane(cfg)?;
+    let plane = open_plane(cfg, entry)?;
     let (decl, rx) = match plane {
         Some(p) => {
             let kinds: Vec<MsgKind> = p.inputs.iter().map(|i| i.kind).collect();
@@ -422,8 +426,12 @@ fn run_inner(
     result
 }
 
-/// The node's view of the shared-memory plane, if the run has one (lockstep only).
-fn open_plane(cfg: &ShellConfig) -> Result<Option<crate::plane::NodePlane>, ShellError> {
+/// The node's view of the shared-memory plane, if the run has one (not for a node
+/// joining mid-run: its rings' read positions belong to the process it replaces).
+fn open_plane(
+    cfg: &ShellConfig,
+    entry: Entry,
+) -> Result<Option<crate::plane::NodePlane>, ShellError> {
     let Some(spec) = &cfg.plane else {
         return Ok(None);
     };
@@ -431,8 +439,10 @@ fn open_plane(cfg: &ShellConfig) -> Result<Option<crate::plane::NodePlane>, Shel
         node: cfg.node_name.clone(),
         reason,
     };
-    if cfg.mode != ClockMode::Lockstep {
-        return Err(err("it carries lockstep runs only".into()));
+    if entry == Entry::Join {
+        return Err(err(
+            "a node joining mid-run takes its inputs from Zenoh".into()
+        ));
     }
     let plane = spec.open(&cfg.node_name).map_err(|e| err(e.to_string()))?;
     tracing::info!(

@@ -148,6 +148,7 @@ impl Ticker<'_> {
             self.end_of_tick(k)?;
         }
         jitter.write(self.st.report);
+        self.st.report.ring_drops = std::mem::take(&mut self.decl.outputs.dropped);
         Ok(())
     }
 
