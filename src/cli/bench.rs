@@ -3,9 +3,9 @@
 //! - ticks per second of one launch file in-process and as five processes in lockstep,
 //!   over Zenoh and on the shared-memory plane (median of `--runs` runs each, interleaved);
 //! - the transport's limit between two processes (`bench/transport.rs`): one-way latency
-//!   of a 1 kHz stream over Zenoh with the nodes' session configuration and over a plain
-//!   Unix datagram socket, and the lockstep hop-bound rate over Zenoh and over the
-//!   shared-memory plane (`bench/plane.rs`);
+//!   of a 1 kHz stream over Zenoh with the nodes' session configuration, over a plain
+//!   Unix datagram socket and over the shared-memory plane, and the lockstep hop-bound
+//!   rate over Zenoh and over the plane (`bench/plane.rs`);
 //! - realtime at 1 kHz, passive (`vehicle-eq19.toml`) and MR + Sa-C (`vehicle-mr.toml`):
 //!   every node's stale ticks per port, deadline misses, jitter, fail-safe and gap ticks,
 //!   over Zenoh and on the shared-memory plane (`bench/nodes.rs`);

@@ -1,9 +1,11 @@
 //! The shared-memory plane's own limit (`run.data_plane = "shared-memory"`): a ping-pong
-//! between two processes over two rings and their doorbells, used as the nodes use them
-//! (`railcosim_runtime::plane`), beside Zenoh's in `transport.rs`.
+//! between two processes over two rings and their doorbells (lockstep's hop-bound rate)
+//! and the one-way latency of a 1 kHz stream over one ring (realtime's), used as the nodes
+//! use them (`railcosim_runtime::plane`), beside Zenoh's in `transport.rs`.
 
 use super::transport::{
-    say, stamp, time_round_trips, HopRate, Peer, PeerArgs, MSG_BYTES, PHASE_END,
+    collect, say, stamp, stream_1khz, time_round_trips, HopRate, Latency, Peer, PeerArgs,
+    MSG_BYTES, PHASE_END,
 };
 use crate::local_link;
 use anyhow::{anyhow, bail, Context};
@@ -43,6 +45,42 @@ pub fn hop_rate(pings: u64) -> anyhow::Result<HopRate> {
     let hop = Peer::spawn("plane-ping", &args, ClockMode::Lockstep)?.result::<HopRate>()?;
     drop(echo);
     Ok(hop)
+}
+
+/// One-way latency of `count` messages at 1 kHz from this process to another over the
+/// plane; a full ring drops the message, as a realtime node's writer does.
+pub fn one_way(count: u64) -> anyhow::Result<Latency> {
+    let dir = local_link::plane_folder()?;
+    spec(dir.path()).create(&["ping", "echo"])?;
+    let args = vec![
+        "--path".to_owned(),
+        dir.path().display().to_string(),
+        "--count".to_owned(),
+        count.to_string(),
+    ];
+    let sub = Peer::spawn("plane-sub", &args, ClockMode::Realtime)?.ready()?;
+    let mut p = spec(dir.path()).open("ping")?;
+    let out = p.outputs.first_mut().context("no output ring")?;
+    stream_1khz(count, |b| {
+        if out.ring.try_push(b)? {
+            out.ring_bells(false);
+        }
+        Ok(())
+    })?;
+    sub.result()
+}
+
+/// The receiving end of [`one_way`]: collects the stream's latencies and prints them.
+pub fn sub(a: &PeerArgs) -> anyhow::Result<()> {
+    let mut p = open(a, "echo")?;
+    say("ready")?;
+    let mut buf = vec![0u8; MSG_BYTES];
+    let rx = |t: Duration| {
+        let n = receive(&mut p, &mut buf, t).ok()?;
+        Some(buf[..n].to_vec())
+    };
+    let lat = collect(rx, a.count);
+    say(&serde_json::to_string(&lat)?)
 }
 
 fn open(a: &PeerArgs, name: &str) -> anyhow::Result<NodePlane> {

@@ -60,6 +60,8 @@ pub enum Role {
     PlaneEcho,
     /// Ping `--count` times over the shared-memory plane in `--path`.
     PlanePing,
+    /// Receive the 1 kHz stream over the shared-memory plane in `--path`.
+    PlaneSub,
 }
 
 /// Arguments of the hidden `bench-peer` subcommand.
@@ -142,6 +144,8 @@ pub struct TransportFigures {
     pub zenoh: Latency,
     /// Plain Unix datagram socket, two processes.
     pub unix_datagram: Latency,
+    /// The shared-memory plane (a ring and a doorbell), two processes.
+    pub plane: Latency,
     /// Lockstep hop-bound rate over Zenoh.
     pub hop: HopRate,
     /// Lockstep hop-bound rate over the shared-memory plane.
@@ -167,11 +171,13 @@ pub fn measure(
     let unix_datagram = uds_one_way(count)?;
     let hop = hop_rate(&router, cfg, pings)?;
     drop(router);
+    let plane = super::plane::one_way(count)?;
     let plane_hop = super::plane::hop_rate(pings)?;
     Ok(TransportFigures {
         link: format!("{link:?}").to_lowercase(),
         zenoh,
         unix_datagram,
+        plane,
         hop,
         plane_hop,
     })
@@ -302,7 +308,7 @@ fn hop_rate(r: &LocalRouter, cfg: Option<&Path>, pings: u64) -> anyhow::Result<H
 }
 
 /// Sends the warm-up, `count` measured messages at 1 kHz and the end marker.
-fn stream_1khz(
+pub(super) fn stream_1khz(
     count: u64,
     mut send: impl FnMut(&[u8]) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
@@ -343,7 +349,7 @@ fn read_stamp(b: &[u8]) -> Option<(u8, u32)> {
 }
 
 /// Collects measured latencies from `rx` until the end marker (or a silent 5 s).
-fn collect(mut rx: impl FnMut(Duration) -> Option<Vec<u8>>, count: u64) -> Latency {
+pub(super) fn collect(mut rx: impl FnMut(Duration) -> Option<Vec<u8>>, count: u64) -> Latency {
     let mut us = Vec::with_capacity(count as usize);
     while let Some(b) = rx(Duration::from_secs(5)) {
         match read_stamp(&b) {
@@ -388,6 +394,7 @@ pub fn peer(a: PeerArgs) -> anyhow::Result<ExitCode> {
         Role::ZenohPing => zenoh_ping(&a)?,
         Role::PlaneEcho => super::plane::echo(&a)?,
         Role::PlanePing => super::plane::ping(&a)?,
+        Role::PlaneSub => super::plane::sub(&a)?,
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -537,6 +544,7 @@ pub fn print(t: &TransportFigures) {
     for (name, l) in [
         ("zenoh (nodes' session)", &t.zenoh),
         ("unix datagram socket", &t.unix_datagram),
+        ("shared-memory plane", &t.plane),
     ] {
         println!(
             "    {:<28} {:>8} {:>8} {:>9} {:>9} {:>8.2}% {:>6}",
