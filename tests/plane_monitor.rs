@@ -72,8 +72,13 @@ fn a_monitor_receives_the_outputs_of_a_run_on_the_plane() {
         got.iter().all(|(_, s)| s == "plant"),
         "a state not from the plant"
     );
+    // Tick 0 goes out again every 20 ms until the start (the start barrier,
+    // docs/cosim-protocol.md §6): a monitor that subscribes before it sees tick 0 more
+    // than once (seen under load in a full test run), and every later tick once, in order.
+    let first = got.iter().position(|(t, _)| *t > 0).unwrap_or(got.len());
+    assert!(got[..first].iter().all(|(t, _)| *t == 0));
     assert!(
-        got.windows(2).all(|w| w[1].0 > w[0].0),
+        got[first..].windows(2).all(|w| w[1].0 > w[0].0),
         "states out of order or repeated"
     );
     // The last few may still be on their way when the launcher, the router, exits.
