@@ -410,7 +410,7 @@ pub fn read_acceleration_csv(
     time_tolerance: f64,
 ) -> Result<CsvData, RideError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| match e.kind() {
+    let io_error = |e: std::io::Error| match e.kind() {
         std::io::ErrorKind::NotFound => RideError::FileNotFound {
             path: path.to_path_buf(),
         },
@@ -418,8 +418,16 @@ pub fn read_acceleration_csv(
             path: path.to_path_buf(),
             source: e,
         },
+    };
+    let file = FileText::open(path).map_err(io_error)?;
+    // Not UTF-8: the error `std::fs::read_to_string` gives.
+    let text = std::str::from_utf8(file.bytes()).map_err(|_| {
+        io_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        ))
     })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let empty = || RideError::EmptyFile {
         path: PathBuf::from(path),
     };
@@ -577,6 +585,45 @@ pub fn read_acceleration_csv(
         vertical_disp: vertical_disp.map(&mut take),
         lateral_disp: lateral_disp.map(&mut take),
     })
+}
+
+/// The bytes of a CSV file: mapped when it is a regular file, else read.
+enum FileText {
+    /// The file's pages mapped read-only, populated at once (no copy).
+    Mapped(memmap2::Mmap),
+    /// Read whole (a pipe or another file that cannot be mapped).
+    Read(Vec<u8>),
+}
+
+impl FileText {
+    /// The contents of the file at `path`.
+    ///
+    /// Mapped, a file is not copied into fresh pages, each faulted in and zeroed: reading
+    /// an hour's 27 MB record took 8 % of the CPU time of `railcosim ride-index` on it,
+    /// mapping it 1.4 %.
+    fn open(path: &Path) -> std::io::Result<Self> {
+        let mut file = std::fs::File::open(path)?;
+        if file.metadata()?.is_file() {
+            // SAFETY: a read-only mapping of the file the user asked to read, dropped when it
+            // is read. Like any mapping it is sound only while no other process writes or
+            // truncates the file meanwhile (ripgrep maps the files it searches on the same
+            // terms); a truncation ends the process with SIGBUS.
+            if let Ok(map) = unsafe { memmap2::MmapOptions::new().populate().map(&file) } {
+                return Ok(FileText::Mapped(map));
+            }
+        }
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut file, &mut bytes)?;
+        Ok(FileText::Read(bytes))
+    }
+
+    /// The file's bytes.
+    fn bytes(&self) -> &[u8] {
+        match self {
+            FileText::Mapped(map) => map,
+            FileText::Read(bytes) => bytes,
+        }
+    }
 }
 
 /// How the data rows are delimited, and how many fields each must have.
@@ -769,6 +816,8 @@ struct PartRows {
     filled: usize,
     /// Rows beyond its slots, one vector per column (only where records outnumber lines).
     extra: Vec<Vec<f64>>,
+    /// The row being read, one value per wanted column.
+    values: Vec<f64>,
 }
 
 /// A data field as a finite number (the syntax of Rust's `f64::from_str`, correctly
@@ -791,22 +840,41 @@ fn read_rows(
     let mut out = PartRows {
         filled: 0,
         extra: wanted.iter().map(|_| Vec::new()).collect(),
+        values: vec![0.0; wanted.len()],
     };
     let base = range.start;
     let part = &text[range];
     if !format.quoted {
         // Line ends as the `csv` crate's: `\n`, `\r\n` or a lone `\r` (the empty piece
-        // between `\r` and `\n` is a blank line).
+        // between `\r` and `\n` is a blank line). A row of plain numbers is read in one
+        // pass ([`plain_row`]); any other line (comments, blank lines, spaces around a field,
+        // a bad field) by [`plain_fields`] and [`PartRows::push_row`], which name its error.
+        let bytes = part.as_bytes();
         let mut fields = Vec::new();
-        let mut at = base;
-        for line in part.as_bytes().split(|&b| b == b'\n' || b == b'\r') {
-            let start = at;
-            at += line.len() + 1;
-            if plain_fields(line, format.delim, &mut fields) {
-                out.push_row(&mut slots, wanted, format, start, fields.len(), |i| {
+        let mut at = 0;
+        while let Some(rest) = bytes.get(at..).filter(|r| !r.is_empty()) {
+            if matches!(rest[0], b'\n' | b'\r') {
+                at += 1;
+                continue;
+            }
+            if let Some(len) = format
+                .delim
+                .and_then(|d| plain_row(rest, d, format.fields, wanted, &mut out.values))
+            {
+                out.store_row(&mut slots);
+                at += len;
+                continue;
+            }
+            let len = rest
+                .iter()
+                .position(|&b| b == b'\n' || b == b'\r')
+                .unwrap_or(rest.len());
+            if plain_fields(&rest[..len], format.delim, &mut fields) {
+                out.push_row(&mut slots, wanted, format, base + at, fields.len(), |i| {
                     fields[i].trim_ascii()
                 })?;
             }
+            at += len + 1;
         }
         return Ok(out);
     }
@@ -823,14 +891,125 @@ fn read_rows(
     Ok(out)
 }
 
+/// Exact powers of ten 10^0..=10^22 (every one is an f64 exactly).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The digits at the start of `s` appended to `m` (wrapping; the caller bounds the count),
+/// and how many there were.
+fn digits(s: &[u8], mut m: u64) -> (u64, usize) {
+    let count = s.iter().take_while(|b| b.is_ascii_digit()).count();
+    for &b in &s[..count] {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+    }
+    (m, count)
+}
+
+/// The value and length of a plain decimal number at the start of `s` (an optional sign,
+/// digits with an optional `.`, at most 19 digits, a value up to 2^53, no exponent);
+/// `None` for anything else, which `fast-float2` then parses.
+///
+/// Such a number is m·10^−k with m and 10^k exact in an f64 (k ≤ 22), so one division
+/// gives it correctly rounded: the value `fast-float2` (and Rust's `f64::from_str`) give,
+/// bit for bit (Clinger's fast path, which `fast-float2` also takes, after more checks).
+/// Twice as fast as its partial parse on the fields of an hour's 200 Hz record.
+fn plain_decimal(s: &[u8]) -> Option<(f64, usize)> {
+    let sign = usize::from(matches!(s.first(), Some(b'-' | b'+')));
+    let (m, int) = digits(&s[sign..], 0);
+    let mut at = sign + int;
+    let (m, frac) = match s.get(at) {
+        Some(b'.') => digits(&s[at + 1..], m),
+        _ => (m, 0),
+    };
+    if s.get(at) == Some(&b'.') {
+        at += 1 + frac;
+    }
+    let count = int + frac;
+    if count == 0 || count > 19 || m > 1 << 53 || matches!(s.get(at), Some(b'e' | b'E')) {
+        return None;
+    }
+    let v = m as f64 / *POW10.get(frac)?;
+    Some((if s.first() == Some(&b'-') { -v } else { v }, at))
+}
+
+/// The `wanted` columns (ascending) of the line at the start of `rest`, a row of `fields`
+/// fields split by `d`, into `values`, and the bytes of the line with its end (`\n` or
+/// `\r`, none at the end of the text); `None` unless every wanted field is a finite number
+/// with nothing around it and the line is not a comment.
+///
+/// Splitting and parsing in one pass (each number's length from its parse, by
+/// [`plain_decimal`] or else `fast-float2`'s partial parse) took 40 % off the time of
+/// reading an hour's 200 Hz record, which split each line first: a row it takes gives the
+/// values [`plain_fields`] and [`PartRows::push_row`] give, and a line it refuses goes to
+/// them.
+fn plain_row(
+    rest: &[u8],
+    d: u8,
+    fields: usize,
+    wanted: &[usize],
+    values: &mut [f64],
+) -> Option<usize> {
+    // A comment, a blank line or a field with spaces around it: the general path.
+    if rest
+        .first()
+        .is_none_or(|&b| b == b'#' || b.is_ascii_whitespace())
+    {
+        return None;
+    }
+    let mut next = wanted.iter().zip(values.iter_mut()).peekable();
+    let mut pos = 0;
+    for i in 0..fields {
+        if let Some((_, v)) = next.next_if(|(&c, _)| c == i) {
+            let field = &rest[pos..];
+            // A plain decimal is finite: no test waits on its division.
+            let (x, len) = plain_decimal(field).or_else(|| {
+                fast_float2::parse_partial::<f64, _>(field)
+                    .ok()
+                    .filter(|(x, _)| x.is_finite())
+            })?;
+            *v = x;
+            pos += len;
+        } else {
+            pos += rest[pos..]
+                .iter()
+                .position(|&b| b == d || b == b'\n' || b == b'\r')
+                .unwrap_or(rest.len() - pos);
+        }
+        let last = i + 1 == fields;
+        match rest.get(pos) {
+            Some(&b) if b == d && !last => pos += 1,
+            Some(b'\n' | b'\r') if last => return Some(pos + 1),
+            None if last => return Some(pos),
+            _ => return None,
+        }
+    }
+    None
+}
+
 impl PartRows {
     /// Rows beyond the slots.
     fn extra_rows(&self) -> usize {
         self.extra.first().map_or(0, Vec::len)
     }
 
+    /// The row in [`Self::values`] into `slots` while they have room, else into `extra`.
+    fn store_row(&mut self, slots: &mut [&mut [f64]]) {
+        let in_slot = self.filled < slots.first().map_or(0, |s| s.len());
+        for (j, &v) in self.values.iter().enumerate() {
+            match (in_slot, slots.get_mut(j), self.extra.get_mut(j)) {
+                (true, Some(slot), _) => slot[self.filled] = v,
+                (_, _, Some(extra)) => extra.push(v),
+                _ => {}
+            }
+        }
+        self.filled += usize::from(in_slot);
+    }
+
     /// One data row that starts at byte `at` and has `count` fields, field `i` given by
-    /// `field`: its `wanted` columns into `slots` while they have room, else into `extra`.
+    /// `field`: its `wanted` columns parsed into [`Self::values`], then stored by
+    /// [`Self::store_row`].
     fn push_row<'f>(
         &mut self,
         slots: &mut [&mut [f64]],
@@ -843,21 +1022,15 @@ impl PartRows {
         if count != format.fields {
             return Err(RowError::Ragged { at, found: count });
         }
-        let in_slot = self.filled < slots.first().map_or(0, |s| s.len());
-        for (j, &c) in wanted.iter().enumerate() {
+        for (v, &c) in self.values.iter_mut().zip(wanted) {
             let field = field(c);
-            let v = parse_number(field).ok_or_else(|| RowError::NonNumeric {
+            *v = parse_number(field).ok_or_else(|| RowError::NonNumeric {
                 at,
                 column: c,
                 value: String::from_utf8_lossy(field).into_owned(),
             })?;
-            match (in_slot, slots.get_mut(j), self.extra.get_mut(j)) {
-                (true, Some(slot), _) => slot[self.filled] = v,
-                (_, _, Some(extra)) => extra.push(v),
-                _ => {}
-            }
         }
-        self.filled += usize::from(in_slot);
+        self.store_row(slots);
         Ok(())
     }
 }
@@ -951,5 +1124,154 @@ impl fmt::Display for FsSource {
             FsSource::Given => "given",
             FsSource::TimeColumn => "from the time column",
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_decimals_are_fast_float2s_values_and_lengths() {
+        // Where it gives a number, fast-float2's value (bit for bit) and length.
+        let same = |f: &str| {
+            let fast = fast_float2::parse_partial::<f64, _>(f.as_bytes()).ok();
+            let plain = plain_decimal(f.as_bytes());
+            if let Some((v, len)) = plain {
+                let (w, wlen) = fast.unwrap_or_else(|| panic!("{f:?}: fast-float2 refuses"));
+                assert_eq!((v.to_bits(), len), (w.to_bits(), wlen), "{f:?}");
+            }
+            plain.is_some()
+        };
+        for f in [
+            "0",
+            "-0",
+            "+0",
+            "5.",
+            ".5",
+            "-.5",
+            "+1.5",
+            "007",
+            "0.063332",
+            "3599.995",
+            "1.2.3",
+            "1,2",
+            "9007199254740992",
+            "-12345678.1234567",
+        ] {
+            assert!(same(f), "{f:?}: not taken");
+        }
+        // Left to fast-float2: exponents, too many digits, not numbers.
+        for f in [
+            "1e3",
+            "1.5e",
+            "1.5E-2",
+            "-",
+            "+",
+            ".",
+            "",
+            "inf",
+            "nan",
+            "-infinity",
+            "-1e",
+            "12345678901234567890",
+            "9007199254740993",
+            "123456789.123456789",
+            "0.00000000000000000001",
+            "0.1000000000000000055511151231257827",
+        ] {
+            assert!(!same(f), "{f:?}: taken");
+        }
+        // Numbers as a recorder or a spreadsheet writes them, 0 to 19 decimals: taken
+        // when their digits fit in 15.
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        for i in 0..20_000 {
+            x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let v = (x >> 11) as f64 / (1u64 << 53) as f64 * 10f64.powi((i % 9) as i32 - 3);
+            let f = format!("{}{:.*}", ["", "-"][i % 2], i % 20, v);
+            let digits = f.bytes().filter(u8::is_ascii_digit).count();
+            assert!(same(&f) || digits > 15, "{f:?}: not taken");
+        }
+    }
+
+    /// The rows of `text` (4 fields, columns 0, 1 and 3 wanted) or its first bad row with
+    /// its line, read by this module's splitter in parts and by the `csv` crate in one.
+    fn read_both(text: &str) -> [Result<Vec<Vec<u64>>, String>; 2] {
+        let line = |at| LineCounter::new(text.as_bytes()).line_of_byte(at);
+        [false, true].map(|quoted| {
+            let format = RowFormat {
+                delim: Some(b','),
+                fields: 4,
+                quoted,
+            };
+            let parts = split_rows(text, 0, quoted, 3);
+            assert_eq!(parts.len(), if quoted { 1 } else { 3 });
+            match read_parts(text, &parts, format, &[0, 1, 3]) {
+                Ok(rows) => Ok(rows
+                    .columns
+                    .iter()
+                    .map(|c| c.iter().map(|v| v.to_bits()).collect())
+                    .collect()),
+                Err(RowError::Ragged { at, found }) => {
+                    Err(format!("line {}: {found} fields", line(at)))
+                }
+                Err(RowError::NonNumeric { at, column, value }) => {
+                    Err(format!("line {}: column {column} {value:?}", line(at)))
+                }
+                Err(RowError::Csv(e)) => Err(e.to_string()),
+            }
+        })
+    }
+
+    #[test]
+    fn one_pass_rows_are_the_csv_crates_in_parts_and_errors() {
+        // Over 1 MiB (read in parts): plain rows among CRLF and lone-CR line ends, blank
+        // lines, comments, spaces around fields, exponents and long mantissas; no line end
+        // after the last row.
+        let mut text = String::new();
+        for k in 0..40_000 {
+            let t = format!("{:.3}", k as f64 * 0.005);
+            let line = match k % 13 {
+                1 => format!("{t},-0.25,x,1.5\r\n"),
+                2 => format!("{t}, 0.125 ,y, +2.5e-1\n"),
+                3 => format!("# note {k}\n\n  \n{t},.5,z,5.\n"),
+                4 => format!("{t},0.1000000000000000055511151231257827,,7\r"),
+                5 => format!("  # indented\r\n{t},1E2,w,-0\n"),
+                _ => format!("{t},{},v,{}\n", k % 97, -(k as f64) / 7.0),
+            };
+            text.push_str(&line);
+        }
+        text.push_str("200.000,1,2,3");
+        let [one_pass, csv] = read_both(&text);
+        assert_eq!(one_pass.as_ref().map(|c| c[0].len()), Ok(40_001));
+        assert_eq!(one_pass, csv);
+
+        // A bad row late in the file: the same error at the same byte; with a second one
+        // in an earlier part, that one.
+        let line_after = |at: usize| at + text[at..].find('\n').map_or(0, |i| i + 1);
+        let (early, late) = (line_after(text.len() / 3), line_after(text.len() * 2 / 3));
+        let line = |text: &str, at: usize| LineCounter::new(text.as_bytes()).line_of_byte(at);
+        for bad in [
+            "1.2.3,0,0,0\n",
+            "inf,0,0,0\n",
+            "1,2,3\n",
+            "1,2,3,4,5\n",
+            "1,2,3,4 5\n",
+        ] {
+            let mut broken = text.clone();
+            broken.insert_str(late, bad);
+            let [one_pass, csv] = read_both(&broken);
+            let want = format!("line {}:", line(&broken, late));
+            assert!(
+                one_pass.as_ref().is_err_and(|e| e.starts_with(&want)),
+                "{one_pass:?}"
+            );
+            assert_eq!(one_pass, csv, "{bad:?}");
+            broken.insert_str(early, "1,2,3,abc\n");
+            let [one_pass, csv] = read_both(&broken);
+            let want = format!("line {}: column 3 \"abc\"", line(&broken, early));
+            assert_eq!(one_pass, Err(want));
+            assert_eq!(one_pass, csv, "{bad:?}");
+        }
     }
 }

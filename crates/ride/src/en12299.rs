@@ -148,14 +148,27 @@ pub fn n_mv(
             });
         }
     }
-    let bz = block_rms(z_wb, bl);
-    let by = block_rms(y_wd, bl);
+    let (bz, by) = (block_rms(z_wb, bl), block_rms(y_wd, bl));
     let bx = x_wd.map(|x| block_rms(x, bl));
+    n_mv_of_blocks(bx.as_deref(), &by, &bz, n, bl, cfg)
+}
+
+/// N_MV from the block rms \[m/s²\] of the weighted signals ([`block_rms`] of blocks of
+/// `block_len` = [`En12299Config::block_len`] samples): `bx` (optional) and `by` Wd, `bz`
+/// Wb, of one count; `samples` is the records' length, for the error when there is no block.
+pub(crate) fn n_mv_of_blocks(
+    bx: Option<&[f64]>,
+    by: &[f64],
+    bz: &[f64],
+    samples: usize,
+    block_len: usize,
+    cfg: &En12299Config,
+) -> Result<NmvResult, RideError> {
     let blocks = bz.len();
     if blocks == 0 {
         return Err(RideError::TooFewSamples {
-            got: n,
-            need: bl,
+            got: samples,
+            need: block_len,
             reason: "EN 12299 N_MV needs at least one 5-s block".into(),
         });
     }
@@ -173,7 +186,7 @@ pub fn n_mv(
     let sections: Vec<NmvSection> = ranges
         .iter()
         .map(|&(a, b)| {
-            let ax = bx.as_ref().map_or(0.0, |bx| p95(&bx[a..b]));
+            let ax = bx.map_or(0.0, |bx| p95(&bx[a..b]));
             let ay = p95(&by[a..b]);
             let az = p95(&bz[a..b]);
             NmvSection {
@@ -188,7 +201,7 @@ pub fn n_mv(
     Ok(NmvResult {
         n_mv: sections.iter().map(|s| s.n_mv).fold(0.0, f64::max),
         wb: cfg.wb,
-        has_x: x_wd.is_some(),
+        has_x: bx.is_some(),
         blocks,
         full_section: full > 0,
         sections,

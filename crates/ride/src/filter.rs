@@ -73,6 +73,7 @@ impl AnalogFilter {
     /// [`Self::response`] at `L` frequencies `f_hz` \[Hz\] at once: the same operations in
     /// the same order on each (so the same bits), lane by lane, which the compiler
     /// vectorises (the FFT weighting evaluates an hour's record on 720 000 bins).
+    #[inline(always)]
     pub fn response_lanes<const L: usize>(&self, f_hz: [f64; L]) -> [Complex64; L] {
         let w = f_hz.map(omega);
         let (mut nr, mut ni, mut dr, mut di) = ([1.0; L], [0.0; L], [1.0; L], [0.0; L]);
@@ -382,7 +383,8 @@ pub struct FftWorkspace {
     real: Vec<f64>,
     /// One-sided spectrum of the loaded record.
     spectrum: Vec<Complex64>,
-    /// Spectrum × response (the inverse transform's input, overwritten by it).
+    /// Spectrum × response (the inverse transform's input, overwritten by it); in
+    /// [`FftWeigher::weigh_two`], the second record's spectrum.
     product: Vec<Complex64>,
     scratch: Vec<Complex64>,
 }
@@ -442,6 +444,18 @@ impl FftWeigher {
 
     /// Transforms `x` (n samples, zero-padded to m = 2·n) into `ws`, for [`Self::weigh`].
     pub fn load(&self, ws: &mut FftWorkspace, x: &[f64]) -> Result<(), RideError> {
+        self.transform(&mut ws.real, &mut ws.spectrum, &mut ws.scratch, x)
+    }
+
+    /// Transforms `x` (n samples, zero-padded) into `spectrum`, through `real` (m samples,
+    /// overwritten).
+    fn transform(
+        &self,
+        real: &mut [f64],
+        spectrum: &mut [Complex64],
+        scratch: &mut [Complex64],
+        x: &[f64],
+    ) -> Result<(), RideError> {
         if x.len() != self.n {
             return Err(RideError::LengthMismatch {
                 signal: "weighted record",
@@ -449,16 +463,12 @@ impl FftWeigher {
                 expected: self.n,
             });
         }
-        let (head, tail) = ws.real.split_at_mut(self.n);
+        let (head, tail) = real.split_at_mut(self.n);
         head.copy_from_slice(x);
         tail.fill(0.0);
         let scratch_len = self.forward.get_scratch_len();
         self.forward
-            .process_with_scratch(
-                &mut ws.real,
-                &mut ws.spectrum,
-                &mut ws.scratch[..scratch_len],
-            )
+            .process_with_scratch(real, spectrum, &mut scratch[..scratch_len])
             .map_err(fft_failed)
     }
 
@@ -470,35 +480,102 @@ impl FftWeigher {
         ws: &mut FftWorkspace,
         filter: &AnalogFilter,
     ) -> Result<Vec<f64>, RideError> {
-        let df = self.fs / (2 * self.n) as f64;
-        const L: usize = 4;
-        let mut products = ws.product.chunks_exact_mut(L);
-        let mut spectrum = ws.spectrum.chunks_exact(L);
-        for (i, (p, x)) in (&mut products).zip(&mut spectrum).enumerate() {
-            let f = std::array::from_fn(|l| (i * L + l) as f64 * df);
-            for ((p, x), h) in p.iter_mut().zip(x).zip(filter.response_lanes::<L>(f)) {
-                *p = x * h;
-            }
-        }
-        let done = ws.spectrum.len() / L * L;
-        let tail = products.into_remainder().iter_mut();
-        for (k, (p, x)) in tail.zip(spectrum.remainder()).enumerate() {
-            *p = x * filter.response((done + k) as f64 * df);
-        }
+        self.weigh_in_place(ws, filter).map(<[f64]>::to_vec)
+    }
+
+    /// [`Self::weigh`] into the workspace: the weighted record (n samples) lives there
+    /// until the next call, and the loaded spectrum is kept for another weighting. Spares
+    /// a record-long vector per weighting (an hour at 200 Hz: 5.8 MB of fresh pages).
+    pub fn weigh_in_place<'w>(
+        &self,
+        ws: &'w mut FftWorkspace,
+        filter: &AnalogFilter,
+    ) -> Result<&'w [f64], RideError> {
+        weigh_into(&ws.spectrum, &mut ws.product, filter, self.bin_hz());
+        self.inverse(&mut ws.product, &mut ws.real, &mut ws.scratch)
+    }
+
+    /// Records `a` and `b` (n samples each) weighted with one `filter`, the response
+    /// evaluated once for both, each weighted record reduced by `reduce` (a's first) where
+    /// the inverse transform leaves it. Uses the whole workspace: the spectrum of a record
+    /// loaded before is lost.
+    pub fn weigh_two<T>(
+        &self,
+        ws: &mut FftWorkspace,
+        [a, b]: [&[f64]; 2],
+        filter: &AnalogFilter,
+        mut reduce: impl FnMut(&[f64]) -> Result<T, RideError>,
+    ) -> Result<[T; 2], RideError> {
+        // b's spectrum in the product buffer; both weighted in place.
+        self.transform(&mut ws.real, &mut ws.spectrum, &mut ws.scratch, a)?;
+        self.transform(&mut ws.real, &mut ws.product, &mut ws.scratch, b)?;
+        weigh_both(&mut ws.spectrum, &mut ws.product, filter, self.bin_hz());
+        let a = reduce(self.inverse(&mut ws.spectrum, &mut ws.real, &mut ws.scratch)?)?;
+        let b = reduce(self.inverse(&mut ws.product, &mut ws.real, &mut ws.scratch)?)?;
+        Ok([a, b])
+    }
+
+    /// Bin spacing fs/m \[Hz\].
+    fn bin_hz(&self) -> f64 {
+        self.fs / (2 * self.n) as f64
+    }
+
+    /// The first n samples of the inverse transform of the one-sided `product` (overwritten),
+    /// scaled by 1/m, through `real`.
+    fn inverse<'r>(
+        &self,
+        product: &mut [Complex64],
+        real: &'r mut [f64],
+        scratch: &mut [Complex64],
+    ) -> Result<&'r [f64], RideError> {
         // DC and Nyquist of a real signal's spectrum are real: the imaginary part the complex
         // transform gives there adds nothing to the real part of its inverse.
-        ws.product[0].im = 0.0;
-        ws.product[self.n].im = 0.0;
+        product[0].im = 0.0;
+        product[self.n].im = 0.0;
         let scratch_len = self.inverse.get_scratch_len();
         self.inverse
-            .process_with_scratch(
-                &mut ws.product,
-                &mut ws.real,
-                &mut ws.scratch[..scratch_len],
-            )
+            .process_with_scratch(product, real, &mut scratch[..scratch_len])
             .map_err(fft_failed)?;
         let scale = 1.0 / (2 * self.n) as f64;
-        Ok(ws.real[..self.n].iter().map(|v| v * scale).collect())
+        let out = &mut real[..self.n];
+        out.iter_mut().for_each(|v| *v *= scale);
+        Ok(out)
+    }
+}
+
+/// `at(k, H(j·2π·f_k))` for the bins k = 0..`bins`, f_k = k·`df` \[Hz\], in order, four
+/// bins at a time ([`AnalogFilter::response_lanes`]).
+#[inline(always)]
+fn respond(filter: &AnalogFilter, df: f64, bins: usize, mut at: impl FnMut(usize, Complex64)) {
+    const L: usize = 4;
+    for i in 0..bins / L {
+        let f = std::array::from_fn(|l| (i * L + l) as f64 * df);
+        for (l, h) in filter.response_lanes::<L>(f).into_iter().enumerate() {
+            at(i * L + l, h);
+        }
+    }
+    for k in bins / L * L..bins {
+        at(k, filter.response(k as f64 * df));
+    }
+}
+
+// The weightings' products, compiled for AVX2 where the CPU has it (same bits: no FMA).
+railcosim_simd::multiversion! {
+    /// `product_k = spectrum_k · H(j·2π·k·df)` on every bin, `df` \[Hz\].
+    fn weigh_into(spectrum: &[Complex64], product: &mut [Complex64], filter: &AnalogFilter, df: f64) {
+        respond(filter, df, product.len().min(spectrum.len()), |k, h| {
+            product[k] = spectrum[k] * h
+        });
+    }
+}
+
+railcosim_simd::multiversion! {
+    /// `a_k` and `b_k` times H(j·2π·k·df) in place on every bin, `df` \[Hz\].
+    fn weigh_both(a: &mut [Complex64], b: &mut [Complex64], filter: &AnalogFilter, df: f64) {
+        respond(filter, df, a.len().min(b.len()), |k, h| {
+            a[k] *= h;
+            b[k] *= h;
+        });
     }
 }
 

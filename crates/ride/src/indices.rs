@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::en12299::{n_mv, En12299Config, NmvResult};
+use crate::en12299::{n_mv_of_blocks, En12299Config, NmvResult};
 use crate::filter::{check_fs, max_relative_error};
 use crate::iso2631::{vibration_total_value, AxisVibration, IsoConfig, WeightingMethod};
 use crate::sperling::{check_band, Direction, SperlingAnalyzer, SperlingConfig, SperlingWz};
@@ -360,34 +360,21 @@ impl RideIndices {
         // Sperling and the weightings are independent: both at once (rayon, one task each).
         let (sperling, weighted) = rayon::join(
             || sperling_result(v, l, fs, sp_block, &cfg.sperling),
-            || Weighted::compute(signals, cfg),
+            || Weighted::compute(signals, cfg, n0, en_block),
         );
         let (sperling, weighted) = (sperling?, weighted?);
 
-        // ISO 2631 quantities: the filters ran from sample 0, settling is dropped here.
+        // ISO 2631 quantities: the filters ran from sample 0, settling dropped.
         let iso = &cfg.iso;
-        let wb_iso = Weighting::Wb(iso.wb);
-        let z_wb = &weighted.z_wb[n0..];
-        let y_wd = &weighted.y_wd[n0..];
-        let x_wd = weighted.x_wd.as_ref().map(|x| &x[n0..]);
-        let tau = iso.running_rms_tau_s;
-        let vib = |x: &[f64], w: Weighting| AxisVibration::from_weighted(x, fs, tau, w);
-        let ((vertical_wk, vertical_wb), (lateral_wd, longitudinal_wd)) = rayon::join(
-            || {
-                rayon::join(
-                    || vib(&weighted.z_wk[n0..], Weighting::Wk),
-                    || vib(z_wb, wb_iso),
-                )
-            },
-            || {
-                rayon::join(
-                    || vib(y_wd, Weighting::Wd),
-                    || x_wd.map(|x| vib(x, Weighting::Wd)).transpose(),
-                )
-            },
-        );
-        let (vertical_wk, vertical_wb) = (vertical_wk?, vertical_wb?);
-        let (lateral_wd, longitudinal_wd) = (lateral_wd?, longitudinal_wd?);
+        let Weighted {
+            z_wk: vertical_wk,
+            z_wb: vertical_wb,
+            y_wd: lateral_wd,
+            x_wd: longitudinal_wd,
+            en_z,
+            en_y,
+            en_x,
+        } = weighted;
         let ax = longitudinal_wd.as_ref().map_or(0.0, |a| a.a_w_rms);
         let iso2631 = IsoResult {
             a_v_comfort: vibration_total_value(
@@ -406,8 +393,7 @@ impl RideIndices {
 
         // EN 12299 N_MV (its Wb is the ISO one unless configured otherwise).
         let wb_en = Weighting::Wb(cfg.en12299.wb);
-        let z_en = weighted.z_en.as_ref().map_or(z_wb, |z| &z[n0..]);
-        let en12299 = n_mv(x_wd, y_wd, z_en, fs, &cfg.en12299)?;
+        let en12299 = n_mv_of_blocks(en_x.as_deref(), &en_y, &en_z, m, en_block, &cfg.en12299)?;
 
         let iir_max_error_pct = iir_max_error_pct(iso, wb_en, fs)?;
 
