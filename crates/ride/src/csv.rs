@@ -759,7 +759,7 @@ fn read_parts(
         .map(|r| count_lines(&text.as_bytes()[r.clone()]))
         .collect();
     let total = lines.iter().sum();
-    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| vec![0.0; total]).collect();
+    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| crate::huge_vec(total, 0.0)).collect();
     let mut slots: Vec<Vec<&mut [f64]>> = parts.iter().map(|_| Vec::new()).collect();
     for column in &mut columns {
         let mut rest = column.as_mut_slice();

@@ -435,9 +435,9 @@ impl FftWeigher {
             .get_scratch_len()
             .max(self.inverse.get_scratch_len());
         FftWorkspace {
-            real: self.forward.make_input_vec(),
-            spectrum: self.forward.make_output_vec(),
-            product: self.inverse.make_input_vec(),
+            real: crate::huge_vec(2 * self.n, 0.0),
+            spectrum: crate::huge_vec(self.n + 1, Complex64::new(0.0, 0.0)),
+            product: crate::huge_vec(self.n + 1, Complex64::new(0.0, 0.0)),
             scratch: vec![Complex64::new(0.0, 0.0); scratch_len],
         }
     }

@@ -76,3 +76,39 @@ pub use stream::RideStream;
 pub use stream_parts::SECTIONS_MAX;
 pub use weighting::{WbVariant, Weighting};
 pub use welch_stream::WelchStream;
+
+/// `len` copies of `value` in memory the kernel may back with 2 MiB transparent huge pages
+/// (Linux `madvise(MADV_HUGEPAGE)` on the vector's whole pages before they are first
+/// written; elsewhere, or when refused, an ordinary vector).
+///
+/// For the record-long buffers of an offline record: an hour at 200 Hz faults in some
+/// 38 000 pages of 4 KiB, at 1-2 µs each, a quarter of the CPU time of
+/// `railcosim ride-index` on it; glibc's `malloc` advises its pages so only when told by
+/// `GLIBC_TUNABLES=glibc.malloc.hugetlb=1`.
+pub(crate) fn huge_vec<T: Clone>(len: usize, value: T) -> Vec<T> {
+    let mut v: Vec<T> = Vec::with_capacity(len);
+    #[cfg(target_os = "linux")]
+    advise_huge(v.as_mut_ptr().cast(), len * std::mem::size_of::<T>());
+    v.resize(len, value);
+    v
+}
+
+/// Advises the whole 4 KiB pages inside `bytes` bytes at `start` (an allocation of ours) for
+/// transparent huge pages; the advice changes no byte, and a refusal is ignored.
+#[cfg(target_os = "linux")]
+fn advise_huge(start: *mut u8, bytes: usize) {
+    const PAGE: usize = 4096;
+    const HUGE: usize = 2 << 20;
+    if bytes < HUGE {
+        return;
+    }
+    let first = (start as usize).next_multiple_of(PAGE);
+    let end = (start as usize + bytes) / PAGE * PAGE;
+    if end > first {
+        // SAFETY: madvise only reads the range, pages of an allocation this process owns;
+        // MADV_HUGEPAGE changes how they are backed, never their contents.
+        unsafe {
+            libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+        }
+    }
+}
