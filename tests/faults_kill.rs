@@ -258,56 +258,41 @@ fn killed_recorder_is_named_and_its_file_is_whole() {
 #[test]
 fn respawn_needs_realtime_and_a_controller() {
     let out = scratch("respawn-refused");
-    let lock = railcosim(&[
-        "launch",
-        shipped("harmonic.toml").to_str().unwrap(),
-        "--respawn",
-        "controller",
-        "--quiet",
-        "--out",
-        out.join("a").to_str().unwrap(),
-    ]);
-    assert!(!lock.status.success());
-    assert!(text(&lock).contains("realtime"), "{}", text(&lock));
-    let plant = railcosim(&[
-        "launch",
-        shipped("harmonic.toml").to_str().unwrap(),
-        "--set",
-        "run.mode=realtime",
-        "--respawn",
+    let harmonic = shipped("harmonic.toml");
+    // Launches harmonic.toml into `out/<run>` with `sets` and `--respawn node`; it must fail
+    // naming `reason`.
+    let refused = |run: &str, sets: &[&str], node: &str, reason: &str| {
+        let folder = out.join(run);
+        let mut args = vec!["launch", harmonic.to_str().unwrap()];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        args.extend([
+            "--respawn",
+            node,
+            "--quiet",
+            "--out",
+            folder.to_str().unwrap(),
+        ]);
+        let o = railcosim(&args);
+        assert!(!o.status.success(), "{run}");
+        assert!(text(&o).contains(reason), "{run}: {}", text(&o));
+        // Nothing was started.
+        assert!(!folder.join("pids.json").exists(), "{run}");
+    };
+    refused("lockstep", &[], "controller", "realtime");
+    refused(
         "plant",
-        "--quiet",
-        "--out",
-        out.join("b").to_str().unwrap(),
-    ]);
-    assert!(!plant.status.success());
-    assert!(
-        text(&plant).contains("only controller nodes"),
-        "{}",
-        text(&plant)
+        &["run.mode=realtime"],
+        "plant",
+        "only controller nodes",
     );
     // A respawned node joins over Zenoh: the shared-memory plane is refused with it.
-    let plane = railcosim(&[
-        "launch",
-        shipped("harmonic.toml").to_str().unwrap(),
-        "--set",
-        "run.mode=realtime",
-        "--set",
-        "run.data_plane=shared-memory",
-        "--respawn",
+    let plane = ["run.mode=realtime", "run.data_plane=shared-memory"];
+    refused(
+        "plane",
+        &plane,
         "controller",
-        "--quiet",
-        "--out",
-        out.join("c").to_str().unwrap(),
-    ]);
-    assert!(!plane.status.success());
-    assert!(
-        text(&plane).contains("a respawned node joins the running run over Zenoh"),
-        "{}",
-        text(&plane)
+        "a respawned node joins the running run over Zenoh",
     );
-    // Nothing was started.
-    for run in ["a", "b", "c"] {
-        assert!(!out.join(run).join("pids.json").exists(), "{run}");
-    }
 }

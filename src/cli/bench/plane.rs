@@ -31,16 +31,23 @@ fn spec(dir: &Path) -> PlaneSpec {
     }
 }
 
-/// Round trips of `pings` messages between two processes over the plane.
-pub fn hop_rate(pings: u64) -> anyhow::Result<HopRate> {
+/// A fresh plane folder with the two rings, and the arguments of a peer measuring
+/// `count` messages on it.
+fn fresh(count: u64) -> anyhow::Result<(local_link::PlaneDir, Vec<String>)> {
     let dir = local_link::plane_folder()?;
     spec(dir.path()).create(&["ping", "echo"])?;
     let args = vec![
         "--path".to_owned(),
         dir.path().display().to_string(),
         "--count".to_owned(),
-        pings.to_string(),
+        count.to_string(),
     ];
+    Ok((dir, args))
+}
+
+/// Round trips of `pings` messages between two processes over the plane.
+pub fn hop_rate(pings: u64) -> anyhow::Result<HopRate> {
+    let (_dir, args) = fresh(pings)?;
     let echo = Peer::spawn("plane-echo", &args, ClockMode::Lockstep)?.ready()?;
     let hop = Peer::spawn("plane-ping", &args, ClockMode::Lockstep)?.result::<HopRate>()?;
     drop(echo);
@@ -50,14 +57,7 @@ pub fn hop_rate(pings: u64) -> anyhow::Result<HopRate> {
 /// One-way latency of `count` messages at 1 kHz from this process to another over the
 /// plane; a full ring drops the message, as a realtime node's writer does.
 pub fn one_way(count: u64) -> anyhow::Result<Latency> {
-    let dir = local_link::plane_folder()?;
-    spec(dir.path()).create(&["ping", "echo"])?;
-    let args = vec![
-        "--path".to_owned(),
-        dir.path().display().to_string(),
-        "--count".to_owned(),
-        count.to_string(),
-    ];
+    let (dir, args) = fresh(count)?;
     let sub = Peer::spawn("plane-sub", &args, ClockMode::Realtime)?.ready()?;
     let mut p = spec(dir.path()).open("ping")?;
     let out = p.outputs.first_mut().context("no output ring")?;
