@@ -251,11 +251,15 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     };
     let hops = tr.as_ref().map_or(f64::NAN, |t| t.hop.hops_per_s);
     let plane_hops = tr.as_ref().map_or(f64::NAN, |t| t.plane_hop.hops_per_s);
+    let plane_sleeping = tr
+        .as_ref()
+        .map_or(f64::NAN, |t| t.plane_hop_sleeping.hops_per_s);
     for f in &mut files {
         f["processes_over_hop_bound"] =
             json!(f["processes_ticks_per_s_median"].as_f64().unwrap_or(0.0) / hops);
         if let Some(pr) = f["plane_processes_ticks_per_s_median"].as_f64() {
             f["plane_processes_over_plane_hop_bound"] = json!(pr / plane_hops);
+            f["plane_processes_over_sleeping_hop_bound"] = json!(pr / plane_sleeping);
         }
     }
     if a.realtime > 0.0 && !a.in_process_only {
@@ -307,9 +311,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         }
         if let Some(pp) = f["plane_processes_ticks_per_s_median"].as_f64() {
             println!(
-                "      on the shared-memory plane {pp:>10.0} ticks/s  ({:.2}x real time, {:.2} of the plane's hop-bound rate)",
+                "      on the shared-memory plane {pp:>10.0} ticks/s  ({:.2}x real time, {:.2} of the plane's hop-bound rate, {:.2} of it sleeping at once)",
                 pp / 1000.0,
-                pp / plane_hops
+                pp / plane_hops,
+                pp / plane_sleeping
             );
         }
         if !f["realtime_1khz"].is_null() {

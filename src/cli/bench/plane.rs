@@ -10,7 +10,7 @@ use super::transport::{
 use crate::local_link;
 use anyhow::{anyhow, bail, Context};
 use railcosim_msgs::MsgKind;
-use railcosim_runtime::plane::{NodePlane, PlaneSpec, RingSpec};
+use railcosim_runtime::plane::{NodePlane, PlaneSpec, RingSpec, LOCKSTEP_SPIN};
 use railcosim_runtime::schedule::ClockMode;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -45,9 +45,13 @@ fn fresh(count: u64) -> anyhow::Result<(local_link::PlaneDir, Vec<String>)> {
     Ok((dir, args))
 }
 
-/// Round trips of `pings` messages between two processes over the plane.
-pub fn hop_rate(pings: u64) -> anyhow::Result<HopRate> {
-    let (_dir, args) = fresh(pings)?;
+/// Round trips of `pings` messages between two processes over the plane, both ends
+/// waiting as lockstep nodes do, or sleeping at once if `sleep_at_once`.
+pub fn hop_rate(pings: u64, sleep_at_once: bool) -> anyhow::Result<HopRate> {
+    let (_dir, mut args) = fresh(pings)?;
+    if sleep_at_once {
+        args.push("--sleep-at-once".to_owned());
+    }
     let echo = Peer::spawn("plane-echo", &args, ClockMode::Lockstep)?.ready()?;
     let hop = Peer::spawn("plane-ping", &args, ClockMode::Lockstep)?.result::<HopRate>()?;
     drop(echo);
@@ -76,7 +80,8 @@ pub fn sub(a: &PeerArgs) -> anyhow::Result<()> {
     say("ready")?;
     let mut buf = vec![0u8; MSG_BYTES];
     let rx = |t: Duration| {
-        let n = receive(&mut p, &mut buf, t).ok()?;
+        // A realtime node sleeps at once on its doorbell: so does this end.
+        let n = receive(&mut p, &mut buf, Duration::ZERO, t).ok()?;
         Some(buf[..n].to_vec())
     };
     let lat = collect(rx, a.count);
@@ -98,8 +103,14 @@ fn send(p: &mut NodePlane, msg: &[u8]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Waits for the next message on the node's one input, at most `timeout`.
-fn receive(p: &mut NodePlane, buf: &mut [u8], timeout: Duration) -> anyhow::Result<usize> {
+/// Waits for the next message on the node's one input, at most `timeout`, yielding for
+/// `spin` before each sleep (as a lockstep node does: [`LOCKSTEP_SPIN`]).
+fn receive(
+    p: &mut NodePlane,
+    buf: &mut [u8],
+    spin: Duration,
+    timeout: Duration,
+) -> anyhow::Result<usize> {
     let until = Instant::now() + timeout;
     loop {
         let seen = p.bell.seen();
@@ -111,7 +122,17 @@ fn receive(p: &mut NodePlane, buf: &mut [u8], timeout: Duration) -> anyhow::Resu
         if now >= until {
             bail!("nothing on the plane within {timeout:?}");
         }
-        p.bell.wait(seen, 1, until - now);
+        p.bell.wait_yielding(seen, 1, spin, until - now);
+    }
+}
+
+/// How long a ping-pong end yields before it sleeps: as a lockstep node, unless told
+/// to sleep at once.
+fn spin(a: &PeerArgs) -> Duration {
+    if a.sleep_at_once {
+        Duration::ZERO
+    } else {
+        LOCKSTEP_SPIN
     }
 }
 
@@ -121,7 +142,7 @@ pub fn echo(a: &PeerArgs) -> anyhow::Result<()> {
     say("ready")?;
     let mut buf = vec![0u8; MSG_BYTES];
     loop {
-        let n = receive(&mut p, &mut buf, Duration::from_secs(600))?;
+        let n = receive(&mut p, &mut buf, spin(a), Duration::from_secs(600))?;
         if buf.first() == Some(&PHASE_END) {
             return Ok(());
         }
@@ -135,7 +156,8 @@ pub fn ping(a: &PeerArgs) -> anyhow::Result<()> {
     let mut buf = vec![0u8; MSG_BYTES];
     let hop = time_round_trips(a.count, &mut buf, |b, k| {
         send(&mut p, b)?;
-        receive(&mut p, b, Duration::from_secs(5)).map_err(|e| anyhow!("ping {k}: {e}"))?;
+        receive(&mut p, b, spin(a), Duration::from_secs(5))
+            .map_err(|e| anyhow!("ping {k}: {e}"))?;
         Ok(())
     })?;
     stamp(&mut buf, PHASE_END, 0);

@@ -86,6 +86,10 @@ pub struct PeerArgs {
     /// launcher's Unix socket on a Unix link, loopback TCP otherwise).
     #[arg(long)]
     pub listen: Vec<String>,
+    /// Plane ping-pong: sleep on the doorbell at once, without yielding first (the wait
+    /// before [`railcosim_runtime::plane::LOCKSTEP_SPIN`]).
+    #[arg(long)]
+    pub sleep_at_once: bool,
 }
 
 /// One-way latency of a 1 kHz stream.
@@ -148,8 +152,11 @@ pub struct TransportFigures {
     pub plane: Latency,
     /// Lockstep hop-bound rate over Zenoh.
     pub hop: HopRate,
-    /// Lockstep hop-bound rate over the shared-memory plane.
+    /// Lockstep hop-bound rate over the shared-memory plane, waiting as lockstep nodes
+    /// do (yielding, then sleeping).
     pub plane_hop: HopRate,
+    /// The same ping-pong with both ends sleeping at once on their doorbells.
+    pub plane_hop_sleeping: HopRate,
 }
 
 /// Measures the transport: `seconds` of the 1 kHz stream on each path, `pings` round trips.
@@ -172,7 +179,8 @@ pub fn measure(
     let hop = hop_rate(&router, cfg, pings)?;
     drop(router);
     let plane = super::plane::one_way(count)?;
-    let plane_hop = super::plane::hop_rate(pings)?;
+    let plane_hop = super::plane::hop_rate(pings, false)?;
+    let plane_hop_sleeping = super::plane::hop_rate(pings, true)?;
     Ok(TransportFigures {
         link: format!("{link:?}").to_lowercase(),
         zenoh,
@@ -180,6 +188,7 @@ pub fn measure(
         plane,
         hop,
         plane_hop,
+        plane_hop_sleeping,
     })
 }
 
@@ -551,9 +560,13 @@ pub fn print(t: &TransportFigures) {
             name, l.p50_us, l.p99_us, l.p999_us, l.max_us, l.late_1ms_pct, l.lost
         );
     }
-    for (name, h) in [("zenoh", &t.hop), ("shared-memory plane", &t.plane_hop)] {
+    for (name, h) in [
+        ("zenoh", &t.hop),
+        ("shared-memory plane", &t.plane_hop),
+        ("plane, sleeping at once", &t.plane_hop_sleeping),
+    ] {
         println!(
-            "    hop-bound rate, {name:<20} {:>9.0} hops/s  ({:.0} round trips/s, median RTT {} us)",
+            "    hop-bound rate, {name:<23} {:>9.0} hops/s  ({:.0} round trips/s, median RTT {} us)",
             h.hops_per_s, h.round_trips_per_s, h.rtt_p50_us
         );
     }

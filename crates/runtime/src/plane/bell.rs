@@ -13,7 +13,15 @@ use super::map::Mapped;
 use std::io;
 use std::path::Path;
 use std::sync::atomic::Ordering::SeqCst;
-use std::time::Duration;
+use std::time::{Duration, Instant};
+
+/// How long a lockstep node yields the core while it waits for an input on the plane
+/// ([`Bell::wait_yielding`]) before it sleeps: 100 us, a few hops. `launch/vehicle-mr.toml`,
+/// 100 s in lockstep on two cores, alternated: 18 600-22 000 ticks/s sleeping at once,
+/// 24 400-33 000 with 100 us (and less CPU time). Trials of the other settings, one or two
+/// runs each: 25 000-26 000 with 30 us, 28 000-32 000 with 1 ms, and 12 000-18 000 with a
+/// busy spin of 10 or 30 us instead of yielding (README, Benchmarks).
+pub const LOCKSTEP_SPIN: Duration = Duration::from_micros(100);
 
 /// Bytes of a doorbell file: the ring count, the sleepers count and the ring count the
 /// sleeper waits for, one cache line.
@@ -81,6 +89,25 @@ impl Bell {
         }
     }
 
+    /// Lockstep's wait: first yields the core for up to `spin` while it looks for `rings`
+    /// rings (at least one), then sleeps as [`Bell::wait`] does, at most `timeout`.
+    ///
+    /// While it yields, the owner is not counted as a sleeper, so a ringer makes no system
+    /// call and the owner wakes without a context switch when its input comes within
+    /// `spin` (a few microseconds on the plane). It yields (`sched_yield`) rather than
+    /// spins, so that on a core shared with the node it waits for that node runs first; a
+    /// plain spin halved lockstep's rate on two cores (see [`LOCKSTEP_SPIN`]).
+    pub fn wait_yielding(&self, seen: u32, rings: u32, spin: Duration, timeout: Duration) {
+        let (need, start) = (rings.max(1), Instant::now());
+        while start.elapsed() < spin {
+            if self.map.u32_at(SEQ).load(SeqCst).wrapping_sub(seen) >= need {
+                return;
+            }
+            std::thread::yield_now();
+        }
+        self.wait(seen, rings, timeout.saturating_sub(start.elapsed()));
+    }
+
     /// Sleeps until `rings` (at least one) ordinary rings or one urgent ring came after
     /// `seen` was read, at most `timeout`; returns at once if any ring came already (the
     /// caller looks again and says what it still waits for). `rings` must not count
@@ -102,12 +129,22 @@ impl Bell {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::Instant;
 
     /// Waits for `rings` (at most `timeout`) while another thread, once the sleeper
     /// sleeps, rings `n` times 30 ms apart, the last one urgent if asked. Returns the rings
     /// there when the sleeper woke and how long it slept.
     fn sleep_while_rung(rings: u32, n: usize, urgent: bool, timeout: Duration) -> (u32, Duration) {
+        sleep_after_yielding(Duration::ZERO, rings, n, urgent, timeout)
+    }
+
+    /// As [`sleep_while_rung`], the sleeper yielding for `spin` first.
+    fn sleep_after_yielding(
+        spin: Duration,
+        rings: u32,
+        n: usize,
+        urgent: bool,
+        timeout: Duration,
+    ) -> (u32, Duration) {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("b");
         let mine = Bell::create(&path).unwrap();
@@ -126,7 +163,7 @@ mod tests {
             }
         });
         let (seen, t) = (mine.seen(), Instant::now());
-        mine.wait(seen, rings, timeout);
+        mine.wait_yielding(seen, rings, spin, timeout);
         let (woke_at, slept) = (mine.seen().wrapping_sub(seen), t.elapsed());
         ringer.join().unwrap();
         (woke_at, slept)
@@ -154,5 +191,36 @@ mod tests {
             slept >= Duration::from_millis(300),
             "one ring of two woke it"
         );
+    }
+
+    #[test]
+    fn a_yielding_waiter_is_rung_with_no_system_call() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("b");
+        let mine = Bell::create(&path).unwrap();
+        let theirs = Bell::open(&path).unwrap();
+        let ringer = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(30));
+            // The waiter still yields: no sleeper, so a ring makes no futex call.
+            let sleepers = theirs.map.u32_at(SLEEPERS).load(SeqCst);
+            theirs.ring();
+            theirs.ring();
+            sleepers
+        });
+        let (seen, t) = (mine.seen(), Instant::now());
+        let long = Duration::from_secs(60);
+        mine.wait_yielding(seen, 2, long, long);
+        assert_eq!(mine.seen().wrapping_sub(seen), 2);
+        assert!(t.elapsed() < Duration::from_secs(30), "it saw the rings");
+        assert_eq!(ringer.join().unwrap(), 0, "the waiter slept");
+    }
+
+    #[test]
+    fn a_yielding_waiter_sleeps_once_its_spin_is_over() {
+        // The ringer rings only once the waiter sleeps; woken by that ring, not timed out.
+        let spin = Duration::from_millis(1);
+        let (rung, slept) = sleep_after_yielding(spin, 1, 1, false, Duration::from_secs(10));
+        assert_eq!(rung, 1);
+        assert!(slept < Duration::from_secs(5), "woken, not timed out");
     }
 }

@@ -17,7 +17,7 @@ mod futex;
 mod map;
 pub mod ring;
 
-pub use bell::Bell;
+pub use bell::{Bell, LOCKSTEP_SPIN};
 pub use ring::{Ring, TooLarge};
 
 use railcosim_msgs::MsgKind;

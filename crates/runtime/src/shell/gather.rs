@@ -41,11 +41,14 @@ impl LoopState<'_> {
             };
             match (&self.plane, seen) {
                 // On the plane every arrival, Zenoh's too, rings the doorbell; the node
-                // sleeps until all it misses can be there (a sink: a batch of it).
-                (Some(p), Some(seen)) => {
-                    p.bell
-                        .wait(seen, rings.max(p.batch), Duration::from_millis(50))
-                }
+                // yields, then sleeps until all it misses can be there (a sink, which
+                // waits for a batch of it, sleeps at once).
+                (Some(p), Some(seen)) => p.bell.wait_yielding(
+                    seen,
+                    rings.max(p.batch),
+                    p.spin,
+                    Duration::from_millis(50),
+                ),
                 _ => match rx.recv_timeout(Duration::from_millis(50)) {
                     Ok(m) => self.handle(m, node),
                     Err(flume::RecvTimeoutError::Timeout) => {}

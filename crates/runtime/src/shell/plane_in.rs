@@ -4,9 +4,10 @@
 
 use super::admit::{Gate, InputGate};
 use super::declare::{input_item, pace_item, Incoming};
-use crate::plane::{ring::SLOT_BYTES, Bell, PlaneInput};
+use crate::plane::{ring::SLOT_BYTES, Bell, PlaneInput, LOCKSTEP_SPIN};
 use railcosim_msgs::SenderId;
 use std::sync::Arc;
+use std::time::Duration;
 
 /// What a ring brings: an input's messages, or the pacing source's stamps.
 enum Use {
@@ -25,6 +26,9 @@ pub(crate) struct PlaneIn {
     pub bell: Arc<Bell>,
     /// Rings a lockstep wait asks for at least: [`SINK_BATCH`] for a sink, else 1.
     pub batch: u32,
+    /// How long a lockstep wait yields before it sleeps: [`LOCKSTEP_SPIN`], none for a
+    /// sink (its batch takes far longer to come).
+    pub spin: Duration,
     inputs: Vec<(PlaneInput, Use)>,
     buf: Box<[u8]>,
 }
@@ -53,6 +57,7 @@ impl PlaneIn {
         Self {
             bell,
             batch: if sink { SINK_BATCH } else { 1 },
+            spin: if sink { Duration::ZERO } else { LOCKSTEP_SPIN },
             inputs,
             buf: vec![0u8; SLOT_BYTES].into_boxed_slice(),
         }
