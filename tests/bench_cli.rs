@@ -78,3 +78,59 @@ fn in_process_only_reports_every_node_and_no_process_figures() {
         assert!(dir.join(d).join("summary.json").exists(), "{d} not kept");
     }
 }
+
+/// The transport section: both plane ping-pongs (waiting as lockstep nodes do, and
+/// sleeping at once) complete their round trips, and each lockstep rate on the plane is
+/// put against both.
+#[test]
+fn the_transport_section_times_both_plane_ping_pongs() {
+    let dir = scratch("bench-transport");
+    let file = shipped("vehicle-eq19.toml");
+    let o = railcosim(&[
+        "bench",
+        "--file",
+        file.to_str().unwrap(),
+        "--duration",
+        "0.2",
+        "--runs",
+        "1",
+        "--realtime",
+        "0",
+        "--stream",
+        "0.2",
+        "--pings",
+        "300",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "bench failed: {}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("bench JSON");
+    let t = &j["transport"];
+    for key in ["hop", "plane_hop", "plane_hop_sleeping"] {
+        let h = &t[key];
+        let (hops, trips) = (h["hops_per_s"].as_f64(), h["round_trips_per_s"].as_f64());
+        let (hops, trips) = (hops.unwrap(), trips.unwrap());
+        assert!(hops.is_finite() && hops > 0.0, "{key}: {h}");
+        assert!(
+            (hops - 2.0 * trips).abs() <= 1e-9 * hops,
+            "{key}: two hops a round trip"
+        );
+    }
+    let f = &j["files"][0];
+    let pp = f["plane_processes_ticks_per_s_median"].as_f64().unwrap();
+    for (ratio, hop) in [
+        ("plane_processes_over_plane_hop_bound", "plane_hop"),
+        (
+            "plane_processes_over_sleeping_hop_bound",
+            "plane_hop_sleeping",
+        ),
+    ] {
+        let want = pp / t[hop]["hops_per_s"].as_f64().unwrap();
+        let got = f[ratio].as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "{ratio}: {got} against {want}"
+        );
+    }
+}
