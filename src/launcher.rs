@@ -126,6 +126,9 @@ pub struct Outcome {
     pub respawns: Vec<Respawn>,
     /// Where the hot-path messages went: `"shared-memory"` or `"zenoh"` (`run.data_plane`).
     pub data_plane: &'static str,
+    /// CPU time the hypervisor took from this machine's CPUs while the nodes ran [ms]
+    /// ([`railcosim_runtime::host_steal`]); `None` where the kernel does not say.
+    pub host_steal_ms: Option<f64>,
 }
 
 struct Proc {
@@ -536,7 +539,9 @@ pub fn run(
         out_dir,
         manifest: &manifest,
     };
+    let steal_start = railcosim_runtime::host_steal::total_ms();
     let result = sup.supervise(&mut procs, &mut respawns, show_progress);
+    let host_steal_ms = railcosim_runtime::host_steal::since(steal_start);
     if let Err(e) = result {
         let first = e.to_string().lines().next().unwrap_or("").to_owned();
         let why = format!("stop from the launcher of {mine:?}: {first}");
@@ -557,6 +562,7 @@ pub fn run(
         run_id,
         respawns,
         data_plane: if on_plane { "shared-memory" } else { "zenoh" },
+        host_steal_ms,
     })
 }
 

@@ -77,6 +77,16 @@ fn killed_controller_is_respawned_and_resumes() {
     let ctrl = &v["distributed"]["nodes"]["controller"];
     assert_eq!(ctrl["ok"], true);
     assert_eq!(ctrl["ticks"], 8000, "the new controller ran to the end");
+    // A realtime launch puts every node's realtime figures beside the host's steal time.
+    let rt = v["distributed"]["realtime"].as_object().unwrap();
+    let nodes = v["distributed"]["nodes"].as_object().unwrap();
+    assert_eq!(rt.keys().collect::<Vec<_>>(), nodes.keys().collect::<Vec<_>>());
+    for (n, r) in rt {
+        assert_eq!(r["ticks"], nodes[n]["ticks"], "{n}");
+        assert_eq!(r["deadline_misses"], nodes[n]["deadline_misses"], "{n}");
+    }
+    let steal = &v["distributed"]["host_steal_ms"];
+    assert!(steal.is_null() || steal.as_f64().unwrap() >= 0.0, "{steal}");
     let joined = ctrl["joined_at"]
         .as_i64()
         .expect("the new controller joined mid-run");

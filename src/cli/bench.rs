@@ -15,7 +15,7 @@
 
 mod components;
 
-mod nodes;
+pub mod nodes;
 mod plane;
 pub mod transport;
 
@@ -204,6 +204,7 @@ fn realtime(a: &BenchArgs, tmp: &std::path::Path, files: &mut [Value]) -> anyhow
             let d = run_dir::choose(Some(&tmp.join(format!("{key}-{i}"))), "bench")?;
             let o = launcher::run(p, &d, &transport_of(a), false)?;
             files[i][key] = nodes::figures(&o);
+            files[i][format!("{key}_host_steal_ms")] = json!(o.host_steal_ms);
         }
     }
     Ok(())
@@ -317,20 +318,15 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 pp / plane_sleeping
             );
         }
-        if !f["realtime_1khz"].is_null() {
-            nodes::print(
-                &format!("realtime 1 kHz, {} s, over zenoh", a.realtime),
-                &f["realtime_1khz"],
-            );
-        }
-        if !f["plane_realtime_1khz"].is_null() {
-            nodes::print(
-                &format!(
-                    "realtime 1 kHz, {} s, on the shared-memory plane",
-                    a.realtime
-                ),
-                &f["plane_realtime_1khz"],
-            );
+        for (key, way) in [
+            ("realtime_1khz", "over zenoh"),
+            ("plane_realtime_1khz", "on the shared-memory plane"),
+        ] {
+            if !f[key].is_null() {
+                let steal = nodes::steal_note(&f[format!("{key}_host_steal_ms")]);
+                let title = format!("realtime 1 kHz, {} s, {way}{steal}", a.realtime);
+                nodes::print(&title, &f[key]);
+            }
         }
     }
     println!("  23-DOF plant step          {plant_ns:>12.0} ns/tick");

@@ -1,9 +1,11 @@
 //! `railcosim launch <file.toml>`.
 
+use crate::cli::bench::nodes::{figures, print as print_nodes, steal_note};
 use crate::{inprocess, launcher, run_dir};
 use anyhow::Context;
 use clap::Args;
 use railcosim_launch::LaunchPlan;
+use railcosim_runtime::schedule::ClockMode;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -121,6 +123,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
                 .context("merging node reports into summary.json")?;
         }
         let respawns = serde_json::to_value(&o.respawns)?;
+        let realtime = (plan.launch.run.mode == ClockMode::Realtime).then(|| figures(&o));
         (
             "processes",
             s,
@@ -129,6 +132,8 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
                 "data_plane": o.data_plane,
                 "nodes": nodes,
                 "respawns": respawns,
+                "realtime": realtime,
+                "host_steal_ms": o.host_steal_ms,
             }),
         )
     };
@@ -156,6 +161,13 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print_summary(&doc);
+        let d = &doc["distributed"];
+        if !d["realtime"].is_null() {
+            let steal = steal_note(&d["host_steal_ms"]);
+            let plane = d["data_plane"].as_str().unwrap_or("?");
+            let title = format!("realtime, every node, on {plane}{steal}");
+            print_nodes(&title, &d["realtime"]);
+        }
         if let Some(c) = &comparison {
             crate::baseline::print(c);
         }

@@ -9,6 +9,7 @@
 
 pub mod cpu;
 pub mod event;
+pub mod host_steal;
 pub mod inbox;
 pub mod inproc;
 pub mod key_identity;

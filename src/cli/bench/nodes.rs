@@ -51,6 +51,14 @@ fn gap_ticks(gaps: &Value) -> u64 {
         .unwrap_or(0)
 }
 
+/// `"; the hypervisor took N ms of CPU time (steal)"` for a run's host steal time [ms]
+/// ([`railcosim_runtime::host_steal`]), nothing where the kernel does not say.
+pub fn steal_note(ms: &Value) -> String {
+    ms.as_f64().map_or(String::new(), |ms| {
+        format!("; the hypervisor took {ms:.0} ms of CPU time (steal)")
+    })
+}
+
 /// Prints the table of [`figures`].
 pub fn print(title: &str, figs: &Value) {
     println!("  {title}:");
@@ -102,5 +110,14 @@ mod tests {
         assert_eq!(gap_ticks(&Value::Null), 0);
         let s = [("a".to_owned(), 5u64), ("b".to_owned(), 20)].into();
         assert!((stale_max_pct(&s, 1000) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_steal_note_is_said_only_when_known() {
+        assert_eq!(
+            steal_note(&json!(30.0)),
+            "; the hypervisor took 30 ms of CPU time (steal)"
+        );
+        assert_eq!(steal_note(&Value::Null), "");
     }
 }
