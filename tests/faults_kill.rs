@@ -80,7 +80,10 @@ fn killed_controller_is_respawned_and_resumes() {
     // A realtime launch puts every node's realtime figures beside the host's steal time.
     let rt = v["distributed"]["realtime"].as_object().unwrap();
     let nodes = v["distributed"]["nodes"].as_object().unwrap();
-    assert_eq!(rt.keys().collect::<Vec<_>>(), nodes.keys().collect::<Vec<_>>());
+    assert_eq!(
+        rt.keys().collect::<Vec<_>>(),
+        nodes.keys().collect::<Vec<_>>()
+    );
     for (n, r) in rt {
         assert_eq!(r["ticks"], nodes[n]["ticks"], "{n}");
         assert_eq!(r["deadline_misses"], nodes[n]["deadline_misses"], "{n}");

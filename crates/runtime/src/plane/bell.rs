@@ -17,10 +17,11 @@ use std::time::{Duration, Instant};
 
 /// How long a lockstep node yields the core while it waits for an input on the plane
 /// ([`Bell::wait_yielding`]) before it sleeps: 100 us, a few hops. `launch/vehicle-mr.toml`,
-/// 100 s in lockstep on two cores, alternated: 18 600-22 000 ticks/s sleeping at once,
-/// 24 400-33 000 with 100 us (and less CPU time). Trials of the other settings, one or two
-/// runs each: 25 000-26 000 with 30 us, 28 000-32 000 with 1 ms, and 12 000-18 000 with a
-/// busy spin of 10 or 30 us instead of yielding (README, Benchmarks).
+/// 100 000 ticks in lockstep on two cores, three alternated runs each: 19 900-22 100
+/// ticks/s sleeping at once, 27 900-31 600 with 100 us (CPU time 5.8-6.7 s down to
+/// 4.3-5.0 s, context switches 282 000-287 000 down to 168 000-174 000). Trials of the
+/// other settings, one or two runs each: 25 000-26 000 ticks/s with 30 us, 28 000-32 000
+/// with 1 ms, and 12 000-18 000 with a busy spin of 10 or 30 us instead of yielding.
 pub const LOCKSTEP_SPIN: Duration = Duration::from_micros(100);
 
 /// Bytes of a doorbell file: the ring count, the sleepers count and the ring count the

@@ -42,13 +42,16 @@ impl LoopState<'_> {
             match (&self.plane, seen) {
                 // On the plane every arrival, Zenoh's too, rings the doorbell; the node
                 // yields, then sleeps until all it misses can be there (a sink, which
-                // waits for a batch of it, sleeps at once).
-                (Some(p), Some(seen)) => p.bell.wait_yielding(
-                    seen,
-                    rings.max(p.batch),
-                    p.spin,
-                    Duration::from_millis(50),
-                ),
+                // waits for a batch of it, sleeps at once, as does a paced node).
+                (Some(p), Some(seen)) => {
+                    // Yields only while inputs are missing, not for a pacing window (32
+                    // ticks of the consumer's, far longer than the yield).
+                    let inputs = usize::try_from(rings).is_ok_and(|r| r <= self.queues.len());
+                    let spin = if inputs { p.spin } else { Duration::ZERO };
+                    let rings = rings.max(p.batch);
+                    p.bell
+                        .wait_yielding(seen, rings, spin, Duration::from_millis(50))
+                }
                 _ => match rx.recv_timeout(Duration::from_millis(50)) {
                     Ok(m) => self.handle(m, node),
                     Err(flume::RecvTimeoutError::Timeout) => {}
