@@ -80,8 +80,8 @@ fn in_process_only_reports_every_node_and_no_process_figures() {
 }
 
 /// The transport section: both plane ping-pongs (waiting as lockstep nodes do, and
-/// sleeping at once) complete their round trips, and each lockstep rate on the plane is
-/// put against both.
+/// sleeping at once) complete their round trips, each lockstep rate on the plane is put
+/// against both, and the host's timer wake-up is timed for every release.
 #[test]
 fn the_transport_section_times_both_plane_ping_pongs() {
     let dir = scratch("bench-transport");
@@ -117,6 +117,16 @@ fn the_transport_section_times_both_plane_ping_pongs() {
             "{key}: two hops a round trip"
         );
     }
+    // The host's timer floor: every release of the 0.2 s stream was slept to and timed,
+    // and its percentiles are ordered.
+    let w = &t["timer_wakeup"];
+    assert_eq!(w["received"], 200, "{w}");
+    assert_eq!(w["lost"], 0, "{w}");
+    let q: Vec<u64> = ["p50_us", "p99_us", "p999_us", "max_us"]
+        .iter()
+        .map(|k| w[*k].as_u64().unwrap())
+        .collect();
+    assert!(q.windows(2).all(|p| p[0] <= p[1]), "{w}");
     let f = &j["files"][0];
     let pp = f["plane_processes_ticks_per_s_median"].as_f64().unwrap();
     for (ratio, hop) in [

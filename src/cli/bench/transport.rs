@@ -7,6 +7,9 @@
 //! - one-way latency of a 1 kHz publication (p50, p99, p99.9, max, share later than 1 ms,
 //!   lost messages), over Zenoh and, as the physical floor, over a plain Unix-domain
 //!   datagram socket;
+//! - the host's own floor under those and under every node's release jitter: one thread
+//!   sleeping to absolute 1 ms releases as a node's tick thread does, no message at all
+//!   (`timer_wakeup`): no node's release can be more punctual than this;
 //! - the lockstep hop-bound rate: message hops per second of a ping-pong (two hops per
 //!   round trip). With Jacobi coupling one lockstep tick needs at least one hop, so this is
 //!   the ceiling of the lockstep tick rate as processes.
@@ -19,7 +22,7 @@
 use crate::local_link::{self, LinkKind, LocalRouter};
 use anyhow::{anyhow, bail, Context};
 use clap::{Args, ValueEnum};
-use railcosim_runtime::clock::{percentile, unix_ns};
+use railcosim_runtime::clock::{percentile, tighten_timer_slack, unix_ns};
 use railcosim_runtime::schedule::ClockMode;
 use railcosim_runtime::session::SessionOptions;
 use railcosim_runtime::zenoh_shell::pace::{Clock as _, WallClock};
@@ -150,6 +153,10 @@ pub struct TransportFigures {
     pub unix_datagram: Latency,
     /// The shared-memory plane (a ring and a doorbell), two processes.
     pub plane: Latency,
+    /// No message: one thread of this process sleeping to absolute 1 ms releases as a
+    /// node's tick thread does (1 us timer slack), late by this much. The host's own floor
+    /// under every node's release jitter.
+    pub timer_wakeup: Latency,
     /// Lockstep hop-bound rate over Zenoh.
     pub hop: HopRate,
     /// Lockstep hop-bound rate over the shared-memory plane, waiting as lockstep nodes
@@ -169,6 +176,7 @@ pub fn measure(
     pings: u64,
 ) -> anyhow::Result<TransportFigures> {
     let count = (seconds * 1000.0).round().max(1.0) as u64;
+    let timer_wakeup = timer_wakeup(count)?;
     let base = SessionOptions {
         config_file: cfg.map(Path::to_path_buf),
         ..Default::default()
@@ -186,6 +194,7 @@ pub fn measure(
         zenoh,
         unix_datagram,
         plane,
+        timer_wakeup,
         hop,
         plane_hop,
         plane_hop_sleeping,
@@ -306,6 +315,31 @@ fn uds_one_way(count: u64) -> anyhow::Result<Latency> {
     let lat = sub.result();
     let _ = std::fs::remove_file(&path);
     lat
+}
+
+/// How late one thread wakes for `count` absolute 1 kHz releases (after the stream's
+/// warm-up), sleeping as a node's tick thread does. A thread of its own, so the timer
+/// slack it sets stays with it.
+fn timer_wakeup(count: u64) -> anyhow::Result<Latency> {
+    let sleeper = std::thread::spawn(move || {
+        tighten_timer_slack();
+        let mut us = Vec::with_capacity(count as usize);
+        let t0 = Instant::now();
+        for k in 0..WARMUP + count {
+            let release = t0 + Duration::from_millis(k);
+            WallClock.sleep_until(release);
+            let late = Instant::now()
+                .saturating_duration_since(release)
+                .as_micros();
+            if k >= WARMUP {
+                us.push(late.min(u32::MAX as u128) as u32);
+            }
+        }
+        Latency::of(us, count)
+    });
+    sleeper
+        .join()
+        .map_err(|_| anyhow!("the timer wake-up thread panicked"))
 }
 
 fn hop_rate(r: &LocalRouter, cfg: Option<&Path>, pings: u64) -> anyhow::Result<HopRate> {
@@ -554,6 +588,7 @@ pub fn print(t: &TransportFigures) {
         ("zenoh (nodes' session)", &t.zenoh),
         ("unix datagram socket", &t.unix_datagram),
         ("shared-memory plane", &t.plane),
+        ("no message: timer wake-up", &t.timer_wakeup),
     ] {
         println!(
             "    {:<28} {:>8} {:>8} {:>9} {:>9} {:>8.2}% {:>6}",
