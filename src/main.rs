@@ -29,6 +29,7 @@ mod inprocess;
 mod launcher;
 mod local_link;
 mod progress;
+mod realtime_figures;
 mod run_dir;
 mod secure;
 mod stdout;

@@ -15,12 +15,11 @@
 
 mod components;
 
-pub mod nodes;
 mod plane;
 pub mod transport;
 
 use crate::local_link::LinkKind;
-use crate::{inprocess, launcher, run_dir};
+use crate::{inprocess, launcher, realtime_figures, run_dir};
 use clap::Args;
 use railcosim_launch::LaunchPlan;
 use serde_json::{json, Value};
@@ -203,7 +202,7 @@ fn realtime(a: &BenchArgs, tmp: &std::path::Path, files: &mut [Value]) -> anyhow
             );
             let d = run_dir::choose(Some(&tmp.join(format!("{key}-{i}"))), "bench")?;
             let o = launcher::run(p, &d, &transport_of(a), false)?;
-            files[i][key] = nodes::figures(&o);
+            files[i][key] = realtime_figures::figures(&o);
             files[i][format!("{key}_host_steal_ms")] = json!(o.host_steal_ms);
         }
     }
@@ -323,9 +322,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
             ("plane_realtime_1khz", "on the shared-memory plane"),
         ] {
             if !f[key].is_null() {
-                let steal = nodes::steal_note(&f[format!("{key}_host_steal_ms")]);
+                let steal = realtime_figures::steal_note(&f[format!("{key}_host_steal_ms")]);
                 let title = format!("realtime 1 kHz, {} s, {way}{steal}", a.realtime);
-                nodes::print(&title, &f[key]);
+                realtime_figures::print(&title, &f[key]);
             }
         }
     }

@@ -1,6 +1,6 @@
 //! `railcosim launch <file.toml>`.
 
-use crate::cli::bench::nodes::{figures, print as print_nodes, steal_note};
+use crate::realtime_figures::{figures, print as print_nodes, steal_note};
 use crate::{inprocess, launcher, run_dir};
 use anyhow::Context;
 use clap::Args;

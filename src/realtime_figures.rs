@@ -2,7 +2,8 @@
 //! misses (of which ticks caught up after a stall), ticks shed, p99 release jitter,
 //! outputs dropped for a full shared-memory ring, and from the recorder's summary the
 //! fail-safe ticks and the recorder's gap ticks (ticks without fresh input, summed over its
-//! inputs).
+//! inputs). Printed by a realtime `launch` and by `bench`, which both run the nodes through
+//! the launcher.
 
 use crate::launcher::Outcome;
 use serde_json::{json, Value};
