@@ -324,17 +324,14 @@ fn timer_wakeup(count: u64) -> anyhow::Result<Latency> {
     let sleeper = std::thread::spawn(move || {
         tighten_timer_slack();
         let mut us = Vec::with_capacity(count as usize);
-        let t0 = Instant::now();
-        for k in 0..WARMUP + count {
-            let release = t0 + Duration::from_millis(k);
-            WallClock.sleep_until(release);
+        each_1khz_release(count, |k, release| {
             let late = Instant::now()
                 .saturating_duration_since(release)
                 .as_micros();
             if k >= WARMUP {
                 us.push(late.min(u32::MAX as u128) as u32);
             }
-        }
+        });
         Latency::of(us, count)
     });
     sleeper
@@ -350,15 +347,24 @@ fn hop_rate(r: &LocalRouter, cfg: Option<&Path>, pings: u64) -> anyhow::Result<H
     Ok(hop)
 }
 
+/// Sleeps to each absolute 1 ms release of the warm-up and then of `count` more, as a
+/// node's tick thread does, and calls `at(k, release)` on waking.
+fn each_1khz_release(count: u64, mut at: impl FnMut(u64, Instant)) {
+    let t0 = Instant::now();
+    for k in 0..WARMUP + count {
+        let release = t0 + Duration::from_millis(k);
+        WallClock.sleep_until(release);
+        at(k, release);
+    }
+}
+
 /// Sends the warm-up, `count` measured messages at 1 kHz and the end marker.
 pub(super) fn stream_1khz(
     count: u64,
     mut send: impl FnMut(&[u8]) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let mut buf = vec![0u8; MSG_BYTES];
-    let t0 = Instant::now();
-    for k in 0..WARMUP + count {
-        WallClock.sleep_until(t0 + Duration::from_millis(k));
+    each_1khz_release(count, |k, _| {
         let phase = if k < WARMUP {
             PHASE_WARMUP
         } else {
@@ -367,7 +373,7 @@ pub(super) fn stream_1khz(
         stamp(&mut buf, phase, k);
         // A full receive queue is a lost message, not a failed bench.
         let _ = send(&buf);
-    }
+    });
     // Several end markers (the stream may drop one); the receiver leaves at the first,
     // so a refused send after it is expected.
     for k in 0..5 {

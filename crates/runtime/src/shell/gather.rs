@@ -18,6 +18,18 @@ use railcosim_msgs::events::EventKind;
 use railcosim_msgs::MsgKind;
 use std::time::{Duration, Instant};
 
+/// What a lockstep tick still waits for.
+#[derive(Debug, Clone, Copy)]
+struct Missing {
+    /// A kind still missing, or the pacing source's when this node is too far ahead of it.
+    kind: MsgKind,
+    /// Messages that must come before the tick can go on: one per missing kind, or half
+    /// the pacing window when paced (the node then runs on for that many ticks at once).
+    rings: u32,
+    /// Waiting for a pacing window, not for inputs.
+    paced: bool,
+}
+
 impl LoopState<'_> {
     /// Lockstep: blocks until every waited-for input stamped `k-1` is there.
     pub fn gather_lockstep(
@@ -36,7 +48,8 @@ impl LoopState<'_> {
             if self.stopped {
                 return Ok(inbox);
             }
-            let Some((kind, rings)) = self.take_lockstep(node, want, &mut inbox) else {
+            let Some(Missing { kind, rings, paced }) = self.take_lockstep(node, want, &mut inbox)
+            else {
                 return Ok(inbox);
             };
             match (&self.plane, seen) {
@@ -46,8 +59,7 @@ impl LoopState<'_> {
                 (Some(p), Some(seen)) => {
                     // Yields only while inputs are missing, not for a pacing window (32
                     // ticks of the consumer's, far longer than the yield).
-                    let inputs = usize::try_from(rings).is_ok_and(|r| r <= self.queues.len());
-                    let spin = if inputs { p.spin } else { Duration::ZERO };
+                    let spin = if paced { Duration::ZERO } else { p.spin };
                     let rings = rings.max(p.batch);
                     p.bell
                         .wait_yielding(seen, rings, spin, Duration::from_millis(50))
@@ -67,17 +79,10 @@ impl LoopState<'_> {
         }
     }
 
-    /// Moves the inputs stamped `want` into `inbox`; returns a kind still missing (or the
-    /// pacing source's, when this node is too far ahead of it) and how many messages
-    /// must come before this tick can go on: one per missing kind, and half the pacing
-    /// window when paced (the node then runs on for that many ticks at once).
-    fn take_lockstep(
-        &mut self,
-        node: &dyn Node,
-        want: u64,
-        inbox: &mut Inbox,
-    ) -> Option<(MsgKind, u32)> {
-        let mut missing: Option<(MsgKind, u32)> = None;
+    /// Moves the inputs stamped `want` into `inbox`; returns what this tick still waits
+    /// for, if anything.
+    fn take_lockstep(&mut self, node: &dyn Node, want: u64, inbox: &mut Inbox) -> Option<Missing> {
+        let mut missing: Option<Missing> = None;
         // Called on every arrival while the loop waits: the queues are walked in place,
         // with no allocation per call.
         for (&kind, q) in self.queues.iter_mut() {
@@ -94,13 +99,22 @@ impl LoopState<'_> {
                 // launcher's (or the damper's fail-safe's) business. Not at once: the
                 // token's undeclaration travels at control priority and can overtake the
                 // source's last messages (a node that just finished its run).
-                missing = Some((kind, missing.map_or(1, |(_, n)| n + 1)));
+                let rings = missing.map_or(1, |m| m.rings + 1);
+                missing = Some(Missing {
+                    kind,
+                    rings,
+                    paced: false,
+                });
             }
         }
         if let Some((_, _, window)) = self.cfg.pace {
             if want + 1 > self.paced_to + window && missing.is_none() {
                 let slack = u32::try_from(window / 2).unwrap_or(u32::MAX);
-                missing = Some((MsgKind::State, slack.max(1)));
+                missing = Some(Missing {
+                    kind: MsgKind::State,
+                    rings: slack.max(1),
+                    paced: true,
+                });
             }
         }
         missing
