@@ -69,6 +69,9 @@ pub struct Transport {
     pub local_link: Option<LinkKind>,
     /// Embedded router without credentials or access control (today's open behaviour).
     pub insecure: bool,
+    /// Every node with its model frozen (`railcosim node --frozen`): what `railcosim bench`
+    /// times as the launch file's own transport limit.
+    pub frozen_models: bool,
 }
 
 /// Most respawns of one node in one run.
@@ -206,6 +209,9 @@ impl Spawner<'_> {
         }
         if join.is_some() {
             cmd.arg("--join");
+        }
+        if self.transport.frozen_models {
+            cmd.arg("--frozen");
         }
         local_link::node_env(&mut cmd, self.plan.launch.run.mode);
         cmd.stdout(f.try_clone()?).stderr(f).process_group(0);

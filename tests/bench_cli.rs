@@ -143,4 +143,23 @@ fn the_transport_section_times_both_plane_ping_pongs() {
             "{ratio}: {got} against {want}"
         );
     }
+    // Each way ran again with its models frozen (the file's own transport limit), and its
+    // rate is put against that one.
+    for (rate, frozen, ratio) in [
+        (
+            "processes_ticks_per_s_median",
+            "frozen_processes_ticks_per_s_median",
+            "processes_over_frozen",
+        ),
+        (
+            "plane_processes_ticks_per_s_median",
+            "plane_frozen_processes_ticks_per_s_median",
+            "plane_processes_over_plane_frozen",
+        ),
+    ] {
+        let (r, fr) = (f[rate].as_f64().unwrap(), f[frozen].as_f64().unwrap());
+        assert!(fr.is_finite() && fr > 0.0, "{frozen}: {f}");
+        let got = f[ratio].as_f64().unwrap();
+        assert!((got - r / fr).abs() <= 1e-12 * got, "{ratio}: {got}");
+    }
 }

@@ -74,6 +74,14 @@ fn identical(file: &str, sets: &[&str]) {
     );
     let plane = if on_plane { "shared-memory" } else { "zenoh" };
     assert_eq!(doc["distributed"]["data_plane"], plane, "the run's report");
+    // Each node timed its tick loop apart from its whole run (start-up, barrier, finish).
+    for (name, n) in doc["distributed"]["nodes"].as_object().unwrap() {
+        let (tick_loop, whole) = (n["loop_s"].as_f64().unwrap(), n["wall_s"].as_f64().unwrap());
+        assert!(
+            tick_loop > 0.0 && tick_loop < whole,
+            "{name}: {tick_loop} s of {whole} s"
+        );
+    }
 }
 
 #[test]

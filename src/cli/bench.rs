@@ -20,6 +20,7 @@ pub mod transport;
 
 use crate::local_link::LinkKind;
 use crate::{inprocess, launcher, realtime_figures, run_dir};
+use anyhow::Context as _;
 use clap::Args;
 use railcosim_launch::LaunchPlan;
 use serde_json::{json, Value};
@@ -116,6 +117,14 @@ fn transport_of(a: &BenchArgs) -> launcher::Transport {
     }
 }
 
+/// How a lockstep process run is timed: the models stepping, or frozen
+/// ([`railcosim_runtime::frozen`]: the file's own transport limit).
+#[derive(Clone, Copy)]
+enum Models {
+    Stepping,
+    Frozen,
+}
+
 /// Lockstep ticks/s of one file, `runs` runs of each way interleaved [ticks/s].
 #[derive(Default)]
 struct Rates {
@@ -123,13 +132,27 @@ struct Rates {
     processes: Vec<f64>,
     /// As processes on the shared-memory plane (empty when the file cannot use it).
     plane: Vec<f64>,
+    /// The same two with every model frozen.
+    frozen: Vec<f64>,
+    plane_frozen: Vec<f64>,
 }
 
-/// Ticks/s of a process run of `p` in the folder `d`: the slowest node's tick loop.
-fn process_rate(a: &BenchArgs, p: &LaunchPlan, d: &std::path::Path) -> anyhow::Result<f64> {
+/// Ticks/s of a process run of `p` in the folder `d`: the slowest node's tick loop (from
+/// the start signal to its last tick: not its start-up, nor the recorder's summary and plots
+/// after the end, which a frozen run would skip).
+fn process_rate(
+    a: &BenchArgs,
+    p: &LaunchPlan,
+    d: &std::path::Path,
+    models: Models,
+) -> anyhow::Result<f64> {
     let d = run_dir::choose(Some(d), "bench")?;
-    let o = launcher::run(p, &d, &transport_of(a), false)?;
-    let wall = o.reports.values().map(|r| r.wall_s).fold(0.0, f64::max);
+    let t = launcher::Transport {
+        frozen_models: matches!(models, Models::Frozen),
+        ..transport_of(a)
+    };
+    let o = launcher::run(p, &d, &t, false)?;
+    let wall = o.reports.values().map(|r| r.loop_s).fold(0.0, f64::max);
     Ok(p.clock().end_tick as f64 / wall)
 }
 
@@ -157,11 +180,13 @@ fn lockstep(
         if a.in_process_only {
             continue;
         }
-        r.processes
-            .push(process_rate(a, p, &tmp.join(format!("procs-{i}")))?);
+        let run = |p, name: &str, m| process_rate(a, p, &tmp.join(format!("{name}-{i}")), m);
+        r.processes.push(run(p, "procs", Models::Stepping)?);
+        r.frozen.push(run(p, "frozen", Models::Frozen)?);
         if let Some(pp) = plane {
-            r.plane
-                .push(process_rate(a, pp, &tmp.join(format!("plane-{i}")))?);
+            r.plane.push(run(pp, "plane", Models::Stepping)?);
+            r.plane_frozen
+                .push(run(pp, "plane-frozen", Models::Frozen)?);
         }
     }
     Ok(r)
@@ -209,6 +234,27 @@ fn realtime(a: &BenchArgs, tmp: &std::path::Path, files: &mut [Value]) -> anyhow
     Ok(())
 }
 
+/// Each way's lockstep rate against the same way's with the models frozen: the share of
+/// the file's own transport limit that the run reaches.
+fn frozen_ratios(f: &mut Value) {
+    for (way, frozen, ratio) in [
+        (
+            "processes_ticks_per_s_median",
+            "frozen_processes_ticks_per_s_median",
+            "processes_over_frozen",
+        ),
+        (
+            "plane_processes_ticks_per_s_median",
+            "plane_frozen_processes_ticks_per_s_median",
+            "plane_processes_over_plane_frozen",
+        ),
+    ] {
+        if let (Some(r), Some(fr)) = (f[way].as_f64(), f[frozen].as_f64()) {
+            f[ratio] = json!(r / fr);
+        }
+    }
+}
+
 /// Runs the benchmark and prints its figures.
 pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let tmp = match &a.out {
@@ -230,10 +276,15 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
             "in_process_ticks_per_s_median": median(r.in_process.clone()),
             "processes_ticks_per_s_median": median(r.processes.clone()),
             "plane_processes_ticks_per_s_median": (!r.plane.is_empty()).then(|| median(r.plane.clone())),
+            "frozen_processes_ticks_per_s_median": (!r.frozen.is_empty()).then(|| median(r.frozen.clone())),
+            "plane_frozen_processes_ticks_per_s_median": (!r.plane_frozen.is_empty()).then(|| median(r.plane_frozen.clone())),
             "in_process_ticks_per_s": r.in_process,
             "processes_ticks_per_s": r.processes,
             "plane_processes_ticks_per_s": r.plane,
+            "frozen_processes_ticks_per_s": r.frozen,
+            "plane_frozen_processes_ticks_per_s": r.plane_frozen,
         }));
+        frozen_ratios(files.last_mut().context("a file was just timed")?);
     }
     let tr = if a.in_process_only {
         None
@@ -309,6 +360,11 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 pr / hops
             );
         }
+        print_frozen(
+            f,
+            "frozen_processes_ticks_per_s_median",
+            "processes_over_frozen",
+        );
         if let Some(pp) = f["plane_processes_ticks_per_s_median"].as_f64() {
             println!(
                 "      on the shared-memory plane {pp:>10.0} ticks/s  ({:.2}x real time, {:.2} of the plane's hop-bound rate, {:.2} of it sleeping at once)",
@@ -317,6 +373,11 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 pp / plane_sleeping
             );
         }
+        print_frozen(
+            f,
+            "plane_frozen_processes_ticks_per_s_median",
+            "plane_processes_over_plane_frozen",
+        );
         for (key, way) in [
             ("realtime_1khz", "over zenoh"),
             ("plane_realtime_1khz", "on the shared-memory plane"),
@@ -332,4 +393,13 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     println!("  four MR dampers step       {dampers_ns:>12.0} ns/tick");
     components::print(&comps);
     Ok(ExitCode::SUCCESS)
+}
+
+/// The line of a frozen run (the line above it is the same way with its models).
+fn print_frozen(f: &Value, rate: &str, ratio: &str) {
+    if let (Some(r), Some(x)) = (f[rate].as_f64(), f[ratio].as_f64()) {
+        println!(
+            "        the same, models frozen  {r:>10.0} ticks/s  (this file's own transport limit: the run above reaches {x:.2} of it)"
+        );
+    }
 }

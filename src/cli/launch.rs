@@ -109,6 +109,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<ExitCode> {
             respawn: a.respawn.clone(),
             local_link: a.local_link,
             insecure: a.insecure,
+            frozen_models: false,
         };
         let o = launcher::run(&plan, &out, &t, !a.quiet)?;
         let s = o

@@ -58,6 +58,10 @@ pub struct NodeArgs {
     /// current tick, instead of waiting for the start signal.
     #[arg(long)]
     pub join: bool,
+    /// Bench only: step the model once and repeat its outputs after
+    /// ([`railcosim_runtime::frozen::Frozen`]), to time the run's shell and transport alone.
+    #[arg(long, hide = true)]
+    pub frozen: bool,
     /// Lockstep on one host: the folder of the run's shared-memory data plane (the
     /// launcher creates it and passes it when the run is on the plane, `run.data_plane`).
     #[arg(long)]
@@ -91,7 +95,10 @@ pub fn run(a: NodeArgs) -> anyhow::Result<ExitCode> {
         out_dir: a.out.clone(),
         meta: run_dir::meta(&plan, "processes"),
     };
-    let model = build_node(&plan, node, &ctx)?;
+    let mut model = build_node(&plan, node, &ctx)?;
+    if a.frozen {
+        model = Box::new(railcosim_runtime::frozen::Frozen::new(model));
+    }
     let run = &plan.launch.run;
     let cfg = ShellConfig {
         run_id: a.run_id.clone(),

@@ -9,6 +9,7 @@
 
 pub mod cpu;
 pub mod event;
+pub mod frozen;
 pub mod host_steal;
 pub mod inbox;
 pub mod inproc;

@@ -127,8 +127,13 @@ pub struct DoneReport {
     /// Realtime: tick whose release was the latest (where `jitter_max_us` happened).
     #[serde(default)]
     pub jitter_max_tick: u64,
-    /// Wall time of the tick loop [s].
+    /// Wall time of the node's whole run: declarations, start barrier, tick loop, flush and
+    /// finish [s].
     pub wall_s: f64,
+    /// Wall time of the tick loop alone, from the start signal to the end of the last tick
+    /// [s] (0 if the loop never ran): what `railcosim bench` divides the ticks by.
+    #[serde(default)]
+    pub loop_s: f64,
     /// Realtime join ([`Entry::Join`]): the first tick this process stepped.
     #[serde(default)]
     pub joined_at: Option<u64>,
@@ -477,6 +482,7 @@ fn run_ticker(
             (s, k0)
         }
     };
+    let looping = Instant::now();
     match cfg.mode {
         ClockMode::Lockstep => t.run_lockstep(first)?,
         ClockMode::Realtime => {
@@ -491,6 +497,7 @@ fn run_ticker(
             t.run_realtime(pacer)?;
         }
     }
+    t.st.report.loop_s = looping.elapsed().as_secs_f64();
     let end = cfg.clock.end_tick;
     if let Err(e) = t.node.flush() {
         return Err(t.node_err(end, e));
