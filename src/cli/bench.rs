@@ -1,7 +1,9 @@
 //! `railcosim bench`: figures measured side by side in one run on this machine.
 //!
 //! - ticks per second of one launch file in-process and as five processes in lockstep,
-//!   over Zenoh and on the shared-memory plane (median of `--runs` runs each, interleaved);
+//!   over Zenoh and on the shared-memory plane (median of `--runs` runs each, interleaved),
+//!   each process run also with every model frozen ([`railcosim_runtime::frozen`]): the
+//!   file's own transport limit on this host;
 //! - the transport's limit between two processes (`bench/transport.rs`): one-way latency
 //!   of a 1 kHz stream over Zenoh with the nodes' session configuration, over a plain
 //!   Unix datagram socket and over the shared-memory plane, and the lockstep hop-bound
