@@ -9,12 +9,8 @@
 //! two rates is the share of the transport's own limit that the run reaches (README,
 //! Benchmarks).
 
-use crate::inbox::{Inbox, Outbox, Payload};
-use crate::node::{AdminReply, Node, NodeError, TickCtx};
-use railcosim_msgs::{MsgKind, SenderId};
-
-/// Most outputs a node kind has (every kind has at most one output of each kind).
-const OUTPUTS_MAX: usize = 8;
+use crate::inbox::{Inbox, Outbox};
+use crate::node::{Node, NodeError, TickCtx};
 
 /// A node that steps its model at tick 1 only and repeats that step's outputs after.
 ///
@@ -45,54 +41,30 @@ const OUTPUTS_MAX: usize = 8;
 /// ```
 pub struct Frozen {
     inner: Box<dyn Node>,
-    /// The outputs of the model's one step (`None` before it).
-    kept: Option<[Option<Payload>; OUTPUTS_MAX]>,
+    /// The outputs of the model's one step, without its events (`None` before it).
+    kept: Option<Outbox>,
 }
 
 impl Frozen {
-    /// Freezes `inner` (a node kind with more than [`OUTPUTS_MAX`] outputs keeps the first).
+    /// Freezes `inner`.
     pub fn new(inner: Box<dyn Node>) -> Self {
         Self { inner, kept: None }
     }
 }
 
 impl Node for Frozen {
-    fn kind(&self) -> &'static str {
-        self.inner.kind()
-    }
-
-    fn inputs(&self) -> &'static [MsgKind] {
-        self.inner.inputs()
-    }
-
-    fn outputs(&self) -> &'static [MsgKind] {
-        self.inner.outputs()
-    }
-
-    fn expected_sender(&self, kind: MsgKind) -> Option<SenderId> {
-        self.inner.expected_sender(kind)
-    }
-
-    fn must_wait_for(&self, kind: MsgKind) -> bool {
-        self.inner.must_wait_for(kind)
-    }
-
-    fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
-        self.inner.init(ctx, out)
-    }
+    crate::forward_node_identity!(inner);
 
     /// The model's step the first time; after, its outputs again (no events: an event
-    /// happens once).
+    /// happens once). An [`Outbox`] holds only `Copy` fields: the copy allocates nothing.
     fn step(&mut self, ctx: &TickCtx, inbox: &Inbox, out: &mut Outbox) -> Result<(), NodeError> {
         if let Some(kept) = &self.kept {
-            kept.iter().flatten().for_each(|p| out.set(*p));
+            out.clone_from(kept);
             return Ok(());
         }
         self.inner.step(ctx, inbox, out)?;
-        let mut kept = [None; OUTPUTS_MAX];
-        for (slot, kind) in kept.iter_mut().zip(self.inner.outputs()) {
-            *slot = out.payload(*kind);
-        }
+        let mut kept = out.clone();
+        kept.events.clear();
         self.kept = Some(kept);
         Ok(())
     }
@@ -106,21 +78,13 @@ impl Node for Frozen {
     fn finish(&mut self) -> Result<serde_json::Value, NodeError> {
         Ok(serde_json::json!({ "frozen": true }))
     }
-
-    fn admin(
-        &mut self,
-        what: &str,
-        request: &serde_json::Value,
-        ctx: &TickCtx,
-    ) -> Result<AdminReply, NodeError> {
-        self.inner.admin(what, request, ctx)
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::event::NodeEvent;
+    use railcosim_msgs::MsgKind;
 
     /// Counts its steps; writes a command stamped with the step count and an event.
     struct Counter(u64);

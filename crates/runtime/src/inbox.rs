@@ -129,13 +129,6 @@ macro_rules! slots {
                     $(MsgKind::$variant => self.$slot.map(Payload::$variant),)+
                 }
             }
-
-            /// Writes `p` into the slot of its kind.
-            pub fn set(&mut self, p: Payload) {
-                match p {
-                    $(Payload::$variant(b) => self.$slot = Some(b),)+
-                }
-            }
         }
 
         /// A message body of any kind, kept inline (`Copy`, no `Box`): the shells' queues

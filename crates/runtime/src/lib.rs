@@ -35,5 +35,9 @@ pub use event::{EventBuf, NodeEvent};
 pub use inbox::{Inbox, Outbox, Stamped};
 pub use kind::{BuildEnv, Capabilities, ConfigError, ConfigTable, NodeSpec, NodeType};
 pub use node::{AdminReply, Node, NodeError, TickCtx};
+#[doc(hidden)]
+pub use railcosim_msgs::{MsgKind as __MsgKind, SenderId as __SenderId};
 pub use rng::Rng;
 pub use schedule::{ClockMode, RunClock};
+#[doc(hidden)]
+pub use serde_json as __serde_json;

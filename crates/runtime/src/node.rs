@@ -106,3 +106,55 @@ pub trait Node: Send {
         )))
     }
 }
+
+/// Inside `impl Node for W`: forwards to `self.<inner>` (a `Box<dyn Node>`) every method of a
+/// wrapper that changes how a node is stepped, not what it is: `kind`, `inputs`, `outputs`,
+/// `expected_sender`, `must_wait_for`, `init` and `admin`. The wrapper writes `step` and
+/// whatever else it changes (`railcosim_runtime::frozen::Frozen`, the bench's timed node).
+///
+/// ```
+/// use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
+/// struct Counted { inner: Box<dyn Node>, steps: u64 }
+/// impl Node for Counted {
+///     railcosim_runtime::forward_node_identity!(inner);
+///     fn step(&mut self, ctx: &TickCtx, inbox: &Inbox, out: &mut Outbox) -> Result<(), NodeError> {
+///         self.steps += 1;
+///         self.inner.step(ctx, inbox, out)
+///     }
+/// }
+/// ```
+#[macro_export]
+macro_rules! forward_node_identity {
+    ($inner:ident) => {
+        fn kind(&self) -> &'static str {
+            self.$inner.kind()
+        }
+        fn inputs(&self) -> &'static [$crate::__MsgKind] {
+            self.$inner.inputs()
+        }
+        fn outputs(&self) -> &'static [$crate::__MsgKind] {
+            self.$inner.outputs()
+        }
+        fn expected_sender(&self, kind: $crate::__MsgKind) -> Option<$crate::__SenderId> {
+            self.$inner.expected_sender(kind)
+        }
+        fn must_wait_for(&self, kind: $crate::__MsgKind) -> bool {
+            self.$inner.must_wait_for(kind)
+        }
+        fn init(
+            &mut self,
+            ctx: &$crate::TickCtx,
+            out: &mut $crate::Outbox,
+        ) -> Result<(), $crate::NodeError> {
+            self.$inner.init(ctx, out)
+        }
+        fn admin(
+            &mut self,
+            what: &str,
+            request: &$crate::__serde_json::Value,
+            ctx: &$crate::TickCtx,
+        ) -> Result<$crate::AdminReply, $crate::NodeError> {
+            self.$inner.admin(what, request, ctx)
+        }
+    };
+}

@@ -12,7 +12,7 @@
 use anyhow::Context;
 use railcosim_launch::{build_node, BuildContext, LaunchPlan};
 use railcosim_msgs::events::Event;
-use railcosim_msgs::{MsgKind, SenderId};
+use railcosim_msgs::MsgKind;
 use railcosim_runtime::cpu;
 use railcosim_runtime::inproc::{self, InprocNode};
 use railcosim_runtime::{Inbox, Node, NodeError, Outbox, TickCtx};
@@ -40,26 +40,9 @@ fn elapsed_ns(t: Instant) -> u64 {
 }
 
 impl Node for Timed {
-    fn kind(&self) -> &'static str {
-        self.inner.kind()
-    }
-    fn inputs(&self) -> &'static [MsgKind] {
-        self.inner.inputs()
-    }
-    fn outputs(&self) -> &'static [MsgKind] {
-        self.inner.outputs()
-    }
-    fn expected_sender(&self, kind: MsgKind) -> Option<SenderId> {
-        self.inner.expected_sender(kind)
-    }
-    fn must_wait_for(&self, kind: MsgKind) -> bool {
-        self.inner.must_wait_for(kind)
-    }
+    railcosim_runtime::forward_node_identity!(inner);
     fn on_event(&mut self, event: &Event) {
         self.inner.on_event(event)
-    }
-    fn init(&mut self, ctx: &TickCtx, out: &mut Outbox) -> Result<(), NodeError> {
-        self.inner.init(ctx, out)
     }
     fn step(&mut self, ctx: &TickCtx, inbox: &Inbox, out: &mut Outbox) -> Result<(), NodeError> {
         let t = Instant::now();
@@ -79,14 +62,6 @@ impl Node for Timed {
     }
     fn finish(&mut self) -> Result<serde_json::Value, NodeError> {
         self.inner.finish()
-    }
-    fn admin(
-        &mut self,
-        what: &str,
-        request: &serde_json::Value,
-        ctx: &TickCtx,
-    ) -> Result<serde_json::Value, NodeError> {
-        self.inner.admin(what, request, ctx)
     }
 }
 
