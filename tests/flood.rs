@@ -1,4 +1,4 @@
-//! Flood defence (docs/cosim-protocol.md §10): a lockstep run through a router without
+//! Flood defence (docs/cosim-protocol.md §10). First, a lockstep run through a router without
 //! access control, the worst case for it, while `railcosim flood` sends from the start to
 //! the end of the run, each from a thread of its own:
 //! - the plant's states again, in its name on its key, with stamps already taken;
@@ -107,4 +107,84 @@ fn a_flooded_lockstep_run_is_unchanged_and_every_refusal_is_counted() {
         "flood: sent {}; damper refused {}; trace unchanged",
         sent["sent"], doc["distributed"]["nodes"]["damper"]["rejected"]
     );
+}
+
+/// A realtime run's embedded router lets through at most
+/// `railcosim_launch::rate_limit::PUTS_PER_TICK` puts per tick from one session on the
+/// `command` ports (all 32 made-up controllers' keys are one rule), whatever the session
+/// sends: the damper and the recorder refuse no more than that, however much was sent.
+#[test]
+fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_session() {
+    let dir = scratch("flood-realtime");
+    let out = dir.join("run");
+    let run_id = format!("floodrt-{}", std::process::id());
+    let file = shipped("quarter-bump.toml");
+    let t0 = std::time::Instant::now();
+    let launch = Command::new(bin())
+        .args([
+            "launch",
+            file.to_str().unwrap(),
+            "--insecure",
+            "--json",
+            "--quiet",
+        ])
+        .args(["--set", "run.mode=realtime", "--set", "run.duration=4"])
+        .args([
+            "--set",
+            "run.data_plane=zenoh",
+            "--set",
+            "run.baseline=none",
+        ])
+        .args(["--run-id", &run_id, "--out", out.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("starting the run");
+    let endpoint = out.join("endpoint");
+    while !endpoint.exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let ep = std::fs::read_to_string(&endpoint).expect("the run's endpoint file");
+    let f = railcosim(&[
+        "flood",
+        "--connect",
+        ep.trim(),
+        "--run",
+        &run_id,
+        "--attack",
+        "senders",
+        "--rate",
+        "100000",
+        "--seconds",
+        "30",
+    ]);
+    let o = launch.wait_with_output().expect("the run's output");
+    let wall_s = t0.elapsed().as_secs_f64();
+    assert!(o.status.success(), "the flooded run failed: {}", text(&o));
+    assert!(f.status.success(), "the flood failed: {}", text(&f));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let sent: serde_json::Value = serde_json::from_slice(&f.stdout).unwrap();
+    let sent = sent["sent"]["senders"].as_u64().unwrap_or(0) as f64;
+    // 4 per 1 ms tick, over the whole life of the run (an upper bound on the flood's).
+    let passed_max = 4.0 * 1000.0 * wall_s + 1.0;
+    assert!(
+        sent > 2.0 * passed_max,
+        "the flood sent {sent}, too few to show a limit of {passed_max}"
+    );
+    for node in ["damper", "recorder"] {
+        let r = &doc["distributed"]["nodes"][node]["rejected"];
+        let refused: u64 = r
+            .as_object()
+            .unwrap()
+            .iter()
+            .filter(|(k, _)| k.starts_with("command:"))
+            .map(|(_, v)| v.as_u64().unwrap_or(0))
+            .sum();
+        assert!(refused > 0, "{node} heard none of the flood: {r}");
+        assert!(
+            (refused as f64) <= passed_max,
+            "{node} refused {refused} commands of {sent} sent, more than the router's \
+             {passed_max} in {wall_s:.1} s: {r}"
+        );
+    }
 }

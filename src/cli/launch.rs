@@ -58,7 +58,8 @@ pub struct LaunchArgs {
     #[arg(long, hide = true)]
     pub local_link: Option<crate::local_link::LinkKind>,
     /// Embedded router without per-run credentials and access control: any local process
-    /// can join and publish (today's open behaviour; a warning says so). By default the
+    /// can join and publish (today's open behaviour; a warning says so), in a realtime run
+    /// at most 4 puts per tick per session on each hot-path port. By default the
     /// embedded router admits only this run's nodes and the identities the launch file's
     /// `[access]` names (credentials in `<out>/access/`), with the graph-derived ACL.
     #[arg(long, conflicts_with = "connect")]

@@ -242,8 +242,11 @@ def test_undecodable_samples_are_counted_and_logged_not_forwarded():
         while not (state_pub.matching_status.matching and force_pub.matching_status.matching):
             assert time.monotonic() < deadline, "the bridge's subscriptions never matched"
             time.sleep(0.05)
+        # Apart by more than a tick: a realtime run's router without access control passes
+        # at most 4 puts per tick from a session on a port (railcosim_launch::rate_limit).
         for payload in (b"garbage", b"", force):
             state_pub.put(payload)
+            time.sleep(0.005)
         force_pub.put(b"\x01\x00\x04")
         stdout, stderr = run.communicate(timeout=120)
         assert run.returncode == 0, stderr

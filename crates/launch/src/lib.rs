@@ -17,6 +17,7 @@ pub mod file;
 pub mod kinds;
 pub mod overrides;
 pub mod plan;
+pub mod rate_limit;
 
 pub use build::{build_node, BuildContext};
 pub use describe::{describe, describe_kinds};
