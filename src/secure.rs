@@ -277,9 +277,8 @@ pub fn for_embedded_router(
     RunSecrets::generate(plan, out_dir).map(Some)
 }
 
-/// `base` with the users file and the ACL of `secrets`; without secrets (`--insecure`, any
-/// session may publish) with the per-session rate limits of a realtime run instead
-/// ([`railcosim_launch::rate_limit`]).
+/// `base` with the users file and the ACL of `secrets` (`None`: `--insecure`, any session
+/// may publish), and the per-session rate limits of [`railcosim_launch::rate_limit`].
 pub fn router_options(
     base: &SessionOptions,
     plan: &LaunchPlan,
@@ -287,14 +286,12 @@ pub fn router_options(
     secrets: Option<&RunSecrets>,
 ) -> anyhow::Result<SessionOptions> {
     let mut o = base.clone();
-    match secrets {
-        Some(s) => o.overrides.extend(s.router_settings(plan, run_id)?),
-        None => {
-            if let Some(d) = railcosim_launch::rate_limit::downsampling(plan, run_id) {
-                o.overrides.push(("downsampling".into(), d.to_string()));
-            }
-        }
+    if let Some(s) = secrets {
+        o.overrides.extend(s.router_settings(plan, run_id)?);
     }
+    let limits = railcosim_launch::rate_limit::downsampling(plan, run_id, secrets.is_some());
+    o.overrides
+        .push(("downsampling".into(), limits.to_string()));
     Ok(o)
 }
 
@@ -360,24 +357,31 @@ mod tests {
     }
 
     #[test]
-    fn without_access_control_a_realtime_router_limits_each_session_instead() {
+    fn the_router_limits_queries_always_and_puts_without_access_control_in_realtime() {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/launch/quarter-bump.toml"
         ))
         .unwrap();
-        let keys = |mode: &str, secure: bool| {
+        let limits = |mode: &str, secure: bool| {
             let set = [format!("run.mode={mode}")];
             let plan = LaunchPlan::from_text("q.toml", &text, &set).unwrap();
             let tmp = tempfile::tempdir().unwrap();
             let s = secure.then(|| RunSecrets::generate(&plan, tmp.path()).unwrap());
             let o = router_options(&SessionOptions::default(), &plan, "r1", s.as_ref()).unwrap();
-            o.overrides.into_iter().map(|(k, _)| k).collect::<Vec<_>>()
+            assert_eq!(
+                o.overrides.iter().any(|(k, _)| k == "access_control"),
+                secure
+            );
+            let (_, d) = o
+                .overrides
+                .iter()
+                .find(|(k, _)| k == "downsampling")
+                .unwrap();
+            (d.contains("\"queries\""), d.contains("\"hot-path-puts\""))
         };
-        assert_eq!(keys("realtime", false), ["downsampling"]);
-        assert!(keys("lockstep", false).is_empty());
-        let secure = keys("realtime", true);
-        assert!(secure.contains(&"access_control".to_owned()));
-        assert!(!secure.contains(&"downsampling".to_owned()));
+        assert_eq!(limits("realtime", false), (true, true));
+        assert_eq!(limits("lockstep", false), (true, false));
+        assert_eq!(limits("realtime", true), (true, false));
     }
 }

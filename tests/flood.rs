@@ -14,6 +14,7 @@
 mod common;
 
 use common::*;
+use serde_json::Value;
 use std::process::{Command, Stdio};
 
 /// Messages a second per attack: 2 kHz each, 10 kHz in all, beside a lockstep run that
@@ -109,25 +110,21 @@ fn a_flooded_lockstep_run_is_unchanged_and_every_refusal_is_counted() {
     );
 }
 
-/// A realtime run's embedded router lets through at most
-/// `railcosim_launch::rate_limit::PUTS_PER_TICK` puts per tick from one session on the
-/// `command` ports (all 32 made-up controllers' keys are one rule), whatever the session
-/// sends: the damper and the recorder refuse no more than that, however much was sent.
-#[test]
-fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_session() {
-    let dir = scratch("flood-realtime");
-    let out = dir.join("run");
-    let run_id = format!("floodrt-{}", std::process::id());
+/// A 4 s realtime run of `quarter-bump.toml` over Zenoh on the embedded router (with the
+/// run's access control unless `insecure`) while `railcosim flood --attack <attack>` sends
+/// 100 000 a second from the start, as the `monitor` identity when there is access control.
+/// Returns the run's and the flood's JSON and the run's wall time [s].
+fn flooded_realtime_run(name: &str, insecure: bool, attack: &str) -> (Value, Value, f64) {
+    let out = scratch(name).join("run");
+    let run_id = format!("{name}-{}", std::process::id());
     let file = shipped("quarter-bump.toml");
     let t0 = std::time::Instant::now();
-    let launch = Command::new(bin())
-        .args([
-            "launch",
-            file.to_str().unwrap(),
-            "--insecure",
-            "--json",
-            "--quiet",
-        ])
+    let mut launch = Command::new(bin());
+    launch.args(["launch", file.to_str().unwrap(), "--json", "--quiet"]);
+    if insecure {
+        launch.arg("--insecure");
+    }
+    let launch = launch
         .args(["--set", "run.mode=realtime", "--set", "run.duration=4"])
         .args([
             "--set",
@@ -140,19 +137,28 @@ fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_sessi
         .stderr(Stdio::piped())
         .spawn()
         .expect("starting the run");
-    let endpoint = out.join("endpoint");
-    while !endpoint.exists() && t0.elapsed().as_secs() < 60 {
+    let ready = out.join(if insecure {
+        "endpoint"
+    } else {
+        "access/monitor.json5"
+    });
+    while !ready.exists() && t0.elapsed().as_secs() < 60 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let ep = std::fs::read_to_string(&endpoint).expect("the run's endpoint file");
+    let link = if insecure {
+        let ep = std::fs::read_to_string(&ready).expect("the run's endpoint file");
+        ["--connect".to_owned(), ep.trim().to_owned()]
+    } else {
+        ["--zenoh-config".to_owned(), ready.display().to_string()]
+    };
     let f = railcosim(&[
         "flood",
-        "--connect",
-        ep.trim(),
+        &link[0],
+        &link[1],
         "--run",
         &run_id,
         "--attack",
-        "senders",
+        attack,
         "--rate",
         "100000",
         "--seconds",
@@ -162,8 +168,17 @@ fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_sessi
     let wall_s = t0.elapsed().as_secs_f64();
     assert!(o.status.success(), "the flooded run failed: {}", text(&o));
     assert!(f.status.success(), "the flood failed: {}", text(&f));
-    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let sent: serde_json::Value = serde_json::from_slice(&f.stdout).unwrap();
+    let doc = serde_json::from_slice(&o.stdout).unwrap();
+    (doc, serde_json::from_slice(&f.stdout).unwrap(), wall_s)
+}
+
+/// A realtime run's embedded router without access control lets through at most
+/// `railcosim_launch::rate_limit::PUTS_PER_TICK` puts per tick from one session on the
+/// `command` ports (all 32 made-up controllers' keys are one rule), whatever the session
+/// sends: the damper and the recorder refuse no more than that, however much was sent.
+#[test]
+fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_session() {
+    let (doc, sent, wall_s) = flooded_realtime_run("floodrt", true, "senders");
     let sent = sent["sent"]["senders"].as_u64().unwrap_or(0) as f64;
     // 4 per 1 ms tick, over the whole life of the run (an upper bound on the flood's).
     let passed_max = 4.0 * 1000.0 * wall_s + 1.0;
@@ -187,4 +202,28 @@ fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_sessi
              {passed_max} in {wall_s:.1} s: {r}"
         );
     }
+}
+
+/// The embedded router (here with the run's access control, whose `monitor` may query
+/// summaries) lets one session query the recorder's summary at most
+/// `railcosim_launch::rate_limit::QUERIES_PER_S` times a second: of 100 000 a second, the
+/// flood gets no more replies than that (its admin requests the router refuses outright).
+#[test]
+fn the_router_passes_at_most_a_thousand_summary_queries_a_second_from_a_session() {
+    let (doc, flood, wall_s) = flooded_realtime_run("floodq", false, "queries");
+    let sent = flood["sent"]["queries"].as_u64().unwrap_or(0) as f64;
+    let replies = flood["replies"]["ok"].as_u64().unwrap_or(0)
+        + flood["replies"]["err"].as_u64().unwrap_or(0);
+    let passed_max = 1000.0 * wall_s + 1.0;
+    assert!(
+        sent > 4.0 * passed_max,
+        "the flood sent {sent}, too few to show a limit of {passed_max}"
+    );
+    assert!(replies > 0, "no query got through: {flood}");
+    assert!(
+        (replies as f64) <= passed_max,
+        "{replies} replies to {sent} queries, more than the router's {passed_max} in \
+         {wall_s:.1} s: {flood}; recorder {}",
+        doc["distributed"]["nodes"]["recorder"]["rejected"]
+    );
 }

@@ -1,27 +1,33 @@
-//! Rate limits the embedded router puts on what each session publishes on the run's
-//! hot-path keys when it has no access control (`--insecure`; docs/cosim-protocol.md §10).
+//! Rate limits the embedded router puts on what each session sends the run's nodes
+//! (docs/cosim-protocol.md §10): queries to every node, and, without access control
+//! (`--insecure`), puts on the hot-path keys.
 //!
-//! **Why.** A put on a key a node's session has not declared itself (a made-up
-//! controller's `<run>/flood7/command`) costs that session's Zenoh receive thread a full
-//! route computation, about 7.5 us on the 2-core development host, before the admission gate
-//! can refuse it. Without access control, a session publishing 100 such commands per tick
-//! fills both cores with the receive threads of every subscriber of `<run>/*/command` (the
-//! damper and the recorder), and the tick threads miss their deadlines (README, Security:
-//! floods). With the run's access control the router drops such puts itself.
+//! **Why.** Zenoh's receive thread does its own work for each sample or query before the
+//! node's admission gate can refuse it: a put on a key the node's session has not declared
+//! (a made-up controller's `<run>/flood7/command`) costs a route computation, about 7.5 us
+//! on the 2-core development host, and a query beyond the 64 waiting costs an error reply.
+//! A session sending 100 such messages per tick to the subscribers of `<run>/*/command` (the
+//! damper and the recorder), or 100 summary queries per tick to the recorder, fills the two
+//! cores, and the tick threads miss their deadlines (README, Security: floods). With the
+//! run's access control the router drops puts a session may not make; queries a monitor
+//! may send it forwards.
 //!
-//! **What.** In a realtime run the embedded router drops, on ingress from each session (each
-//! Zenoh transport has its own state), a put on `<run>/*/<port>` of a hot-path port that
-//! comes less than `1 / (PUTS_PER_TICK * tick rate)` after the last one it let through on
-//! that port: Zenoh 1.10.2's downsampling interceptor (config key `downsampling`), which
-//! keeps one timestamp per rule and transport. A node, a foreign controller or a monitor
-//! publishes one message per tick on a port, so what the router thins out are bursts: a
-//! flood, or a session catching up several ticks back to back (a foreign controller after a
-//! stall then gets the first command of its burst through, not the newest). The run's own
-//! nodes link to each other directly, not through the router, so their inputs are never
-//! thinned; a monitor may miss messages of a node's catch-up burst.
+//! **What.** Zenoh 1.10.2's downsampling interceptor (config key `downsampling`) on the
+//! router's ingress keeps one timestamp per rule and session (transport), and drops a
+//! message that comes less than `1 / freq` after the last one it let through by that rule:
+//! - summary and admin queries: one rule per node and kind (`<run>/<node>/summary`,
+//!   `<run>/<node>/admin/**`) at [`QUERIES_PER_S`], in every run: a monitor asks a node
+//!   for its summary now and then, an operator makes one request at a time of a node;
+//! - without access control, in a realtime run, puts on `<run>/*/<port>` of each hot-path
+//!   port at [`PUTS_PER_TICK`] times the tick rate. A publisher sends one message a tick on
+//!   a port, so what is thinned is a flood, or a session catching up several ticks back to
+//!   back (a foreign controller after a stall gets the first command of its burst through,
+//!   not the newest). The run's own nodes link to each other directly, not through the
+//!   router, so their inputs are never thinned; a monitor may miss messages of a node's
+//!   catch-up burst. A lockstep run runs faster than any rate fixed in advance, and has no
+//!   deadline a flood could make it miss (a flood can only slow it), so it has no such limit.
 //!
-//! A lockstep run has no deadline a flood could make it miss and runs faster than any rate
-//! fixed in advance, so it has no such limit (a flood can only slow it).
+//! A dropped query gets no reply: its client sees its own timeout.
 
 use crate::LaunchPlan;
 use railcosim_msgs::{keys, MsgKind};
@@ -32,24 +38,42 @@ use serde_json::{json, Value};
 /// one per tick is what any publisher sends, the rest leaves room for jitter.
 pub const PUTS_PER_TICK: f64 = 4.0;
 
-/// The `downsampling` section of the embedded router without access control of `plan`'s
-/// run `run`, or `None` when the run has no deadline (lockstep).
-pub fn downsampling(plan: &LaunchPlan, run: &str) -> Option<Value> {
+/// Queries a second a session may send one node of one kind (summary, admin) [1/s]: half
+/// the 2 000 a second a node answers of each kind (`railcosim_runtime::shell::replies`).
+pub const QUERIES_PER_S: f64 = 1000.0;
+
+/// The `downsampling` section of the embedded router of `plan`'s run `run`, with or
+/// without the run's access control.
+pub fn downsampling(plan: &LaunchPlan, run: &str, access_control: bool) -> Value {
+    let mut items = vec![queries(plan, run)];
     let r = &plan.launch.run;
-    if r.mode != ClockMode::Realtime {
-        return None;
+    if !access_control && r.mode == ClockMode::Realtime {
+        items.push(hot_path_puts(run, PUTS_PER_TICK / r.dt));
     }
-    let freq = PUTS_PER_TICK / r.dt;
+    Value::Array(items)
+}
+
+fn queries(plan: &LaunchPlan, run: &str) -> Value {
+    let rules: Vec<Value> = plan
+        .nodes
+        .iter()
+        .flat_map(|n| {
+            [
+                keys::port(run, &n.name, "summary"),
+                keys::admin(run, &n.name, "**"),
+            ]
+        })
+        .map(|k| json!({ "key_expr": k, "freq": QUERIES_PER_S }))
+        .collect();
+    json!({ "id": "queries", "flows": ["ingress"], "messages": ["query"], "rules": rules })
+}
+
+fn hot_path_puts(run: &str, freq: f64) -> Value {
     let rules: Vec<Value> = MsgKind::ALL
         .iter()
         .map(|k| json!({ "key_expr": keys::any_node_port(run, k.port()), "freq": freq }))
         .collect();
-    Some(json!([{
-        "id": "hot-path-puts",
-        "flows": ["ingress"],
-        "messages": ["put"],
-        "rules": rules,
-    }]))
+    json!({ "id": "hot-path-puts", "flows": ["ingress"], "messages": ["put"], "rules": rules })
 }
 
 #[cfg(test)]
@@ -66,13 +90,17 @@ mod tests {
         LaunchPlan::from_text("quarter-bump.toml", &text, &set).unwrap()
     }
 
+    fn item<'a>(d: &'a Value, id: &str) -> Option<&'a Value> {
+        d.as_array().unwrap().iter().find(|i| i["id"] == id)
+    }
+
     #[test]
-    fn a_realtime_run_limits_each_hot_path_port_to_four_puts_per_tick() {
-        let d = downsampling(&plan("realtime"), "r1").unwrap();
-        let item = &d[0];
-        assert_eq!(item["flows"], json!(["ingress"]));
-        assert_eq!(item["messages"], json!(["put"]));
-        let rules = item["rules"].as_array().unwrap();
+    fn without_access_control_a_realtime_run_limits_each_hot_path_port_to_four_puts_per_tick() {
+        let d = downsampling(&plan("realtime"), "r1", false);
+        let puts = item(&d, "hot-path-puts").unwrap();
+        assert_eq!(puts["flows"], json!(["ingress"]));
+        assert_eq!(puts["messages"], json!(["put"]));
+        let rules = puts["rules"].as_array().unwrap();
         assert_eq!(rules.len(), MsgKind::ALL.len());
         assert!(rules
             .iter()
@@ -83,7 +111,22 @@ mod tests {
     }
 
     #[test]
-    fn a_lockstep_run_has_no_limit() {
-        assert!(downsampling(&plan("lockstep"), "r1").is_none());
+    fn queries_are_limited_per_node_in_every_run_and_puts_only_without_access_control() {
+        for (mode, acl) in [("lockstep", false), ("lockstep", true), ("realtime", true)] {
+            let d = downsampling(&plan(mode), "r1", acl);
+            assert!(item(&d, "hot-path-puts").is_none(), "{mode} {acl}");
+            let q = item(&d, "queries").unwrap();
+            assert_eq!(q["messages"], json!(["query"]));
+            let keys: Vec<&str> = q["rules"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| r["key_expr"].as_str().unwrap())
+                .collect();
+            assert!(keys.contains(&"railcosim/r1/recorder/summary"), "{keys:?}");
+            assert!(keys.contains(&"railcosim/r1/damper/admin/**"), "{keys:?}");
+            let mut c = zenoh::Config::default();
+            c.insert_json5("downsampling", &d.to_string()).unwrap();
+        }
     }
 }
