@@ -10,10 +10,15 @@
 //! The run's time series is byte-identical to the in-process run, every refusal is counted
 //! under its reason at each node that subscribes to the key (and no more often than the
 //! flood sent), and the queries were answered.
+//!
+//! Then two realtime runs on the embedded router, flooded at 100 kHz, whose per-session
+//! limits (`crates/launch/src/rate_limit.rs`) bound what reaches the nodes: made-up
+//! controllers' commands without access control, and summary queries with it.
 
 mod common;
 
 use common::*;
+use railcosim_launch::rate_limit::{PUTS_PER_TICK, QUERIES_PER_S};
 use serde_json::Value;
 use std::process::{Command, Stdio};
 
@@ -173,7 +178,7 @@ fn flooded_realtime_run(name: &str, insecure: bool, attack: &str) -> (Value, Val
 }
 
 /// A realtime run's embedded router without access control lets through at most
-/// `railcosim_launch::rate_limit::PUTS_PER_TICK` puts per tick from one session on the
+/// [`PUTS_PER_TICK`] puts per tick from one session on the
 /// `command` ports (all 32 made-up controllers' keys are one rule), whatever the session
 /// sends: the damper and the recorder refuse no more than that, however much was sent.
 #[test]
@@ -181,7 +186,7 @@ fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_sessi
     let (doc, sent, wall_s) = flooded_realtime_run("floodrt", true, "senders");
     let sent = sent["sent"]["senders"].as_u64().unwrap_or(0) as f64;
     // 4 per 1 ms tick, over the whole life of the run (an upper bound on the flood's).
-    let passed_max = 4.0 * 1000.0 * wall_s + 1.0;
+    let passed_max = PUTS_PER_TICK * 1000.0 * wall_s + 1.0;
     assert!(
         sent > 2.0 * passed_max,
         "the flood sent {sent}, too few to show a limit of {passed_max}"
@@ -205,8 +210,8 @@ fn a_realtime_router_passes_at_most_four_commands_per_tick_from_a_flooding_sessi
 }
 
 /// The embedded router (here with the run's access control, whose `monitor` may query
-/// summaries) lets one session query the recorder's summary at most
-/// `railcosim_launch::rate_limit::QUERIES_PER_S` times a second: of 100 000 a second, the
+/// summaries) lets one session query the recorder's summary at most [`QUERIES_PER_S`]
+/// times a second: of 100 000 a second, the
 /// flood gets no more replies than that (its admin requests the router refuses outright).
 #[test]
 fn the_router_passes_at_most_a_thousand_summary_queries_a_second_from_a_session() {
@@ -214,7 +219,7 @@ fn the_router_passes_at_most_a_thousand_summary_queries_a_second_from_a_session(
     let sent = flood["sent"]["queries"].as_u64().unwrap_or(0) as f64;
     let replies = flood["replies"]["ok"].as_u64().unwrap_or(0)
         + flood["replies"]["err"].as_u64().unwrap_or(0);
-    let passed_max = 1000.0 * wall_s + 1.0;
+    let passed_max = QUERIES_PER_S * wall_s + 1.0;
     assert!(
         sent > 4.0 * passed_max,
         "the flood sent {sent}, too few to show a limit of {passed_max}"
