@@ -317,23 +317,20 @@ mod tests {
     use super::*;
     use std::os::unix::fs::PermissionsExt;
 
+    /// The shipped `launch/quarter-bump.toml` with `extra` appended and `sets` applied.
+    fn quarter_bump(extra: &str, sets: &[String]) -> LaunchPlan {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/launch/quarter-bump.toml");
+        let text = std::fs::read_to_string(path).unwrap();
+        LaunchPlan::from_text("q.toml", &format!("{text}\n{extra}"), sets).unwrap()
+    }
+
     #[test]
     fn passwords_are_random_and_files_private() {
         let a = random_password().unwrap();
         assert_eq!(a.len(), 2 * PASSWORD_BYTES);
         assert_ne!(a, random_password().unwrap());
         let tmp = tempfile::tempdir().unwrap();
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/launch/quarter-bump.toml"
-        ))
-        .unwrap();
-        let plan = LaunchPlan::from_text(
-            "q.toml",
-            &format!("{text}\n[access]\nadmins = [\"operator\"]\n"),
-            &[],
-        )
-        .unwrap();
+        let plan = quarter_bump("[access]\nadmins = [\"operator\"]\n", &[]);
         let s = RunSecrets::generate(&plan, tmp.path()).unwrap();
         let dir = tmp.path().join(ACCESS_DIR);
         let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
@@ -358,14 +355,8 @@ mod tests {
 
     #[test]
     fn the_router_limits_queries_always_and_puts_without_access_control_in_realtime() {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/launch/quarter-bump.toml"
-        ))
-        .unwrap();
         let limits = |mode: &str, secure: bool| {
-            let set = [format!("run.mode={mode}")];
-            let plan = LaunchPlan::from_text("q.toml", &text, &set).unwrap();
+            let plan = quarter_bump("", &[format!("run.mode={mode}")]);
             let tmp = tempfile::tempdir().unwrap();
             let s = secure.then(|| RunSecrets::generate(&plan, tmp.path()).unwrap());
             let o = router_options(&SessionOptions::default(), &plan, "r1", s.as_ref()).unwrap();

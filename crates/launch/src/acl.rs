@@ -337,12 +337,7 @@ mod tests {
     use super::*;
 
     fn plan(extra: &str) -> LaunchPlan {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../launch/quarter-bump.toml"
-        );
-        let text = std::fs::read_to_string(path).unwrap();
-        LaunchPlan::from_text("quarter-bump.toml", &format!("{text}\n{extra}"), &[]).unwrap()
+        crate::quarter_bump_plan(extra, &[])
     }
 
     fn of<'a>(ids: &'a [(String, Role<'a>)], name: &str) -> Role<'a> {

@@ -25,3 +25,15 @@ pub use error::LaunchError;
 pub use file::{Baseline, LaunchFile, NodeSection, RunSection};
 pub use kinds::{NodeConfig, NodeKind};
 pub use plan::{LaunchPlan, PlannedNode};
+
+/// The shipped `launch/quarter-bump.toml` with `extra` appended and the `--set` overrides
+/// `sets` applied: the plan the unit tests of this crate build on.
+#[cfg(test)]
+pub(crate) fn quarter_bump_plan(extra: &str, sets: &[String]) -> LaunchPlan {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../launch/quarter-bump.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    LaunchPlan::from_text("quarter-bump.toml", &format!("{text}\n{extra}"), sets).unwrap()
+}

@@ -81,13 +81,7 @@ mod tests {
     use super::*;
 
     fn plan(mode: &str) -> LaunchPlan {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../launch/quarter-bump.toml"
-        );
-        let text = std::fs::read_to_string(path).unwrap();
-        let set = [format!("run.mode={mode}")];
-        LaunchPlan::from_text("quarter-bump.toml", &text, &set).unwrap()
+        crate::quarter_bump_plan("", &[format!("run.mode={mode}")])
     }
 
     fn item<'a>(d: &'a Value, id: &str) -> Option<&'a Value> {
