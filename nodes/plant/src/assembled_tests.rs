@@ -140,3 +140,59 @@ fn trajectories_match_the_reference_on_eq19_and_german_high() {
         );
     }
 }
+
+/// The derivative kept from the end of each tick (docs/vehicle-model.md §7.6) against the
+/// integrator that evaluates all four stages every tick ("before"), with corner forces
+/// that change every tick, as an MR damper's do: the outputs of a step are those of the
+/// state to the bit, and the trajectories agree up to rounding on Eq. 19 (120 and
+/// 300 km/h) and German high (180 km/h) over 20 s.
+#[test]
+fn the_kept_boundary_derivative_changes_neither_outputs_nor_trajectories() {
+    let eq19 = ProfileConfig::default();
+    let german = ProfileConfig::from_spec("german-high").unwrap();
+    let p = VehicleParams::default();
+    for (name, profile, kmh) in [
+        ("Eq. 19", &eq19, 120.0),
+        ("Eq. 19", &eq19, 300.0),
+        ("German high", &german, 180.0),
+    ] {
+        let v = kmh / 3.6;
+        let mut kept = VehicleModel::new(&p, v, DamperMode::Replaces).unwrap();
+        let mut before = kept.clone();
+        let mut rng = Lcg(11);
+        let (mut d_acc, mut d_disp, mut sum2, mut disp_max) = (0.0f64, 0.0f64, 0.0, 0.0f64);
+        let msgs = messages(profile, v, 20_000);
+        for (k, msg) in msgs.iter().enumerate() {
+            let f = [0; CORNERS].map(|_| 3e3 * rng.next());
+            let t = (k + 1) as f64 * DT;
+            let inp = kept.step(DT, 1, &f, Some(msg));
+            before.forget_boundary();
+            before.step(DT, 1, &f, Some(msg));
+            let out = kept.outputs(t, &inp, &f);
+            let mut cold = kept.clone();
+            cold.forget_boundary();
+            assert_eq!(out, cold.outputs(t, &inp, &f), "{name} tick {k}");
+            let (a, b) = (
+                out.acc_vertical[0],
+                before.outputs(t, &inp, &f).acc_vertical[0],
+            );
+            d_acc = d_acc.max((a - b).abs());
+            sum2 += b * b;
+            for (a, b) in kept.x[..NDOF].iter().zip(&before.x[..NDOF]) {
+                d_disp = d_disp.max((a - b).abs());
+                disp_max = disp_max.max(b.abs());
+            }
+        }
+        let rms = (sum2 / msgs.len() as f64).sqrt();
+        let (acc, disp) = (d_acc / rms, d_disp / disp_max);
+        eprintln!(
+            "{name} {kmh} km/h, 20 s, corner forces changing every tick: kept boundary derivative vs \
+             four stages: carbody CG vertical acceleration max difference {acc:.2e} of its rms \
+             ({rms:.4} m/s^2), displacements {disp:.2e} of the largest"
+        );
+        assert!(
+            rms > 0.0 && acc < 1e-9 && disp < 1e-9,
+            "{name} {kmh}: {acc:e}, {disp:e}"
+        );
+    }
+}

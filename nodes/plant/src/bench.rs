@@ -72,18 +72,19 @@ pub(crate) fn eq19(a: f64, x: f64) -> (f64, f64) {
 /// Lags of the wheelsets behind the leading one l_j [m] (docs/vehicle-model.md §1).
 pub(crate) const LAGS: [f64; WHEELSETS] = [0.0, 2.56, 14.90, 17.46];
 
-/// Track message over [t, t + dt] for the Eq. 19 profile of amplitude `a` [m] on both
-/// rails at speed `v` [m/s], wheelset j at x = x0 + V t - l_j, x0 = l_4.
-pub(crate) fn eq19_track(t: f64, dt: f64, v: f64, a: f64) -> TrackIrregularity {
+/// Track message of tick `tick` (over [t, t + dt], t = tick dt) for the Eq. 19 profile of
+/// amplitude `a` [m] on both rails at speed `v` [m/s], wheelset j at x = x0 + V t - l_j,
+/// x0 = l_4; stage s at (tick + s/2) dt, as the track node samples it.
+pub(crate) fn eq19_track(tick: u64, dt: f64, v: f64, a: f64) -> TrackIrregularity {
     let mut m = TrackIrregularity {
-        t,
+        t: tick as f64 * dt,
         dt,
         speed: v,
         ..Default::default()
     };
     for (j, stages) in m.wheelset.iter_mut().enumerate() {
         for (s, r) in stages.iter_mut().enumerate().take(STAGES) {
-            let x = LAGS[3] + v * (t + 0.5 * dt * s as f64) - LAGS[j];
+            let x = LAGS[3] + v * ((tick as f64 + 0.5 * s as f64) * dt) - LAGS[j];
             let (z, dz) = eq19(a, x);
             *r = RailSample {
                 z_left: z,
@@ -121,7 +122,7 @@ pub fn bench_step(speed_mps: f64, ticks: u64) -> Result<BenchFigures, VehicleErr
                 tick: k as u64,
                 sender,
                 stale: false,
-                body: eq19_track(k as f64 * DT, DT, speed_mps, 0.010),
+                body: eq19_track(k as u64, DT, speed_mps, 0.010),
             }),
             force: Some(Stamped {
                 tick: k as u64,

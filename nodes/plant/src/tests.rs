@@ -547,8 +547,9 @@ fn track_speed_must_match_the_plant() {
 #[test]
 fn benchmark_runs_and_counts_transcendentals() {
     let b = crate::bench::bench_step(300.0 / 3.6, 20_000).unwrap();
-    // Parallel mode: 30 laws x 4 stages + 14 carbody laws for the outputs.
-    assert_eq!(b.transcendentals_per_tick, 134);
+    // Parallel mode: 30 laws x 4 evaluations (three RK4 stages and the end of the tick,
+    // which is the outputs' and the next tick's first stage; 134 with its own outputs' pass).
+    assert_eq!(b.transcendentals_per_tick, 120);
     eprintln!("{b}");
     assert!(b.ns_per_tick > 0.0 && b.sim_seconds_per_wall_second > 0.0);
 }

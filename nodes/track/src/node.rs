@@ -407,9 +407,12 @@ impl TrackNode {
             speed: self.cfg.speed,
             ..Default::default()
         };
+        // Stage s at (tick + s/2) dt: the last stage of a tick is then, to the bit, the first
+        // of the next (the plant reuses its derivative across that boundary).
+        let tick = ctx.tick as f64;
         for (j, stages) in msg.wheelset.iter_mut().enumerate() {
             for (s, r) in stages.iter_mut().enumerate() {
-                *r = self.rail(j, t + ctx.dt * s as f64 / (STAGES - 1) as f64);
+                *r = self.rail(j, (tick + s as f64 / (STAGES - 1) as f64) * ctx.dt);
             }
         }
         out.track = Some(msg);
@@ -455,6 +458,34 @@ mod tests {
             let lag = l / v;
             assert!((node.rail(j, t + lag).z_left - node.rail(0, t).z_left).abs() < 1e-12);
         }
+    }
+
+    /// A tick's last stage sample equals the next tick's first (stage s at
+    /// (tick + s/2) dt): the vehicle plant reuses its end-of-tick derivative only then.
+    #[test]
+    fn the_last_stage_sample_of_a_tick_equals_the_first_of_the_next() {
+        let cfg = TrackConfig::for_run(250.0 / 3.6, 5.0, 3);
+        let profile = ProfileConfig::from_spec("german-high").unwrap();
+        let mut node = TrackNode::new(profile.build(&cfg).unwrap(), cfg);
+        let mut out = Outbox::default();
+        let mut last: Option<TrackIrregularity> = None;
+        for tick in 0..5000 {
+            out.clear();
+            let ctx = TickCtx { tick, dt: 1e-3 };
+            node.step(&ctx, &Inbox::default(), &mut out).unwrap();
+            let msg = out.track.take().unwrap();
+            if let Some(prev) = &last {
+                for j in 0..WHEELSETS {
+                    assert_eq!(
+                        prev.wheelset[j][STAGES - 1],
+                        msg.wheelset[j][0],
+                        "tick {tick}"
+                    );
+                }
+            }
+            last = Some(msg);
+        }
+        assert!(last.is_some_and(|m| m.wheelset[0][0].z_left != 0.0));
     }
 
     #[test]

@@ -197,6 +197,9 @@ pub struct Assembled {
     carbody: Nonlinear,
     wr: WheelRail,
     inv_m: [f64; NDOF],
+    /// Where an external corner force reaches the accelerations: (DOF, force slot,
+    /// coefficient [1/kg] or [1/(kg m)]), the external elements' columns of `acc`.
+    ext_scatter: Vec<(usize, usize, f64)>,
 }
 
 /// Dense accumulator of `A` while assembling, by rows, its columns where `z` holds them.
@@ -333,6 +336,13 @@ impl Assembled {
             b[0..forces.start].copy_from_slice(&full[0..forces.start]);
             b[forces.end..Z_LEN].copy_from_slice(&full[forces.end..Z_LEN]);
         }
+        let mut ext_scatter = Vec::new();
+        for (n, &slot) in nonlinear.ext.iter().enumerate() {
+            if slot < CORNERS {
+                let col = a.iter().enumerate().map(|(i, row)| (i, row[at::F + n]));
+                ext_scatter.extend(col.filter(|&(_, c)| c != 0.0).map(|(i, c)| (i, slot, c)));
+            }
+        }
         Self {
             acc: sliced(&a),
             carbody_rows: sliced(&body),
@@ -340,6 +350,22 @@ impl Assembled {
             carbody,
             wr: *wr,
             inv_m,
+            ext_scatter,
+        }
+    }
+
+    /// Moves the derivative `d`, taken with the external forces `from`, to the one with
+    /// the forces `to` (the forces enter linearly; equal to evaluating it again up to the
+    /// rounding of the sums).
+    #[inline]
+    pub(crate) fn shift_forces(
+        &self,
+        d: &mut State,
+        from: &[f64; CORNERS + 1],
+        to: &[f64; CORNERS + 1],
+    ) {
+        for &(i, slot, c) in &self.ext_scatter {
+            d[NDOF + i] += c * (to[slot] - from[slot]);
         }
     }
 

@@ -107,17 +107,24 @@ impl TrackInput {
     /// Inputs at fraction `tau` of the message's tick, for half contact distance `a` [m].
     pub fn from_track(track: &TrackIrregularity, tau: f64, a: f64) -> Self {
         let mut inp = TrackInput::default();
+        inp.fill_from_track(track, tau, a);
+        inp
+    }
+
+    /// [`Self::from_track`] in place (the integrator's stage inputs are filled where they
+    /// live, not built and moved).
+    #[inline]
+    pub fn fill_from_track(&mut self, track: &TrackIrregularity, tau: f64, a: f64) {
         let inv2a = 0.5 / a;
         for j in 0..WHEELSETS {
             let r = rail_at(track, j, tau);
-            inp.u[3 * j] = 0.5 * (r.z_left + r.z_right);
-            inp.u[3 * j + 1] = (r.z_left - r.z_right) * inv2a;
-            inp.u[3 * j + 2] = r.y_align;
-            inp.ud[3 * j] = 0.5 * (r.dz_left + r.dz_right);
-            inp.ud[3 * j + 1] = (r.dz_left - r.dz_right) * inv2a;
-            inp.ud[3 * j + 2] = r.dy_align;
+            self.u[3 * j] = 0.5 * (r.z_left + r.z_right);
+            self.u[3 * j + 1] = (r.z_left - r.z_right) * inv2a;
+            self.u[3 * j + 2] = r.y_align;
+            self.ud[3 * j] = 0.5 * (r.dz_left + r.dz_right);
+            self.ud[3 * j + 1] = (r.dz_left - r.dz_right) * inv2a;
+            self.ud[3 * j + 2] = r.dy_align;
         }
-        inp
     }
 }
 
@@ -140,8 +147,21 @@ pub fn rk4_into<const N: usize>(
     h: f64,
     mut f: impl FnMut(&[f64; N], usize, &mut [f64; N]),
 ) {
-    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    let mut k1 = [0.0; N];
     f(x, 0, &mut k1);
+    rk4_from(x, h, &k1, f);
+}
+
+/// [`rk4_into`] with the first stage's derivative `k1` = f(x, 0) already known; `f` is
+/// called for the other three.
+#[inline(always)]
+pub fn rk4_from<const N: usize>(
+    x: &mut [f64; N],
+    h: f64,
+    k1: &[f64; N],
+    mut f: impl FnMut(&[f64; N], usize, &mut [f64; N]),
+) {
+    let (mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N]);
     let mut y = *x;
     for i in 0..N {
         y[i] = x[i] + 0.5 * h * k1[i];
@@ -157,6 +177,35 @@ pub fn rk4_into<const N: usize>(
     f(&y, 2, &mut k4);
     for i in 0..N {
         x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+}
+
+/// The derivative at the end of the last step (docs/vehicle-model.md §7.6): evaluated once
+/// there, with the end state, the input at the end of the tick and the tick's corner
+/// forces, it gives the outputs' carbody accelerations and, shifted by the change of the
+/// corner forces, the next step's first RK4 stage (which starts from the same state and,
+/// when the next track message's first sample equals this one's last, the same input).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Boundary {
+    x: State,
+    input: TrackInput,
+    fx: [f64; CORNERS + 1],
+    d: State,
+}
+
+/// Bit-equality of two float arrays (a NaN never matches, so nothing is reused after one).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(p, q)| p.to_bits() == q.to_bits() && !p.is_nan())
+}
+
+impl Boundary {
+    /// Whether this derivative was taken at state `x` and input `input`.
+    fn at(&self, x: &State, input: &TrackInput) -> bool {
+        same_bits(&self.x, x)
+            && same_bits(&self.input.u, &input.u)
+            && same_bits(&self.input.ud, &input.ud)
     }
 }
 
@@ -195,6 +244,11 @@ pub struct VehicleModel {
     inv_m: [f64; NDOF],
     preload: [(usize, f64); 6],
     fast: Assembled,
+    /// The gathered vector the derivative evaluations of [`Self::step`] share (its unused
+    /// entries stay 0, so it is zeroed once, not per tick).
+    scratch: Gathered,
+    /// The derivative at the end of the last step.
+    boundary: Option<Boundary>,
 }
 
 impl VehicleModel {
@@ -261,6 +315,8 @@ impl VehicleModel {
             inv_m,
             preload,
             fast,
+            scratch: Gathered::default(),
+            boundary: None,
         })
     }
 
@@ -306,14 +362,12 @@ impl VehicleModel {
             .sum()
     }
 
-    /// Calls of exp/sin/tanh per tick with `substeps` RK4 sub-steps, outputs included
-    /// (the outputs evaluate only the carbody-attached elements).
+    /// Calls of exp/sin/tanh per tick with `substeps` RK4 sub-steps, outputs included, once
+    /// the derivative kept at the end of a tick is reused as the next tick's first stage
+    /// (every tick after the first on a track message): 4 `substeps` derivative
+    /// evaluations, the one at the end of the tick serving the outputs too.
     pub fn transcendentals_per_tick(&self, substeps: u32) -> usize {
-        let out: usize = self.list.elements[..self.list.n_carbody]
-            .iter()
-            .map(Element::transcendentals)
-            .sum();
-        4 * substeps as usize * self.transcendentals_per_derivative() + out
+        4 * substeps as usize * self.transcendentals_per_derivative()
     }
 
     /// Adds the generalised forces of `elements` to `gf`.
@@ -434,26 +488,61 @@ impl VehicleModel {
         f_ext: &[f64; CORNERS],
         rail: impl Fn(f64) -> TrackInput,
     ) -> TrackInput {
+        self.step_filling(dt, substeps, f_ext, |inp, tau| *inp = rail(tau))
+    }
+
+    /// Drops the derivative kept from the last step: the next step evaluates all four
+    /// stages, as the integrator did before it kept one (the tests' reference).
+    #[cfg(test)]
+    pub(crate) fn forget_boundary(&mut self) {
+        self.boundary = None;
+    }
+
+    /// [`Self::step_with`] with the rail input written in place by `fill(input, tau)`.
+    #[inline(always)]
+    fn step_filling(
+        &mut self,
+        dt: f64,
+        substeps: u32,
+        f_ext: &[f64; CORNERS],
+        fill: impl Fn(&mut TrackInput, f64),
+    ) -> TrackInput {
         let n = substeps.max(1);
         let h = dt / f64::from(n);
         let fx = self.ext_forces(f_ext);
-        let mut z = Gathered::default();
-        let mut end = TrackInput::default();
+        let mut inputs = [TrackInput::default(); 3];
         for s in 0..n {
             let taus = [
                 f64::from(s) / f64::from(n),
                 (f64::from(s) + 0.5) / f64::from(n),
                 f64::from(s + 1) / f64::from(n),
             ];
-            let inputs = taus.map(&rail);
-            let mut x = self.x;
-            rk4_into(&mut x, h, |y, stage, k| {
-                self.fast.deriv_into(y, &inputs[stage], &fx, &mut z, k)
+            for (inp, tau) in inputs.iter_mut().zip(taus) {
+                fill(inp, tau);
+            }
+            let (fast, z) = (&self.fast, &mut self.scratch);
+            let mut k1 = [0.0; NSTATE];
+            match self.boundary.take() {
+                Some(b) if s == 0 && b.at(&self.x, &inputs[0]) => {
+                    k1 = b.d;
+                    fast.shift_forces(&mut k1, &b.fx, &fx);
+                }
+                _ => fast.deriv_into(&self.x, &inputs[0], &fx, z, &mut k1),
+            }
+            rk4_from(&mut self.x, h, &k1, |y, stage, k| {
+                fast.deriv_into(y, &inputs[stage], &fx, z, k)
             });
-            self.x = x;
-            end = inputs[2];
         }
-        end
+        let mut d = [0.0; NSTATE];
+        self.fast
+            .deriv_into(&self.x, &inputs[2], &fx, &mut self.scratch, &mut d);
+        self.boundary = Some(Boundary {
+            x: self.x,
+            input: inputs[2],
+            fx,
+            d,
+        });
+        inputs[2]
     }
 
     /// [`Self::step_with`] with the rail from a track message (level track if `None`),
@@ -468,9 +557,12 @@ impl VehicleModel {
         track: Option<&TrackIrregularity>,
     ) -> TrackInput {
         let a = self.params.geometry.a;
-        self.step_with(dt, substeps, f_ext, |tau| {
-            track.map_or_else(TrackInput::default, |t| TrackInput::from_track(t, tau, a))
-        })
+        match track {
+            Some(t) => self.step_filling(dt, substeps, f_ext, |inp, tau| {
+                inp.fill_from_track(t, tau, a)
+            }),
+            None => self.step_filling(dt, substeps, f_ext, |_, _| {}),
+        }
     }
 
     /// Run guards at time `t` [s] with the track input `inp` at that time: every state
@@ -508,7 +600,12 @@ impl VehicleModel {
     /// carbody's absolute vertical motion above each corner and the bogie's at each corner.
     pub fn outputs(&self, t: f64, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> PlantState {
         let g = &self.params.geometry;
-        let acc = self.carbody_acc(&self.x, inp, f_ext);
+        let acc = match &self.boundary {
+            Some(b) if b.at(&self.x, inp) && same_bits(&b.fx, &self.ext_forces(f_ext)) => {
+                [Y_C, Z_C, PHI_C, THETA_C, PSI_C].map(|i| b.d[NDOF + i])
+            }
+            _ => self.carbody_acc(&self.x, inp, f_ext),
+        };
         let (q, qd) = self.x.split_at(NDOF);
         let arm = g.h_c() - g.h_floor;
         let px: [f64; POINTS] = [0.0, g.l, -g.l];
