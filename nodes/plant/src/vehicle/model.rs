@@ -187,25 +187,42 @@ pub fn rk4_from<const N: usize>(
 /// when the next track message's first sample equals this one's last, the same input).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Boundary {
+    /// `d` holds the derivative at `x`, `input` and `fx` (false before the first step, and
+    /// while `d` serves as the first stage of a step).
+    valid: bool,
     x: State,
     input: TrackInput,
     fx: [f64; CORNERS + 1],
     d: State,
 }
 
-/// Bit-equality of two float arrays (a NaN never matches, so nothing is reused after one).
+/// Bit-equality of two float arrays, every element compared (no early exit, so the
+/// compiler vectorises it). A NaN state matches itself: its derivative is NaN either way.
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
-    a.iter()
-        .zip(b)
-        .all(|(p, q)| p.to_bits() == q.to_bits() && !p.is_nan())
+    a.iter().zip(b).fold(a.len() == b.len(), |all, (p, q)| {
+        all & (p.to_bits() == q.to_bits())
+    })
+}
+
+impl Default for Boundary {
+    fn default() -> Self {
+        Boundary {
+            valid: false,
+            x: [0.0; NSTATE],
+            input: TrackInput::default(),
+            fx: [0.0; CORNERS + 1],
+            d: [0.0; NSTATE],
+        }
+    }
 }
 
 impl Boundary {
-    /// Whether this derivative was taken at state `x` and input `input`.
+    /// Whether `d` is the derivative at state `x` and input `input`.
     fn at(&self, x: &State, input: &TrackInput) -> bool {
-        same_bits(&self.x, x)
-            && same_bits(&self.input.u, &input.u)
-            && same_bits(&self.input.ud, &input.ud)
+        self.valid
+            & same_bits(&self.x, x)
+            & same_bits(&self.input.u, &input.u)
+            & same_bits(&self.input.ud, &input.ud)
     }
 }
 
@@ -248,7 +265,7 @@ pub struct VehicleModel {
     /// entries stay 0, so it is zeroed once, not per tick).
     scratch: Gathered,
     /// The derivative at the end of the last step.
-    boundary: Option<Boundary>,
+    boundary: Boundary,
 }
 
 impl VehicleModel {
@@ -316,7 +333,7 @@ impl VehicleModel {
             preload,
             fast,
             scratch: Gathered::default(),
-            boundary: None,
+            boundary: Boundary::default(),
         })
     }
 
@@ -495,7 +512,7 @@ impl VehicleModel {
     /// stages, as the integrator did before it kept one (the tests' reference).
     #[cfg(test)]
     pub(crate) fn forget_boundary(&mut self) {
-        self.boundary = None;
+        self.boundary.valid = false;
     }
 
     /// [`Self::step_with`] with the rail input written in place by `fill(input, tau)`.
@@ -520,28 +537,22 @@ impl VehicleModel {
             for (inp, tau) in inputs.iter_mut().zip(taus) {
                 fill(inp, tau);
             }
-            let (fast, z) = (&self.fast, &mut self.scratch);
-            let mut k1 = [0.0; NSTATE];
-            match self.boundary.take() {
-                Some(b) if s == 0 && b.at(&self.x, &inputs[0]) => {
-                    k1 = b.d;
-                    fast.shift_forces(&mut k1, &b.fx, &fx);
-                }
-                _ => fast.deriv_into(&self.x, &inputs[0], &fx, z, &mut k1),
+            let (fast, z, b) = (&self.fast, &mut self.scratch, &mut self.boundary);
+            // The first stage's derivative is written into `b.d`, kept or evaluated.
+            if s == 0 && b.at(&self.x, &inputs[0]) {
+                fast.shift_forces(&mut b.d, &b.fx, &fx);
+            } else {
+                fast.deriv_into(&self.x, &inputs[0], &fx, z, &mut b.d);
             }
-            rk4_from(&mut self.x, h, &k1, |y, stage, k| {
+            b.valid = false;
+            rk4_from(&mut self.x, h, &b.d, |y, stage, k| {
                 fast.deriv_into(y, &inputs[stage], &fx, z, k)
             });
         }
-        let mut d = [0.0; NSTATE];
+        let b = &mut self.boundary;
         self.fast
-            .deriv_into(&self.x, &inputs[2], &fx, &mut self.scratch, &mut d);
-        self.boundary = Some(Boundary {
-            x: self.x,
-            input: inputs[2],
-            fx,
-            d,
-        });
+            .deriv_into(&self.x, &inputs[2], &fx, &mut self.scratch, &mut b.d);
+        (b.x, b.input, b.fx, b.valid) = (self.x, inputs[2], fx, true);
         inputs[2]
     }
 
@@ -600,11 +611,11 @@ impl VehicleModel {
     /// carbody's absolute vertical motion above each corner and the bogie's at each corner.
     pub fn outputs(&self, t: f64, inp: &TrackInput, f_ext: &[f64; CORNERS]) -> PlantState {
         let g = &self.params.geometry;
-        let acc = match &self.boundary {
-            Some(b) if b.at(&self.x, inp) && same_bits(&b.fx, &self.ext_forces(f_ext)) => {
-                [Y_C, Z_C, PHI_C, THETA_C, PSI_C].map(|i| b.d[NDOF + i])
-            }
-            _ => self.carbody_acc(&self.x, inp, f_ext),
+        let b = &self.boundary;
+        let acc = if b.at(&self.x, inp) && same_bits(&b.fx, &self.ext_forces(f_ext)) {
+            [Y_C, Z_C, PHI_C, THETA_C, PSI_C].map(|i| b.d[NDOF + i])
+        } else {
+            self.carbody_acc(&self.x, inp, f_ext)
         };
         let (q, qd) = self.x.split_at(NDOF);
         let arm = g.h_c() - g.h_floor;
