@@ -4,7 +4,8 @@ use crate::kind::{check_finite, Message, MsgKind};
 use crate::WHEELSETS;
 use serde::{Deserialize, Serialize};
 
-/// Samples per tick: the RK4 stage times t_k, t_k + dt/2 and t_k + dt.
+/// Samples per tick: the RK4 stage times t_k, t_k + dt/2 and t_k + dt (the track node
+/// computes them as (k + s/2) dt, so a tick's last sample equals the next tick's first).
 pub const STAGES: usize = 3;
 
 /// Rail geometry under one wheelset at one instant (from the track centre-line design
