@@ -29,7 +29,7 @@ pub use force::DamperForce;
 pub use kind::{Message, MsgKind};
 pub use sender::SenderId;
 pub use state::PlantState;
-pub use track::{RailSample, TrackIrregularity, STAGES};
+pub use track::{stage_time, RailSample, TrackIrregularity, STAGES};
 
 /// Number of bogies in the vehicle.
 pub const BOGIES: usize = 2;

@@ -4,9 +4,20 @@ use crate::kind::{check_finite, Message, MsgKind};
 use crate::WHEELSETS;
 use serde::{Deserialize, Serialize};
 
-/// Samples per tick: the RK4 stage times t_k, t_k + dt/2 and t_k + dt (the track node
-/// computes them as (k + s/2) dt, so a tick's last sample equals the next tick's first).
+/// Samples per tick: the RK4 stage times t_k, t_k + dt/2 and t_k + dt ([`stage_time`]).
 pub const STAGES: usize = 3;
+
+/// Time of stage `s` of tick `k` [s]: (k + s/2) dt, so a tick's last stage is, to the bit,
+/// the next tick's first (the vehicle plant reuses its end-of-tick derivative only then).
+///
+/// ```
+/// use railcosim_msgs::track::stage_time;
+/// assert_eq!(stage_time(7, 2, 1e-3), stage_time(8, 0, 1e-3));
+/// ```
+#[inline]
+pub fn stage_time(k: u64, s: usize, dt: f64) -> f64 {
+    (k as f64 + s as f64 / (STAGES - 1) as f64) * dt
+}
 
 /// Rail geometry under one wheelset at one instant (from the track centre-line design
 /// position, left/right as seen facing forward).

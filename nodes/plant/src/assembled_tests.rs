@@ -88,6 +88,47 @@ fn messages(profile: &ProfileConfig, v: f64, ticks: u64) -> Vec<TrackIrregularit
         .collect()
 }
 
+/// Largest differences between a trajectory and its reference: of the carbody CG vertical
+/// acceleration relative to the reference's rms, and of every displacement relative to the
+/// reference's largest.
+#[derive(Default)]
+struct Difference {
+    acc: f64,
+    sum2: f64,
+    disp: f64,
+    disp_max: f64,
+    ticks: usize,
+}
+
+impl Difference {
+    /// Adds one tick: accelerations `a` and `a_ref`, states `x` and `x_ref`.
+    fn add(&mut self, a: f64, a_ref: f64, x: &[f64; NSTATE], x_ref: &[f64; NSTATE]) {
+        self.acc = self.acc.max((a - a_ref).abs());
+        self.sum2 += a_ref * a_ref;
+        for (p, q) in x[..NDOF].iter().zip(&x_ref[..NDOF]) {
+            self.disp = self.disp.max((p - q).abs());
+            self.disp_max = self.disp_max.max(q.abs());
+        }
+        self.ticks += 1;
+    }
+
+    /// (acceleration difference / rms, displacement difference / largest, rms).
+    fn relative(&self) -> (f64, f64, f64) {
+        let rms = (self.sum2 / self.ticks as f64).sqrt();
+        (self.acc / rms, self.disp / self.disp_max, rms)
+    }
+}
+
+/// The trajectory cases: profile name, profile, speed [km/h].
+fn cases() -> [(&'static str, ProfileConfig, f64); 3] {
+    let german = ProfileConfig::from_spec("german-high").unwrap();
+    [
+        ("Eq. 19", ProfileConfig::default(), 120.0),
+        ("Eq. 19", ProfileConfig::default(), 300.0),
+        ("German high", german, 180.0),
+    ]
+}
+
 /// Largest difference of the carbody CG vertical acceleration and of every displacement
 /// between the assembled and the reference integration, relative to the reference's rms
 /// acceleration and largest displacement, over `secs` seconds at `kmh`, and that rms.
@@ -98,9 +139,8 @@ fn trajectory_difference(profile: &ProfileConfig, kmh: f64, secs: f64) -> (f64, 
     let reference = fast.clone();
     let mut x_ref = [0.0; NSTATE];
     let zero = [0.0; CORNERS];
-    let (mut d_acc, mut d_disp, mut sum2, mut disp_max) = (0.0f64, 0.0f64, 0.0, 0.0f64);
-    let msgs = messages(profile, v, (secs / DT).round() as u64);
-    for msg in &msgs {
+    let mut diff = Difference::default();
+    for msg in &messages(profile, v, (secs / DT).round() as u64) {
         fast.step(DT, 1, &zero, Some(msg));
         let inputs = [0.0, 0.5, 1.0].map(|tau| TrackInput::from_track(msg, tau, p.geometry.a));
         rk4(&mut x_ref, DT, |x, s| {
@@ -108,28 +148,17 @@ fn trajectory_difference(profile: &ProfileConfig, kmh: f64, secs: f64) -> (f64, 
         });
         let a_fast = fast.carbody_acc(&fast.x, &inputs[2], &zero)[1];
         let a_ref = reference.reference_carbody_acc(&x_ref, &inputs[2], &zero)[1];
-        d_acc = d_acc.max((a_fast - a_ref).abs());
-        sum2 += a_ref * a_ref;
-        for (a, b) in fast.x[..NDOF].iter().zip(&x_ref[..NDOF]) {
-            d_disp = d_disp.max((a - b).abs());
-            disp_max = disp_max.max(b.abs());
-        }
+        diff.add(a_fast, a_ref, &fast.x, &x_ref);
     }
-    let rms = (sum2 / msgs.len() as f64).sqrt();
+    let (acc, disp, rms) = diff.relative();
     assert!(fast.x[Z_C].is_finite() && rms > 0.0);
-    (d_acc / rms, d_disp / disp_max, rms)
+    (acc, disp, rms)
 }
 
 #[test]
 fn trajectories_match_the_reference_on_eq19_and_german_high() {
-    let eq19 = ProfileConfig::default();
-    let german = ProfileConfig::from_spec("german-high").unwrap();
-    for (name, profile, kmh) in [
-        ("Eq. 19", &eq19, 120.0),
-        ("Eq. 19", &eq19, 300.0),
-        ("German high", &german, 180.0),
-    ] {
-        let (acc, disp, rms) = trajectory_difference(profile, kmh, 20.0);
+    for (name, profile, kmh) in cases() {
+        let (acc, disp, rms) = trajectory_difference(&profile, kmh, 20.0);
         eprintln!(
             "{name} {kmh} km/h, 20 s: assembled vs reference integrator: carbody CG vertical acceleration \
              max difference {acc:.2e} of its rms ({rms:.4} m/s^2), displacements {disp:.2e} of the largest"
@@ -148,21 +177,14 @@ fn trajectories_match_the_reference_on_eq19_and_german_high() {
 /// 300 km/h) and German high (180 km/h) over 20 s.
 #[test]
 fn the_kept_boundary_derivative_changes_neither_outputs_nor_trajectories() {
-    let eq19 = ProfileConfig::default();
-    let german = ProfileConfig::from_spec("german-high").unwrap();
     let p = VehicleParams::default();
-    for (name, profile, kmh) in [
-        ("Eq. 19", &eq19, 120.0),
-        ("Eq. 19", &eq19, 300.0),
-        ("German high", &german, 180.0),
-    ] {
+    for (name, profile, kmh) in cases() {
         let v = kmh / 3.6;
         let mut kept = VehicleModel::new(&p, v, DamperMode::Replaces).unwrap();
         let mut before = kept.clone();
         let mut rng = Lcg(11);
-        let (mut d_acc, mut d_disp, mut sum2, mut disp_max) = (0.0f64, 0.0f64, 0.0, 0.0f64);
-        let msgs = messages(profile, v, 20_000);
-        for (k, msg) in msgs.iter().enumerate() {
+        let mut diff = Difference::default();
+        for (k, msg) in messages(&profile, v, 20_000).iter().enumerate() {
             let f = [0; CORNERS].map(|_| 3e3 * rng.next());
             let t = (k + 1) as f64 * DT;
             let inp = kept.step(DT, 1, &f, Some(msg));
@@ -176,15 +198,9 @@ fn the_kept_boundary_derivative_changes_neither_outputs_nor_trajectories() {
                 out.acc_vertical[0],
                 before.outputs(t, &inp, &f).acc_vertical[0],
             );
-            d_acc = d_acc.max((a - b).abs());
-            sum2 += b * b;
-            for (a, b) in kept.x[..NDOF].iter().zip(&before.x[..NDOF]) {
-                d_disp = d_disp.max((a - b).abs());
-                disp_max = disp_max.max(b.abs());
-            }
+            diff.add(a, b, &kept.x, &before.x);
         }
-        let rms = (sum2 / msgs.len() as f64).sqrt();
-        let (acc, disp) = (d_acc / rms, d_disp / disp_max);
+        let (acc, disp, rms) = diff.relative();
         eprintln!(
             "{name} {kmh} km/h, 20 s, corner forces changing every tick: kept boundary derivative vs \
              four stages: carbody CG vertical acceleration max difference {acc:.2e} of its rms \

@@ -8,7 +8,9 @@
 
 use crate::node::{PlantModelConfig, PlantNode};
 use crate::vehicle::{DamperMode, VehicleError};
-use railcosim_msgs::{DamperForce, RailSample, SenderId, TrackIrregularity, STAGES, WHEELSETS};
+use railcosim_msgs::{
+    stage_time, DamperForce, RailSample, SenderId, TrackIrregularity, STAGES, WHEELSETS,
+};
 use railcosim_runtime::{Inbox, Node, Outbox, Stamped, TickCtx};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -74,7 +76,7 @@ pub(crate) const LAGS: [f64; WHEELSETS] = [0.0, 2.56, 14.90, 17.46];
 
 /// Track message of tick `tick` (over [t, t + dt], t = tick dt) for the Eq. 19 profile of
 /// amplitude `a` [m] on both rails at speed `v` [m/s], wheelset j at x = x0 + V t - l_j,
-/// x0 = l_4; stage s at (tick + s/2) dt, as the track node samples it.
+/// x0 = l_4; stage s at [`railcosim_msgs::stage_time`], as the track node samples it.
 pub(crate) fn eq19_track(tick: u64, dt: f64, v: f64, a: f64) -> TrackIrregularity {
     let mut m = TrackIrregularity {
         t: tick as f64 * dt,
@@ -84,7 +86,7 @@ pub(crate) fn eq19_track(tick: u64, dt: f64, v: f64, a: f64) -> TrackIrregularit
     };
     for (j, stages) in m.wheelset.iter_mut().enumerate() {
         for (s, r) in stages.iter_mut().enumerate().take(STAGES) {
-            let x = LAGS[3] + v * ((tick as f64 + 0.5 * s as f64) * dt) - LAGS[j];
+            let x = LAGS[3] + v * stage_time(tick, s, dt) - LAGS[j];
             let (z, dz) = eq19(a, x);
             *r = RailSample {
                 z_left: z,

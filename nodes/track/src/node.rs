@@ -8,7 +8,7 @@ use crate::measured::{Interpolation, MeasuredProfile};
 use crate::profile::Profile;
 use crate::random::{Components, RandomTrack, RandomTrackSpec, DEFAULT_N_FREQ};
 use crate::spectrum::{Component, Spectrum};
-use railcosim_msgs::{MsgKind, RailSample, TrackIrregularity, STAGES, WHEELSETS};
+use railcosim_msgs::{stage_time, MsgKind, RailSample, TrackIrregularity, WHEELSETS};
 use railcosim_runtime::{Inbox, Node, NodeError, NodeType, Outbox, TickCtx};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -407,12 +407,9 @@ impl TrackNode {
             speed: self.cfg.speed,
             ..Default::default()
         };
-        // Stage s at (tick + s/2) dt: the last stage of a tick is then, to the bit, the first
-        // of the next (the plant reuses its derivative across that boundary).
-        let tick = ctx.tick as f64;
         for (j, stages) in msg.wheelset.iter_mut().enumerate() {
             for (s, r) in stages.iter_mut().enumerate() {
-                *r = self.rail(j, (tick + s as f64 / (STAGES - 1) as f64) * ctx.dt);
+                *r = self.rail(j, stage_time(ctx.tick, s, ctx.dt));
             }
         }
         out.track = Some(msg);
@@ -442,6 +439,7 @@ impl Node for TrackNode {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use railcosim_msgs::STAGES;
 
     #[test]
     fn wheelsets_lag_by_position() {
@@ -460,8 +458,9 @@ mod tests {
         }
     }
 
-    /// A tick's last stage sample equals the next tick's first (stage s at
-    /// (tick + s/2) dt): the vehicle plant reuses its end-of-tick derivative only then.
+    /// A tick's last stage sample equals the next tick's first
+    /// ([`railcosim_msgs::stage_time`]): the vehicle plant reuses its end-of-tick
+    /// derivative only then.
     #[test]
     fn the_last_stage_sample_of_a_tick_equals_the_first_of_the_next() {
         let cfg = TrackConfig::for_run(250.0 / 3.6, 5.0, 3);

@@ -494,20 +494,6 @@ impl VehicleModel {
         })
     }
 
-    /// Advances by `dt` [s] in `substeps` RK4 steps (at least 1), the corner forces
-    /// `f_ext` [N] held, the rail input from `rail(tau)` for tau in [0, 1] of the tick;
-    /// returns the input at the end of the tick (tau = 1).
-    #[inline]
-    pub fn step_with(
-        &mut self,
-        dt: f64,
-        substeps: u32,
-        f_ext: &[f64; CORNERS],
-        rail: impl Fn(f64) -> TrackInput,
-    ) -> TrackInput {
-        self.step_filling(dt, substeps, f_ext, |inp, tau| *inp = rail(tau))
-    }
-
     /// Drops the derivative kept from the last step: the next step evaluates all four
     /// stages, as the integrator did before it kept one (the tests' reference).
     #[cfg(test)]
@@ -515,9 +501,11 @@ impl VehicleModel {
         self.boundary.valid = false;
     }
 
-    /// [`Self::step_with`] with the rail input written in place by `fill(input, tau)`.
+    /// Advances by `dt` [s] in `substeps` RK4 steps (at least 1), the corner forces
+    /// `f_ext` [N] held, the rail input for tau in [0, 1] of the tick written in place by
+    /// `fill(input, tau)`; returns the input at the end of the tick (tau = 1).
     #[inline(always)]
-    fn step_filling(
+    pub fn step_with(
         &mut self,
         dt: f64,
         substeps: u32,
@@ -569,10 +557,10 @@ impl VehicleModel {
     ) -> TrackInput {
         let a = self.params.geometry.a;
         match track {
-            Some(t) => self.step_filling(dt, substeps, f_ext, |inp, tau| {
+            Some(t) => self.step_with(dt, substeps, f_ext, |inp, tau| {
                 inp.fill_from_track(t, tau, a)
             }),
-            None => self.step_filling(dt, substeps, f_ext, |_, _| {}),
+            None => self.step_with(dt, substeps, f_ext, |_, _| {}),
         }
     }
 
