@@ -745,8 +745,10 @@ fn count_lines(bytes: &[u8]) -> usize {
 /// is reported, as a sequential read would.
 ///
 /// Each part writes its rows straight into its own stretch of the columns, one slot per
-/// line of it: the columns are allocated once, zeroed, so their pages are mapped by the
-/// thread that first writes them, and the parts are joined without a copy unless some
+/// line of it: the columns are allocated once, zeroed by the kernel as their pages are
+/// first written ([`crate::huge_zeros`]), so each part's pages are mapped and zeroed by the
+/// thread that reads it (an hour's four columns, 23 MB, had taken 8-12 ms on the main
+/// thread before the parts started), and the parts are joined without a copy unless some
 /// lines held no row (blank, comment), when the later rows move down.
 fn read_parts(
     text: &str,
@@ -759,7 +761,7 @@ fn read_parts(
         .map(|r| count_lines(&text.as_bytes()[r.clone()]))
         .collect();
     let total = lines.iter().sum();
-    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| crate::huge_vec(total, 0.0)).collect();
+    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| crate::huge_zeros(total)).collect();
     let mut slots: Vec<Vec<&mut [f64]>> = parts.iter().map(|_| Vec::new()).collect();
     for column in &mut columns {
         let mut rest = column.as_mut_slice();

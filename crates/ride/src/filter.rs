@@ -335,9 +335,12 @@ pub fn max_relative_error(
 /// Exact frequency-domain weighting of a record sampled at `fs` \[Hz\]: rFFT, multiply every bin by
 /// the analog H(j·2π·f), inverse FFT. No frequency warping at any fs.
 ///
-/// The record is zero-padded to twice its length so the product is a linear (not circular)
-/// convolution: the result equals the causal analog filter started at rest, like the IIR path,
-/// so the same settling time must be discarded (docs/ride-indices.md §2.5). Allocates; meant for offline records.
+/// A record is zero-padded to twice its length, or, when that is longer than a block
+/// ([`FftWeigher`]), weighted in overlapping blocks; either way the product is a linear (not
+/// circular) convolution (in blocks, up to the response beyond ±60 s): the result equals the
+/// causal analog filter started at rest, like the IIR path, so the same settling time must be
+/// discarded (docs/ride-indices.md §2.5).
+/// Allocates; meant for offline records.
 ///
 /// For several weightings of one record, [`FftWeigher`] transforms it once.
 pub fn weight_fft(x: &[f64], fs: f64, filter: &AnalogFilter) -> Result<Vec<f64>, RideError> {
@@ -351,17 +354,85 @@ pub fn weight_fft(x: &[f64], fs: f64, filter: &AnalogFilter) -> Result<Vec<f64>,
     weigher.weigh(&mut ws, filter)
 }
 
-/// [`weight_fft`] for records of one length: the real FFTs of the zero-padded length
-/// m = 2·n are planned once (planning computes m twiddle factors, as costly as a transform),
-/// a record is transformed once for all its weightings ([`FftWeigher::load`]), and the
-/// buffers of an [`FftWorkspace`] serve record after record. Spectra are one-sided
-/// (m/2 + 1 bins): the record and the weighted result are real, so the negative-frequency half
-/// is the complex conjugate. Plans are shared: one weigher serves several threads, each with
-/// its own workspace.
+/// Time each block reaches beyond the samples it yields, on either side \[s\]: the slowest
+/// decay of the ISO 8041 weightings is Wf's 0.08 Hz high-pass (τ = 2Q/ω ≈ 2.8 s), so what a
+/// block misses of the analog response is below e^(−60/2.8) ≈ 5·10⁻¹⁰ of it; Wb, Wd and Wk
+/// (τ ≈ 0.56 s) miss below 10⁻⁴⁶.
+pub const BLOCK_GUARD_S: f64 = 60.0;
+
+/// Shortest block \[samples\]: below it a block's transforms cost more in calls than in
+/// points (a rate under 8.5 Hz, where 8 · 60 s is fewer samples).
+const MIN_BLOCK: usize = 4096;
+
+/// How a record of n samples is cut into transforms of m samples (docs/ride-indices.md §2.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Blocks {
+    /// Transform length m \[samples\].
+    m: usize,
+    /// Samples each block reads beyond those it yields, on either side.
+    guard: usize,
+    /// Samples each block yields.
+    step: usize,
+    /// Number of blocks.
+    count: usize,
+}
+
+impl Blocks {
+    /// The layout for `n` samples at `fs` \[Hz\]: one transform of 2·n samples when that
+    /// is no longer than a block, else blocks, each yielding m − 2·guard samples. A guard is
+    /// [`BLOCK_GUARD_S`] of samples, a block the power of two of at least eight guards and
+    /// [`MIN_BLOCK`] samples (none at a rate whose block would overflow).
+    fn new(n: usize, fs: f64) -> Self {
+        // The cast saturates: a rate of 1e300 Hz has no block.
+        let guard = (BLOCK_GUARD_S * fs).ceil() as usize;
+        let block = guard
+            .checked_mul(8)
+            .and_then(|b| b.max(MIN_BLOCK).checked_next_power_of_two());
+        match block {
+            Some(m) if 2 * n > m => {
+                let step = m - 2 * guard;
+                Blocks {
+                    m,
+                    guard,
+                    step,
+                    count: n.div_ceil(step),
+                }
+            }
+            _ => Blocks {
+                m: 2 * n,
+                guard: 0,
+                step: n,
+                count: 1,
+            },
+        }
+    }
+
+    /// One-sided bins of a transform, m/2 + 1.
+    fn bins(&self) -> usize {
+        self.m / 2 + 1
+    }
+}
+
+/// [`weight_fft`] for records of one length: the real FFTs are planned once (planning
+/// computes m twiddle factors, as costly as a transform), a record is transformed once for
+/// all its weightings ([`FftWeigher::load`]), and the buffers of an [`FftWorkspace`] serve
+/// record after record. Spectra are one-sided (m/2 + 1 bins): the record and the weighted
+/// result are real, so the negative-frequency half is the complex conjugate. Plans are
+/// shared: one weigher serves several threads, each with its own workspace.
+///
+/// Transforms are of m = 2·n samples (the record zero-padded) up to a block of the power of
+/// two of at least 8 · 60 s of samples (2^17 at 200 Hz, a record of 65 536 samples).
+/// A longer record is weighted in overlapping blocks (overlap-save): each block transforms
+/// the samples it yields plus 60 s ([`BLOCK_GUARD_S`]) before and after them (zeros beyond
+/// the record's ends), and keeps the middle. Against one transform of the whole record, the
+/// blocks' results differ only by the response beyond ±60 s, and they keep every buffer a
+/// few blocks long: an hour at 200 Hz plans two 131 072-point transforms instead of two of
+/// 1.44 M points and touches 14 MB per workspace instead of 35.
 #[derive(Clone)]
 pub struct FftWeigher {
     n: usize,
     fs: f64,
+    blocks: Blocks,
     forward: Arc<dyn RealToComplex<f64>>,
     inverse: Arc<dyn ComplexToReal<f64>>,
 }
@@ -371,21 +442,25 @@ impl std::fmt::Debug for FftWeigher {
         f.debug_struct("FftWeigher")
             .field("n", &self.n)
             .field("fs", &self.fs)
+            .field("blocks", &self.blocks)
             .finish()
     }
 }
 
-/// The buffers of one thread's [`FftWeigher`] work (a few m-long vectors, allocated once).
+/// The buffers of one thread's [`FftWeigher`] work (allocated once).
 #[derive(Debug)]
 pub struct FftWorkspace {
-    /// m real samples: the record zero-padded (the forward transform's input, overwritten by
+    /// m real samples: a block zero-padded (the forward transform's input, overwritten by
     /// it), then the inverse transform's output.
     real: Vec<f64>,
-    /// One-sided spectrum of the loaded record.
-    spectrum: Vec<Complex64>,
-    /// Spectrum × response (the inverse transform's input, overwritten by it); in
-    /// [`FftWeigher::weigh_two`], the second record's spectrum.
+    /// One-sided spectra of the loaded record's blocks, one after the other.
+    spectra: Vec<Complex64>,
+    /// The response on the bins.
+    response: Vec<Complex64>,
+    /// Spectrum × response (the inverse transform's input, overwritten by it).
     product: Vec<Complex64>,
+    /// The weighted record, n samples.
+    out: Vec<f64>,
     scratch: Vec<Complex64>,
 }
 
@@ -400,17 +475,31 @@ impl FftWeigher {
                 reason: "frequency-domain weighting of an empty record".into(),
             });
         }
+        let blocks = Blocks::new(n, fs);
         // Planning computes the twiddle factors: the two plans at once.
         let (forward, inverse) = rayon::join(
-            || RealFftPlanner::<f64>::new().plan_fft_forward(2 * n),
-            || RealFftPlanner::<f64>::new().plan_fft_inverse(2 * n),
+            || RealFftPlanner::<f64>::new().plan_fft_forward(blocks.m),
+            || RealFftPlanner::<f64>::new().plan_fft_inverse(blocks.m),
         );
         Ok(FftWeigher {
             n,
             fs,
+            blocks,
             forward,
             inverse,
         })
+    }
+
+    /// A weigher of the given layout (tests: one transform of a record longer than a block).
+    #[cfg(test)]
+    fn with_blocks(n: usize, fs: f64, blocks: Blocks) -> Self {
+        FftWeigher {
+            n,
+            fs,
+            blocks,
+            forward: RealFftPlanner::<f64>::new().plan_fft_forward(blocks.m),
+            inverse: RealFftPlanner::<f64>::new().plan_fft_inverse(blocks.m),
+        }
     }
 
     /// Record length n \[samples\].
@@ -428,34 +517,31 @@ impl FftWeigher {
         self.fs
     }
 
+    /// Transform length m and number of blocks of a record (1: the whole record, m = 2·n).
+    pub fn transforms(&self) -> (usize, usize) {
+        (self.blocks.m, self.blocks.count)
+    }
+
     /// Buffers for [`Self::load`] and [`Self::weigh`].
     pub fn workspace(&self) -> FftWorkspace {
         let scratch_len = self
             .forward
             .get_scratch_len()
             .max(self.inverse.get_scratch_len());
+        let (m, bins) = (self.blocks.m, self.blocks.bins());
+        let zero = Complex64::new(0.0, 0.0);
         FftWorkspace {
-            real: crate::huge_vec(2 * self.n, 0.0),
-            spectrum: crate::huge_vec(self.n + 1, Complex64::new(0.0, 0.0)),
-            product: crate::huge_vec(self.n + 1, Complex64::new(0.0, 0.0)),
-            scratch: vec![Complex64::new(0.0, 0.0); scratch_len],
+            real: crate::huge_vec(m, 0.0),
+            spectra: crate::huge_vec(bins * self.blocks.count, zero),
+            response: crate::huge_vec(bins, zero),
+            product: crate::huge_vec(bins, zero),
+            out: crate::huge_vec(self.n, 0.0),
+            scratch: vec![zero; scratch_len],
         }
     }
 
-    /// Transforms `x` (n samples, zero-padded to m = 2·n) into `ws`, for [`Self::weigh`].
+    /// Transforms `x` (n samples) into `ws`, block by block, for [`Self::weigh`].
     pub fn load(&self, ws: &mut FftWorkspace, x: &[f64]) -> Result<(), RideError> {
-        self.transform(&mut ws.real, &mut ws.spectrum, &mut ws.scratch, x)
-    }
-
-    /// Transforms `x` (n samples, zero-padded) into `spectrum`, through `real` (m samples,
-    /// overwritten).
-    fn transform(
-        &self,
-        real: &mut [f64],
-        spectrum: &mut [Complex64],
-        scratch: &mut [Complex64],
-        x: &[f64],
-    ) -> Result<(), RideError> {
         if x.len() != self.n {
             return Err(RideError::LengthMismatch {
                 signal: "weighted record",
@@ -463,18 +549,27 @@ impl FftWeigher {
                 expected: self.n,
             });
         }
-        let (head, tail) = real.split_at_mut(self.n);
-        head.copy_from_slice(x);
-        tail.fill(0.0);
+        let Blocks { guard, step, .. } = self.blocks;
         let scratch_len = self.forward.get_scratch_len();
-        self.forward
-            .process_with_scratch(real, spectrum, &mut scratch[..scratch_len])
-            .map_err(fft_failed)
+        for (b, spectrum) in ws.spectra.chunks_exact_mut(self.blocks.bins()).enumerate() {
+            // Samples b·step − guard .. (b + 1)·step + guard, zeros outside the record.
+            let (first, last) = (
+                (b * step).saturating_sub(guard),
+                ((b + 1) * step + guard).min(self.n),
+            );
+            let at = first + guard - b * step;
+            ws.real.fill(0.0);
+            ws.real[at..at + last - first].copy_from_slice(&x[first..last]);
+            self.forward
+                .process_with_scratch(&mut ws.real, spectrum, &mut ws.scratch[..scratch_len])
+                .map_err(fft_failed)?;
+        }
+        Ok(())
     }
 
-    /// The record loaded in `ws` weighted with `filter` \[unit of the record\]: its spectrum
-    /// times the analog H(j·2π·f_k) on the bins f_k = k·fs/m, inverse FFT, first n samples.
-    /// A workspace never loaded holds the all-zero record.
+    /// The record loaded in `ws` weighted with `filter` \[unit of the record\]: each
+    /// block's spectrum times the analog H(j·2π·f_k) on the bins f_k = k·fs/m, inverse FFT,
+    /// the samples the block yields. A workspace never loaded holds the all-zero record.
     pub fn weigh(
         &self,
         ws: &mut FftWorkspace,
@@ -484,62 +579,37 @@ impl FftWeigher {
     }
 
     /// [`Self::weigh`] into the workspace: the weighted record (n samples) lives there
-    /// until the next call, and the loaded spectrum is kept for another weighting. Spares
+    /// until the next call, and the loaded spectra are kept for another weighting. Spares
     /// a record-long vector per weighting (an hour at 200 Hz: 5.8 MB of fresh pages).
     pub fn weigh_in_place<'w>(
         &self,
         ws: &'w mut FftWorkspace,
         filter: &AnalogFilter,
     ) -> Result<&'w [f64], RideError> {
-        weigh_into(&ws.spectrum, &mut ws.product, filter, self.bin_hz());
-        self.inverse(&mut ws.product, &mut ws.real, &mut ws.scratch)
-    }
-
-    /// Records `a` and `b` (n samples each) weighted with one `filter`, the response
-    /// evaluated once for both, each weighted record reduced by `reduce` (a's first) where
-    /// the inverse transform leaves it. Uses the whole workspace: the spectrum of a record
-    /// loaded before is lost.
-    pub fn weigh_two<T>(
-        &self,
-        ws: &mut FftWorkspace,
-        [a, b]: [&[f64]; 2],
-        filter: &AnalogFilter,
-        mut reduce: impl FnMut(&[f64]) -> Result<T, RideError>,
-    ) -> Result<[T; 2], RideError> {
-        // b's spectrum in the product buffer; both weighted in place.
-        self.transform(&mut ws.real, &mut ws.spectrum, &mut ws.scratch, a)?;
-        self.transform(&mut ws.real, &mut ws.product, &mut ws.scratch, b)?;
-        weigh_both(&mut ws.spectrum, &mut ws.product, filter, self.bin_hz());
-        let a = reduce(self.inverse(&mut ws.spectrum, &mut ws.real, &mut ws.scratch)?)?;
-        let b = reduce(self.inverse(&mut ws.product, &mut ws.real, &mut ws.scratch)?)?;
-        Ok([a, b])
-    }
-
-    /// Bin spacing fs/m \[Hz\].
-    fn bin_hz(&self) -> f64 {
-        self.fs / (2 * self.n) as f64
-    }
-
-    /// The first n samples of the inverse transform of the one-sided `product` (overwritten),
-    /// scaled by 1/m, through `real`.
-    fn inverse<'r>(
-        &self,
-        product: &mut [Complex64],
-        real: &'r mut [f64],
-        scratch: &mut [Complex64],
-    ) -> Result<&'r [f64], RideError> {
-        // DC and Nyquist of a real signal's spectrum are real: the imaginary part the complex
-        // transform gives there adds nothing to the real part of its inverse.
-        product[0].im = 0.0;
-        product[self.n].im = 0.0;
+        let Blocks { m, guard, step, .. } = self.blocks;
+        tabulate(&mut ws.response, filter, self.fs / m as f64);
         let scratch_len = self.inverse.get_scratch_len();
-        self.inverse
-            .process_with_scratch(product, real, &mut scratch[..scratch_len])
-            .map_err(fft_failed)?;
-        let scale = 1.0 / (2 * self.n) as f64;
-        let out = &mut real[..self.n];
-        out.iter_mut().for_each(|v| *v *= scale);
-        Ok(out)
+        let scale = 1.0 / m as f64;
+        let bins = self.blocks.bins();
+        for (b, spectrum) in ws.spectra.chunks_exact(bins).enumerate() {
+            multiply(spectrum, &ws.response, &mut ws.product);
+            // DC and Nyquist of a real signal's spectrum are real: the imaginary part the
+            // complex transform gives there adds nothing to the real part of its inverse.
+            ws.product[0].im = 0.0;
+            ws.product[bins - 1].im = 0.0;
+            self.inverse
+                .process_with_scratch(
+                    &mut ws.product,
+                    &mut ws.real,
+                    &mut ws.scratch[..scratch_len],
+                )
+                .map_err(fft_failed)?;
+            let first = b * step;
+            let out = &mut ws.out[first..(first + step).min(self.n)];
+            let kept = &ws.real[guard..guard + out.len()];
+            out.iter_mut().zip(kept).for_each(|(o, &v)| *o = v * scale);
+        }
+        Ok(&ws.out)
     }
 }
 
@@ -559,23 +629,20 @@ fn respond(filter: &AnalogFilter, df: f64, bins: usize, mut at: impl FnMut(usize
     }
 }
 
-// The weightings' products, compiled for AVX2 where the CPU has it (same bits: no FMA).
+// The weightings' responses, compiled for AVX2 where the CPU has it (same bits: no FMA).
 railcosim_simd::multiversion! {
-    /// `product_k = spectrum_k · H(j·2π·k·df)` on every bin, `df` \[Hz\].
-    fn weigh_into(spectrum: &[Complex64], product: &mut [Complex64], filter: &AnalogFilter, df: f64) {
-        respond(filter, df, product.len().min(spectrum.len()), |k, h| {
-            product[k] = spectrum[k] * h
-        });
+    /// `response_k = H(j·2π·k·df)` on every bin, `df` \[Hz\].
+    fn tabulate(response: &mut [Complex64], filter: &AnalogFilter, df: f64) {
+        respond(filter, df, response.len(), |k, h| response[k] = h);
     }
 }
 
 railcosim_simd::multiversion! {
-    /// `a_k` and `b_k` times H(j·2π·k·df) in place on every bin, `df` \[Hz\].
-    fn weigh_both(a: &mut [Complex64], b: &mut [Complex64], filter: &AnalogFilter, df: f64) {
-        respond(filter, df, a.len().min(b.len()), |k, h| {
-            a[k] *= h;
-            b[k] *= h;
-        });
+    /// `product_k = spectrum_k · response_k` on every bin.
+    fn multiply(spectrum: &[Complex64], response: &[Complex64], product: &mut [Complex64]) {
+        for ((p, s), h) in product.iter_mut().zip(spectrum).zip(response) {
+            *p = s * h;
+        }
     }
 }
 
@@ -585,3 +652,7 @@ pub(crate) fn fft_failed(e: realfft::FftError) -> RideError {
         reason: e.to_string(),
     }
 }
+
+#[cfg(test)]
+#[path = "filter_tests.rs"]
+mod tests;

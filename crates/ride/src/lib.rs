@@ -93,6 +93,17 @@ pub(crate) fn huge_vec<T: Clone>(len: usize, value: T) -> Vec<T> {
     v
 }
 
+/// `len` zeros as [`huge_vec`] gives them, but the pages untouched: zeroed by the kernel
+/// on first write, by the thread that writes them (for buffers that threads fill in parts).
+pub(crate) fn huge_zeros(len: usize) -> Vec<f64> {
+    // `vec![0.0; len]` allocates zeroed memory (calloc: fresh pages, not written).
+    #[allow(unused_mut)]
+    let mut v = vec![0.0; len];
+    #[cfg(target_os = "linux")]
+    advise_huge(v.as_mut_ptr().cast(), len * std::mem::size_of::<f64>());
+    v
+}
+
 /// Advises the whole 4 KiB pages inside `bytes` bytes at `start` (an allocation of ours) for
 /// transparent huge pages; the advice changes no byte, and a refusal is ignored.
 #[cfg(target_os = "linux")]

@@ -130,8 +130,7 @@ impl Weighted {
                     },
                 )
             }
-            // Each group transforms its records once and reuses one workspace; y and x
-            // share one evaluation of Wd's response.
+            // Each group transforms its records once and reuses one workspace.
             WeightingMethod::Fft => {
                 let fw = FftWeigher::new(z.len(), signals.fs)?;
                 rayon::join(
@@ -152,12 +151,11 @@ impl Weighted {
                     },
                     || -> Result<(Axis, Option<Axis>), RideError> {
                         let (mut ws, wd) = (fw.workspace(), Weighting::Wd.analog());
-                        let Some(x) = x else {
-                            fw.load(&mut ws, y)?;
-                            return Ok((r.axis(fw.weigh_in_place(&mut ws, &wd)?)?, None));
+                        let mut axis = |a: &[f64]| {
+                            fw.load(&mut ws, a)?;
+                            r.axis(fw.weigh_in_place(&mut ws, &wd)?)
                         };
-                        let [y, x] = fw.weigh_two(&mut ws, [y, x], &wd, |w| r.axis(w))?;
-                        Ok((y, Some(x)))
+                        Ok((axis(y)?, x.map(axis).transpose()?))
                     },
                 )
             }
