@@ -421,7 +421,7 @@ pub fn read_acceleration_csv(
     };
     let file = FileText::open(path).map_err(io_error)?;
     // Not UTF-8: the error `std::fs::read_to_string` gives.
-    let text = std::str::from_utf8(file.bytes()).map_err(|_| {
+    let text = utf8_in_parts(file.bytes(), rayon::current_num_threads()).ok_or_else(|| {
         io_error(std::io::Error::new(
             std::io::ErrorKind::InvalidData,
             "stream did not contain valid UTF-8",
@@ -527,10 +527,17 @@ pub fn read_acceleration_csv(
     let format = RowFormat {
         delim,
         fields: header.names.len(),
-        quoted: text.as_bytes()[data_start.min(text.len())..].contains(&b'"'),
+        quoted: split_rows(
+            text.as_bytes(),
+            data_start,
+            false,
+            rayon::current_num_threads(),
+        )
+        .into_par_iter()
+        .any(|r| text.as_bytes()[r].contains(&b'"')),
     };
     let parts = split_rows(
-        text,
+        text.as_bytes(),
         data_start,
         format.quoted,
         rayon::current_num_threads(),
@@ -589,7 +596,9 @@ pub fn read_acceleration_csv(
 
 /// The bytes of a CSV file: mapped when it is a regular file, else read.
 enum FileText {
-    /// The file's pages mapped read-only, populated at once (no copy).
+    /// The file's pages mapped read-only (no copy), faulted in by the threads that first
+    /// read them ([`utf8_in_parts`]; populating the mapping at once took 3.6-8.8 ms on one
+    /// thread for an hour's 27 MB record).
     Mapped(memmap2::Mmap),
     /// Read whole (a pipe or another file that cannot be mapped).
     Read(Vec<u8>),
@@ -608,7 +617,7 @@ impl FileText {
             // is read. Like any mapping it is sound only while no other process writes or
             // truncates the file meanwhile (ripgrep maps the files it searches on the same
             // terms); a truncation ends the process with SIGBUS.
-            if let Ok(map) = unsafe { memmap2::MmapOptions::new().populate().map(&file) } {
+            if let Ok(map) = unsafe { memmap2::MmapOptions::new().map(&file) } {
                 return Ok(FileText::Mapped(map));
             }
         }
@@ -640,9 +649,13 @@ struct RowFormat {
 /// Parts of `text[start..]` that hold whole lines, about equal in size, at most `parts` of
 /// them: read one per core. A file with a `"` is one part, since a quoted field may hold a
 /// line break; so is a small one (under 1 MiB), where a thread costs more than it saves.
-fn split_rows(text: &str, start: usize, quoted: bool, parts: usize) -> Vec<std::ops::Range<usize>> {
+fn split_rows(
+    bytes: &[u8],
+    start: usize,
+    quoted: bool,
+    parts: usize,
+) -> Vec<std::ops::Range<usize>> {
     const MIN_SPLIT_BYTES: usize = 1 << 20;
-    let bytes = text.as_bytes();
     let start = start.min(bytes.len());
     let len = bytes.len() - start;
     let mut cuts = vec![start];
@@ -660,6 +673,24 @@ fn split_rows(text: &str, start: usize, quoted: bool, parts: usize) -> Vec<std::
     }
     cuts.push(bytes.len());
     cuts.windows(2).map(|w| w[0]..w[1]).collect()
+}
+
+/// `bytes` as text if it is UTF-8, checked in up to `parts` parts at once (rayon,
+/// [`split_rows`]): on an
+/// hour's 27 MB record the check took 2.6 ms on one thread before anything else could
+/// start, and its first pass over the mapped pages faults them in.
+fn utf8_in_parts(bytes: &[u8], parts: usize) -> Option<&str> {
+    let parts = split_rows(bytes, 0, false, parts);
+    if !parts
+        .par_iter()
+        .all(|r| std::str::from_utf8(&bytes[r.clone()]).is_ok())
+    {
+        return None;
+    }
+    // SAFETY: every part is UTF-8, and each but the last ends just after a `\n`, an ASCII
+    // byte that no multi-byte character contains, so no character spans two parts and the
+    // whole, their concatenation, is UTF-8.
+    Some(unsafe { std::str::from_utf8_unchecked(bytes) })
 }
 
 /// The selected columns of the data rows.
@@ -1196,6 +1227,47 @@ mod tests {
         }
     }
 
+    #[test]
+    fn utf8_in_parts_is_utf8_of_the_whole() {
+        // Over 1 MiB, so it is split; lines of multi-byte characters of 2, 3 and 4 bytes.
+        let line = "t,é,€,𝄞,x\n";
+        let text = line.repeat((1 << 21) / line.len());
+        let bytes = text.as_bytes();
+        for parts in [1, 2, 3, 7] {
+            assert_eq!(
+                utf8_in_parts(bytes, parts),
+                Some(text.as_str()),
+                "{parts} parts"
+            );
+            assert!(split_rows(bytes, 0, false, parts).len() == parts);
+        }
+        // Broken at the start, in the middle, at the end; a lone continuation byte just
+        // after a line end (where a part starts), a sequence cut by the end.
+        let broken = |at: usize, with: &[u8]| {
+            let mut b = bytes.to_vec();
+            b.splice(at..at, with.iter().copied());
+            b
+        };
+        let middle = bytes.len() / 2;
+        let after_newline = middle
+            + bytes[middle..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .unwrap_or(0)
+            + 1;
+        for b in [
+            broken(0, &[0xff]),
+            broken(middle - middle % line.len() + 3, &[0xe2, 0x82]),
+            broken(after_newline, &[0x80]),
+            broken(bytes.len(), &[0xf0, 0x9d]),
+        ] {
+            assert!(std::str::from_utf8(&b).is_err());
+            for parts in [1, 2, 3, 7] {
+                assert_eq!(utf8_in_parts(&b, parts), None, "{parts} parts");
+            }
+        }
+    }
+
     /// The rows of `text` (4 fields, columns 0, 1 and 3 wanted) or its first bad row with
     /// its line, read by this module's splitter in parts and by the `csv` crate in one.
     fn read_both(text: &str) -> [Result<Vec<Vec<u64>>, String>; 2] {
@@ -1206,7 +1278,7 @@ mod tests {
                 fields: 4,
                 quoted,
             };
-            let parts = split_rows(text, 0, quoted, 3);
+            let parts = split_rows(text.as_bytes(), 0, quoted, 3);
             assert_eq!(parts.len(), if quoted { 1 } else { 3 });
             match read_parts(text, &parts, format, &[0, 1, 3]) {
                 Ok(rows) => Ok(rows

@@ -342,7 +342,10 @@ impl SperlingAnalyzer {
             .iter()
             .enumerate()
         {
-            let b = amp_scale * x.norm();
+            // |X| as sqrt(re² + im²): glibc's `hypot` (`norm`) guards against overflow these
+            // magnitudes never reach, at several times the cost (3 % of `ride-index` on an
+            // hour's record); the two differ in the last bit at most.
+            let b = amp_scale * x.norm_sqr().sqrt();
             let b2 = b * b;
             s_rq += b2 * self.b2_rq[i];
             s_rc += b2 * b2_rc[i];
