@@ -54,8 +54,48 @@ fn main() -> std::process::ExitCode {
     match cli::run(args) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain_text(&e));
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+/// `e` and its causes joined by ": ", as `{:#}` prints them, but a cause whose text already
+/// ends the message is not repeated: many of our errors name their source in their own
+/// text and also give it as `source()` ("cannot read a.csv: stream did not contain valid
+/// UTF-8" had printed the cause twice).
+fn chain_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain().map(ToString::to_string) {
+        if text.is_empty() {
+            text = cause;
+        } else if !text.ends_with(&cause) {
+            text = format!("{text}: {cause}");
+        }
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain_text;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("cannot read a.csv: {source}")]
+    struct Named {
+        #[source]
+        source: std::io::Error,
+    }
+
+    #[test]
+    fn a_cause_already_in_the_message_is_not_repeated() {
+        let io = || std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8");
+        let e = anyhow::Error::new(Named { source: io() });
+        assert_eq!(chain_text(&e), "cannot read a.csv: not UTF-8");
+        // A cause the message does not name is still printed, after a context.
+        let e = anyhow::Error::new(io()).context("--file a.csv");
+        assert_eq!(chain_text(&e), "--file a.csv: not UTF-8");
+        let e = anyhow::Error::new(Named { source: io() }).context("ride-index");
+        assert_eq!(chain_text(&e), "ride-index: cannot read a.csv: not UTF-8");
     }
 }
