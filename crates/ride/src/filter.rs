@@ -420,14 +420,15 @@ impl Blocks {
 /// result are real, so the negative-frequency half is the complex conjugate. Plans are
 /// shared: one weigher serves several threads, each with its own workspace.
 ///
-/// Transforms are of m = 2·n samples (the record zero-padded) up to a block of the power of
-/// two of at least 8 · 60 s of samples (2^17 at 200 Hz, a record of 65 536 samples).
-/// A longer record is weighted in overlapping blocks (overlap-save): each block transforms
+/// Transforms are of m = 2·n samples (the record zero-padded) up to a block, the power of
+/// two of at least 8 · 60 s of samples (2^17 at 200 Hz, so a record of up to 65 536 samples
+/// is one transform). A longer record is weighted in overlapping blocks (overlap-save):
+/// each block transforms
 /// the samples it yields plus 60 s ([`BLOCK_GUARD_S`]) before and after them (zeros beyond
 /// the record's ends), and keeps the middle. Against one transform of the whole record, the
 /// blocks' results differ only by the response beyond ±60 s, and they keep every buffer a
 /// few blocks long: an hour at 200 Hz plans two 131 072-point transforms instead of two of
-/// 1.44 M points and touches 14 MB per workspace instead of 35.
+/// 1.44 M points and touches 16 MB per workspace instead of 35.
 #[derive(Clone)]
 pub struct FftWeigher {
     n: usize,

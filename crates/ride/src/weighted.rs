@@ -11,7 +11,8 @@ use crate::RideError;
 /// What the indices take of the weighted signals \[m/s²\] (filters from rest at sample 0,
 /// the settling time then dropped), each signal weighted once and reduced at once, the
 /// vertical ones and the horizontal ones at once (rayon). No weighted record is kept: on the
-/// FFT path each is reduced where the inverse transform leaves it.
+/// FFT path each is reduced in its workspace's one output buffer, which the next weighting
+/// overwrites.
 pub(crate) struct Weighted {
     /// Vertical, Wk (ISO 2631-1).
     pub z_wk: AxisVibration,
