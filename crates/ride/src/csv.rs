@@ -646,7 +646,7 @@ struct RowFormat {
     quoted: bool,
 }
 
-/// Parts of `text[start..]` that hold whole lines, about equal in size, at most `parts` of
+/// Parts of `bytes[start..]` that hold whole lines, about equal in size, at most `parts` of
 /// them: read one per core. A file with a `"` is one part, since a quoted field may hold a
 /// line break; so is a small one (under 1 MiB), where a thread costs more than it saves.
 fn split_rows(
@@ -676,9 +676,9 @@ fn split_rows(
 }
 
 /// `bytes` as text if it is UTF-8, checked in up to `parts` parts at once (rayon,
-/// [`split_rows`]): on an
-/// hour's 27 MB record the check took 2.6 ms on one thread before anything else could
-/// start, and its first pass over the mapped pages faults them in.
+/// [`split_rows`]). On one thread the check of an hour's 27 MB record took 2.6 ms before
+/// anything else could start; in parts, its first pass also faults the mapped pages in on
+/// both threads.
 fn utf8_in_parts(bytes: &[u8], parts: usize) -> Option<&str> {
     let parts = split_rows(bytes, 0, false, parts);
     if !parts
