@@ -398,12 +398,17 @@ impl Blocks {
                     count: n.div_ceil(step),
                 }
             }
-            _ => Blocks {
-                m: 2 * n,
-                guard: 0,
-                step: n,
-                count: 1,
-            },
+            _ => Blocks::whole(n),
+        }
+    }
+
+    /// One transform of the whole record of `n` samples, zero-padded to 2·n.
+    fn whole(n: usize) -> Self {
+        Blocks {
+            m: 2 * n,
+            guard: 0,
+            step: n,
+            count: 1,
         }
     }
 

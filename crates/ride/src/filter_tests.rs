@@ -16,16 +16,7 @@ fn blocks_tile_the_record_and_short_records_stay_one_transform() {
         for n in [1, 1000, block / 2, block / 2 + 1, 3 * block + 17, 720_000] {
             let l = Blocks::new(n, fs);
             if 2 * n <= block {
-                assert_eq!(
-                    l,
-                    Blocks {
-                        m: 2 * n,
-                        guard: 0,
-                        step: n,
-                        count: 1
-                    },
-                    "n {n} at {fs} Hz"
-                );
+                assert_eq!(l, Blocks::whole(n), "n {n} at {fs} Hz");
                 continue;
             }
             assert_eq!((l.m, l.guard), (block, guard), "n {n} at {fs} Hz");
@@ -69,44 +60,58 @@ fn record(n: usize, fs: f64) -> Vec<f64> {
         .collect()
 }
 
+/// `x` at `fs` \[Hz\] weighted with each of `filters` in blocks ([`FftWeigher::new`]) and
+/// by one transform of the whole record: the pairs \[blocks, whole\], and the blocks'
+/// layout ([`FftWeigher::transforms`]).
+fn weighed_both_ways(
+    x: &[f64],
+    fs: f64,
+    filters: &[AnalogFilter],
+) -> (Vec<[Vec<f64>; 2]>, (usize, usize)) {
+    let n = x.len();
+    let blocked = FftWeigher::new(n, fs).expect("weigher");
+    let whole = FftWeigher::with_blocks(n, fs, Blocks::whole(n));
+    let (mut wb, mut ww) = (blocked.workspace(), whole.workspace());
+    blocked.load(&mut wb, x).expect("load");
+    whole.load(&mut ww, x).expect("load");
+    let pairs = filters
+        .iter()
+        .map(|f| {
+            [
+                blocked.weigh(&mut wb, f).expect("blocks"),
+                whole.weigh(&mut ww, f).expect("whole"),
+            ]
+        })
+        .collect();
+    (pairs, blocked.transforms())
+}
+
+/// The largest |a_k − b_k|.
+fn largest_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn blocks_agree_with_one_transform_of_the_whole_record() {
     // 1 000 s at 200 Hz: two blocks of 131 072 samples against one transform of 400 000.
     // White noise up to Nyquist is the hard case: the bins' response is cut there, and the
     // ripple of that cut decays only as 1/lag, so a block misses a little of it.
     let (fs, n) = (200.0, 200_000);
-    let x = record(n, fs);
-    let blocked = FftWeigher::new(n, fs).expect("weigher");
-    assert_eq!(blocked.transforms(), (131_072, 2));
-    let whole = FftWeigher::with_blocks(
-        n,
-        fs,
-        Blocks {
-            m: 2 * n,
-            guard: 0,
-            step: n,
-            count: 1,
-        },
-    );
-    let (mut wb, mut ww) = (blocked.workspace(), whole.workspace());
-    blocked.load(&mut wb, &x).expect("load");
-    whole.load(&mut ww, &x).expect("load");
     let weightings = [
         Weighting::Wk,
         Weighting::Wd,
         Weighting::Wb(WbVariant::Iso8041),
         Weighting::Wf,
     ];
-    for w in weightings {
-        let filter = w.analog();
-        let a = blocked.weigh(&mut wb, &filter).expect("blocks");
-        let b = whole.weigh(&mut ww, &filter).expect("whole");
+    let filters: Vec<_> = weightings.iter().map(|w| w.analog()).collect();
+    let (pairs, layout) = weighed_both_ways(&record(n, fs), fs, &filters);
+    assert_eq!(layout, (131_072, 2));
+    for (w, [a, b]) in weightings.iter().zip(&pairs) {
         let rms = (b.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-        let worst = a
-            .iter()
-            .zip(&b)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0, f64::max);
+        let worst = largest_difference(a, b);
         eprintln!(
             "{}: largest difference {:.2e} of the rms {rms:.4}",
             w.name(),
@@ -127,23 +132,8 @@ fn a_block_yields_the_causal_response_to_an_impulse_in_another() {
     let (fs, n) = (200.0, 150_000);
     let mut x = vec![0.0; n];
     x[107_000] = 1.0;
-    let blocked = FftWeigher::new(n, fs).expect("weigher");
-    let whole = FftWeigher::with_blocks(
-        n,
-        fs,
-        Blocks {
-            m: 2 * n,
-            guard: 0,
-            step: n,
-            count: 1,
-        },
-    );
-    let filter = Weighting::Wk.analog();
-    let (mut wb, mut ww) = (blocked.workspace(), whole.workspace());
-    blocked.load(&mut wb, &x).expect("load");
-    whole.load(&mut ww, &x).expect("load");
-    let a = blocked.weigh(&mut wb, &filter).expect("blocks");
-    let b = whole.weigh(&mut ww, &filter).expect("whole");
+    let (pairs, _) = weighed_both_ways(&x, fs, &[Weighting::Wk.analog()]);
+    let [a, b] = &pairs[0];
     let peak = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     // The response after the block boundary (sample 107 072), then anywhere.
     for k in [107_072, 107_100, 107_500, 110_000] {
@@ -154,11 +144,7 @@ fn a_block_yields_the_causal_response_to_an_impulse_in_another() {
             b[k]
         );
     }
-    let worst = a
-        .iter()
-        .zip(&b)
-        .map(|(p, q)| (p - q).abs())
-        .fold(0.0, f64::max);
+    let worst = largest_difference(a, b);
     assert!(worst <= 1e-4 * peak, "{worst:e} against the peak {peak}");
     assert!(
         b[107_200].abs() > 1e-6 * peak,
